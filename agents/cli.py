@@ -1,0 +1,64 @@
+"""The ``findpath`` command.
+
+Each subcommand lives in its own module of :mod:`agents`, which provides
+``add_arguments(parser)`` and ``run(args) -> int``. Errors a user can cause (bad flag values,
+missing files, invalid scenarios, incompatible models) are reported as one line on stderr with a
+non-zero exit status, never as a traceback (set ``FINDPATH_DEBUG=1`` to see one).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import os
+import sys
+
+#: subcommand -> (module, one-line help)
+COMMANDS = {
+    "reproduce": ("agents.reproduce", "run the paper's four examples and write results/paper/"),
+    "train": ("agents.train", "train an SB3 agent (optionally residual on the expert)"),
+    "eval": ("agents.evaluate", "evaluate the expert or a saved model"),
+    "benchmark": ("agents.benchmark", "train and evaluate every baseline; write results/benchmark.*"),
+    "expert-map": ("agents.expert_map", "map where the expert succeeds, collides or is trapped"),
+}
+
+
+class UserError(Exception):
+    """An error caused by the user's input: printed as one line, exit status 2."""
+
+
+def _available() -> dict[str, tuple[str, str]]:
+    """The subcommands whose module is installed."""
+    return {name: entry for name, entry in COMMANDS.items() if importlib.util.find_spec(entry[0])}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="findpath", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, (module, help_) in _available().items():
+        p = sub.add_parser(name, help=help_, description=help_)
+        p.set_defaults(_module=module)
+        importlib.import_module(module).add_arguments(p)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    # torch with its default two threads is erratic on small CPUs; one thread unless told otherwise
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(importlib.import_module(args._module).run(args) or 0)
+    except KeyboardInterrupt:
+        print("findpath: interrupted", file=sys.stderr)
+        return 130
+    except (UserError, ValueError, OSError) as exc:
+        if os.environ.get("FINDPATH_DEBUG"):
+            raise
+        print(f"findpath {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

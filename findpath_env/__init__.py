@@ -1,0 +1,1 @@
+"""findpath: the Liapunov findpath problem as RL environments."""

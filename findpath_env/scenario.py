@@ -1,0 +1,311 @@
+"""Scenarios: what the world is (targets, bases, parameters, initial state, time), separated from
+how it is stepped (:mod:`findpath_env.integrate`).
+
+A :class:`Scenario` is immutable and always valid: it is built only through
+:func:`Scenario.from_dict` (or :func:`load_scenario` for YAML), which checks every field and raises
+a :class:`ScenarioError` (a ``ValueError``) naming the field and what is allowed.
+
+YAML layout (``configs/paper/example3.yaml`` is a complete example)::
+
+    name: example3
+    system: arm                     # point | arm
+    description: free text
+    t_final: 30.0                   # simulated time [0, t_final]
+    dt: 0.01                        # RK4 step
+    arrival_tolerance: 0.001        # 'reached its target': within this distance of the centre
+    initial_state: [x1, x2, x3, x4, y1, y2, y3, y4]
+    parameters: {...}               # the system's parameters, see POINT_FIELDS / ARM_FIELDS
+    control_bound: [u1, u2, v1, v2] # |control| bounds of the environments' action scaling
+    safety: {...}                   # physical geometry for the real-geometry checks
+    paper: {arrival_time: [t1, t2]} # optional: what the paper reports
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from findpath_env.systems import get_system
+
+
+class ScenarioError(ValueError):
+    """A scenario field is missing, of the wrong type or out of its allowed range."""
+
+
+# field name -> (number of values, constraint). Constraints: "pos" > 0, "nonneg" >= 0, "any".
+_COMMON_TARGETS = {"p1": (2, "any"), "p2": (2, "any"), "rp1": (1, "pos"), "rp2": (1, "pos")}
+POINT_FIELDS: dict[str, tuple[int, str]] = {
+    **_COMMON_TARGETS,
+    "rap1": (1, "pos"), "rap2": (1, "pos"),
+    "beta1": (2, "pos"), "beta2": (2, "pos"),
+    "convergence": (4, "pos"),
+}
+ARM_FIELDS: dict[str, tuple[int, str]] = {
+    **_COMMON_TARGETS,
+    "b1": (2, "any"), "b2": (2, "any"), "r1": (1, "pos"), "r2": (1, "pos"),
+    "eps1": (1, "pos"), "eps2": (1, "pos"),
+    "m1": (1, "pos"), "m2": (1, "pos"), "m3": (1, "pos"), "m4": (1, "pos"),
+    "beta1": (6, "pos"), "beta2": (6, "pos"),
+    "convergence": (4, "pos"),
+    "accel_limit": (1, "pos"),
+    "max_angular_speed": (1, "pos"), "min_extension": (1, "pos"),
+    "max_extension": (1, "pos"), "max_linear_speed": (1, "pos"),
+}
+#: optional arm fields and their defaults (the paper's choices)
+ARM_DEFAULTS: dict[str, Any] = {
+    "link_centre": "paper", "saturation": True, "accel_limit": 1.0,
+    "max_angular_speed": 1.0, "min_extension": 1.0, "max_extension": 2.0, "max_linear_speed": 1.0,
+}
+LINK_CENTRES = {"paper": -1.0, "link": 1.0}
+#: physical geometry for the environments' real-geometry checks (SPEC §6)
+SAFETY_FIELDS = {
+    # point masses are discs of this radius: a collision is centre distance < 2 * object_radius
+    "point": {"object_radius": 0.5},
+    # arm links are capsules of this radius around the base-gripper segment
+    "arm": {"link_radius": 0.01},
+}
+TOP_LEVEL = {
+    "name", "system", "description", "t_final", "dt", "arrival_tolerance", "initial_state",
+    "parameters", "control_bound", "safety", "paper",
+}
+REQUIRED = {"name", "system", "t_final", "dt", "arrival_tolerance", "initial_state", "parameters",
+            "control_bound"}
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{where} must be a number, got {type(value).__name__} {value!r}")
+    if not math.isfinite(value):
+        raise ScenarioError(f"{where} must be finite, got {value!r}")
+    return float(value)
+
+
+def _numbers(value: Any, n: int, where: str, constraint: str = "any") -> tuple[float, ...]:
+    if n == 1:
+        values = (_number(value, where),)
+    else:
+        if not isinstance(value, (list, tuple)) or len(value) != n:
+            raise ScenarioError(f"{where} must be a list of {n} numbers, got {value!r}")
+        values = tuple(_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+    for i, v in enumerate(values):
+        label = where if n == 1 else f"{where}[{i}]"
+        if constraint == "pos" and not v > 0:
+            raise ScenarioError(f"{label} must be > 0, got {v!r}")
+        if constraint == "nonneg" and not v >= 0:
+            raise ScenarioError(f"{label} must be >= 0, got {v!r}")
+    return values
+
+
+def _mapping(value: Any, where: str) -> Mapping:
+    if not isinstance(value, Mapping):
+        raise ScenarioError(f"{where} must be a mapping, got {type(value).__name__}")
+    return value
+
+
+def _unknown(keys, allowed, where: str) -> None:
+    extra = sorted(set(keys) - set(allowed))
+    if extra:
+        raise ScenarioError(f"unknown key(s) {extra} in {where}; allowed: {sorted(allowed)}")
+
+
+def _param_vector(system: str, prm: Mapping[str, Any]) -> np.ndarray:
+    """The system's parameter vector (``systems.<system>.PARAMS`` order) from validated fields."""
+    if system == "point":
+        values = [*prm["p1"], *prm["p2"], prm["rp1"], prm["rp2"], prm["rap1"], prm["rap2"],
+                  *prm["beta1"], *prm["beta2"], *prm["convergence"]]
+    else:
+        limit = prm["accel_limit"] if prm["saturation"] else math.inf
+        values = [*prm["p1"], *prm["p2"], prm["rp1"], prm["rp2"], *prm["b1"], *prm["b2"],
+                  prm["r1"], prm["r2"], prm["eps1"], prm["eps2"],
+                  prm["m1"], prm["m2"], prm["m3"], prm["m4"], *prm["beta1"], *prm["beta2"],
+                  *prm["convergence"], LINK_CENTRES[prm["link_centre"]], limit,
+                  prm["max_angular_speed"], prm["min_extension"], prm["max_extension"],
+                  prm["max_linear_speed"]]
+    vec = np.array(values, dtype=np.float64)
+    vec.setflags(write=False)
+    return vec
+
+
+def _parameters(system: str, raw: Mapping) -> dict[str, Any]:
+    fields = POINT_FIELDS if system == "point" else ARM_FIELDS
+    allowed = set(fields) | (set(ARM_DEFAULTS) if system == "arm" else set())
+    _unknown(raw, allowed, "parameters")
+    prm: dict[str, Any] = dict(ARM_DEFAULTS) if system == "arm" else {}
+    prm.update(raw)
+    out: dict[str, Any] = {}
+    for name, (n, constraint) in fields.items():
+        if name not in prm:
+            raise ScenarioError(f"parameters.{name} is required ({n} number(s))")
+        vals = _numbers(prm[name], n, f"parameters.{name}", constraint)
+        out[name] = vals[0] if n == 1 else vals
+    if system == "arm":
+        if prm["link_centre"] not in LINK_CENTRES:
+            raise ScenarioError(f"parameters.link_centre must be one of {sorted(LINK_CENTRES)}, "
+                                f"got {prm['link_centre']!r}")
+        if not isinstance(prm["saturation"], bool):
+            raise ScenarioError(f"parameters.saturation must be true or false, got {prm['saturation']!r}")
+        out["link_centre"] = prm["link_centre"]
+        out["saturation"] = prm["saturation"]
+        if not out["min_extension"] < out["max_extension"]:
+            raise ScenarioError("parameters.min_extension must be < parameters.max_extension, got "
+                                f"{out['min_extension']} and {out['max_extension']}")
+    # the two targets must be disjoint, or one object's goal lies inside the other's antitarget
+    gap = math.dist(out["p1"], out["p2"]) - out["rp1"] - out["rp2"]
+    if not gap > 0:
+        raise ScenarioError(f"parameters.p1/p2: targets overlap (centre distance minus radii = "
+                            f"{gap:.6g}); the target disks must be disjoint")
+    return out
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One fully specified, validated instance of either system."""
+
+    name: str
+    system: str
+    t_final: float
+    dt: float
+    arrival_tolerance: float
+    initial_state: tuple[float, ...]
+    parameters: Mapping[str, Any]
+    control_bound: tuple[float, float, float, float]
+    safety: Mapping[str, float]
+    description: str = ""
+    paper: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    params: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "params", _param_vector(self.system, self.parameters))
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, source: str = "scenario") -> "Scenario":
+        """Validate ``data`` (the YAML mapping) and build the scenario."""
+        data = _mapping(data, source)
+        _unknown(data, TOP_LEVEL, source)
+        missing = sorted(REQUIRED - set(data))
+        if missing:
+            raise ScenarioError(f"{source}: missing required key(s) {missing}")
+        name = data["name"]
+        if not isinstance(name, str) or not name:
+            raise ScenarioError(f"name must be a non-empty string, got {name!r}")
+        system = data["system"]
+        if system not in ("point", "arm"):
+            raise ScenarioError(f"system must be 'point' or 'arm', got {system!r}")
+        t_final = _numbers(data["t_final"], 1, "t_final", "pos")[0]
+        dt = _numbers(data["dt"], 1, "dt", "pos")[0]
+        if dt > t_final:
+            raise ScenarioError(f"dt must be <= t_final ({t_final}), got {dt}")
+        tol = _numbers(data["arrival_tolerance"], 1, "arrival_tolerance", "pos")[0]
+        prm = _parameters(system, _mapping(data["parameters"], "parameters"))
+        bound = _numbers(data["control_bound"], 4, "control_bound", "pos")
+        safety_raw = _mapping(data.get("safety", {}), "safety")
+        _unknown(safety_raw, SAFETY_FIELDS[system], "safety")
+        safety = dict(SAFETY_FIELDS[system])
+        for key, value in safety_raw.items():
+            safety[key] = _numbers(value, 1, f"safety.{key}", "nonneg")[0]
+        description = data.get("description", "")
+        if not isinstance(description, str):
+            raise ScenarioError(f"description must be a string, got {type(description).__name__}")
+        paper = dict(_mapping(data.get("paper", {}), "paper"))
+        state = _numbers(data["initial_state"], 8, "initial_state")
+        scenario = cls(
+            name=name, system=system, t_final=t_final, dt=dt, arrival_tolerance=tol,
+            initial_state=state, parameters=MappingProxyType(prm), control_bound=bound,
+            safety=MappingProxyType(safety), description=description,
+            paper=MappingProxyType(paper),
+        )
+        scenario.check_state(state, "initial_state")
+        return scenario
+
+    def replace(self, **changes) -> "Scenario":
+        """A validated copy with top-level fields (or ``parameters={...}`` entries) changed."""
+        data = self.to_dict()
+        if "parameters" in changes:
+            data["parameters"] = {**data["parameters"], **changes.pop("parameters")}
+        data.update(changes)
+        return Scenario.from_dict(data, source=self.name)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain mapping that :meth:`from_dict` accepts (YAML-serialisable)."""
+        plain = lambda v: list(v) if isinstance(v, tuple) else v  # noqa: E731
+        return {
+            "name": self.name, "system": self.system, "description": self.description,
+            "t_final": self.t_final, "dt": self.dt, "arrival_tolerance": self.arrival_tolerance,
+            "initial_state": list(self.initial_state),
+            "parameters": {k: plain(v) for k, v in self.parameters.items()},
+            "control_bound": list(self.control_bound), "safety": dict(self.safety),
+            "paper": dict(self.paper),
+        }
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def n_steps(self) -> int:
+        """Number of RK4 steps in ``[0, t_final]`` (the last one ends at or before t_final)."""
+        return int(math.floor(self.t_final / self.dt + 1e-9))
+
+    @property
+    def times(self) -> np.ndarray:
+        """Sample times ``k dt``, ``k = 0..n_steps``."""
+        return np.arange(self.n_steps + 1) * self.dt
+
+    def check_state(self, state, where: str = "state") -> np.ndarray:
+        """``state`` as a float64 ``(8,)`` array, or a ``ScenarioError`` naming the first
+        antitarget (or joint/speed limit) it lies in."""
+        s = np.asarray(state, dtype=np.float64)
+        if s.shape != (8,):
+            raise ScenarioError(f"{where} must have 8 components (x1..x4, y1..y4), got shape {s.shape}")
+        if not np.all(np.isfinite(s)):
+            raise ScenarioError(f"{where} must be finite, got {s.tolist()}")
+        system = get_system(self.system)
+        values = system.barriers(s, self.params)
+        for name, v in zip(system.barrier_names, values):
+            if not v > 0:
+                raise ScenarioError(
+                    f"{where} is outside the domain: {name} ({system.barrier_labels[name]}) = "
+                    f"{v:.6g}, must be > 0")
+        return s
+
+
+# ---------------------------------------------------------------------- files
+def config_dir() -> Path:
+    """The installed ``configs/`` directory (paper examples, random distributions, hyperparams)."""
+    return Path(str(resources.files("findpath_env.configs")))
+
+
+PAPER_EXAMPLES = ("example1", "example2", "example3", "example4")
+
+
+def load_yaml(path: str | os.PathLike, what: str = "scenario file") -> Any:
+    """Parse a YAML file with clear errors for a missing, unreadable or malformed file."""
+    p = Path(path)
+    if not p.is_file():
+        raise ScenarioError(f"{what} {str(p)!r} does not exist or is not a file")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{what} {str(p)!r} cannot be read: {exc}") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{what} {str(p)!r} is not valid YAML: {exc}") from None
+
+
+def load_scenario(name_or_path: str | os.PathLike) -> Scenario:
+    """A paper example by name (``"example1"``..``"example4"``) or a scenario YAML file."""
+    if isinstance(name_or_path, str) and name_or_path in PAPER_EXAMPLES:
+        path = config_dir() / "paper" / f"{name_or_path}.yaml"
+    else:
+        path = Path(name_or_path)
+        if isinstance(name_or_path, str) and not path.suffix and not path.exists():
+            raise ScenarioError(f"unknown scenario {name_or_path!r}; valid names: "
+                                f"{list(PAPER_EXAMPLES)}, 'random', or a path to a .yaml file")
+    return Scenario.from_dict(load_yaml(path), source=str(path))

@@ -1,0 +1,103 @@
+"""The two systems of the paper behind one interface.
+
+:mod:`~findpath_env.systems.point` (Section 3) and :mod:`~findpath_env.systems.arm` (Section 4)
+define the same functions (``dynamics``, ``terms``, ``barriers``, ``margins``, ``liapunov``,
+``gradient``, ``expert_control``, ``gripper``, ``target_distance``) on component tuples.
+:class:`System` exposes them on ``(..., 8)`` state arrays, batched over any leading shape, in pure
+NumPy; :mod:`findpath_env.integrate` compiles the very same functions with numba for the fast
+batched and single-state steppers.
+"""
+
+from __future__ import annotations
+
+from types import ModuleType
+from typing import Callable
+
+import numpy as np
+
+from findpath_env.systems import arm, point
+
+
+def _components(a: np.ndarray, n: int, name: str) -> np.ndarray:
+    a = np.asarray(a, dtype=np.float64)
+    if a.ndim == 0 or a.shape[-1] != n:
+        raise ValueError(f"{name} must have shape (..., {n}), got {a.shape}")
+    return np.moveaxis(a, -1, 0)
+
+
+class System:
+    """Array interface over one system module: every method takes ``states`` of shape
+    ``(..., 8)`` in the paper's order and ``params`` of shape ``(P,)`` (one scenario) or
+    ``(..., P)`` (one per state), and returns arrays with the same leading shape."""
+
+    def __init__(self, module: ModuleType):
+        self.module = module
+        self.name: str = module.NAME
+        self.state_names: tuple[str, ...] = module.STATE
+        self.control_names: tuple[str, ...] = module.CONTROLS
+        self.param_names: tuple[str, ...] = module.PARAMS
+        self.barrier_names: tuple[str, ...] = module.BARRIERS
+        self.barrier_labels: dict[str, str] = module.BARRIER_LABELS
+
+    def __repr__(self) -> str:
+        return f"System({self.name!r})"
+
+    def _call(self, fn: Callable, states, params, *extra) -> np.ndarray:
+        s = _components(states, 8, "states")
+        p = _components(params, len(self.param_names), "params")
+        out = fn(s, *extra, p)
+        return np.stack(np.broadcast_arrays(*out), axis=-1)
+
+    def dynamics(self, states, controls, params) -> np.ndarray:
+        """``f(s, u)``, shape ``(..., 8)``; ``controls`` has shape ``(..., 4)``."""
+        u = _components(controls, 4, "controls")
+        return self._call(self.module.dynamics, states, params, u)
+
+    def terms(self, states, params) -> np.ndarray:
+        """``(..., 4 + nb)``: F, G, V0, W0 followed by the antitarget functions."""
+        return self._call(self.module.terms, states, params)
+
+    def barriers(self, states, params) -> np.ndarray:
+        """Antitarget functions ``(..., nb)`` in ``barrier_names`` order (> 0 is admissible)."""
+        return self._call(self.module.barriers, states, params)
+
+    def margins(self, states, params) -> np.ndarray:
+        """Signed geometric margins ``(..., nb)`` outside each antitarget."""
+        return self._call(self.module.margins, states, params)
+
+    def liapunov(self, states, params) -> np.ndarray:
+        """L, shape ``(...)``."""
+        return self._call(lambda s, p: (self.module.liapunov(s, p),), states, params)[..., 0]
+
+    def gradient(self, states, params) -> np.ndarray:
+        """Exact ``dL/ds``, shape ``(..., 8)``."""
+        return self._call(self.module.gradient, states, params)
+
+    def expert_control(self, states, params) -> np.ndarray:
+        """The Liapunov control law, shape ``(..., 4)``."""
+        return self._call(self.module.expert_control, states, params)
+
+    def liapunov_rate(self, states, controls, params) -> np.ndarray:
+        """``dL/dt = grad L . f(s, u)``, shape ``(...)``."""
+        return np.sum(self.gradient(states, params) * self.dynamics(states, controls, params), axis=-1)
+
+    def gripper(self, states, params) -> np.ndarray:
+        """Positions of the two objects / grippers ``(..., 4)``: (P0, P1, Q0, Q1)."""
+        return self._call(self.module.gripper, states, params)
+
+    def target_distance(self, states, params) -> np.ndarray:
+        """Distance of each object / gripper to its own target centre, ``(..., 2)``."""
+        return self._call(self.module.target_distance, states, params)
+
+
+POINT = System(point)
+ARM = System(arm)
+SYSTEMS: dict[str, System] = {"point": POINT, "arm": ARM}
+
+
+def get_system(name: str) -> System:
+    """The system called ``name`` (``"point"`` or ``"arm"``)."""
+    try:
+        return SYSTEMS[name]
+    except KeyError:
+        raise ValueError(f"system must be one of {sorted(SYSTEMS)}, got {name!r}") from None

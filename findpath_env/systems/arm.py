@@ -1,0 +1,299 @@
+r"""Two planar revolute-prismatic robot arms (paper Section 4): dynamics, attraction and antitarget
+functions, Liapunov function, its exact gradient and the Liapunov control law with the paper's
+acceleration saturation.
+
+State ``s = (x1, x2, x3, x4, y1, y2, y3, y4)``: robot 1 has angle ``x1``, angular speed ``x2``,
+extension ``x3`` (gripper distance from its base ``b1``) and its rate ``x4``; robot 2 alike with
+``y`` and base ``b2``. Controls ``(u1, u2, v1, v2)`` are torque and linear force of each robot::
+
+    x1' = x2                      x2' = (u1 - 2 m2 x2 x3 x4) / (m1 r1^2 + m2 x3^2)
+    x3' = x4                      x4' = (u2 + m2 x2^2 x3) / m2          (robot 2: m3, m4, r2)
+
+Gripper ``P = b1 + x3 (cos x1, sin x1)``, ``Q = b2 + y3 (cos y1, sin y1)``. The moving disk of
+robot 2's second link (an antitarget of robot 1) has centre ``C2 = b2 + k2 (cos y1, sin y1)`` with
+``k2 = (y3 + sigma r2)/2`` and radius ``R2 = (y3 - r2)/2 + eps2``; ``sigma = -1`` is the paper's
+printed centre (default), ``sigma = +1`` the geometric centre of the link from ``r2`` to ``y3``.
+
+Attraction and antitargets of robot 1 (robot 2 mirrors them)::
+
+    F  = |P - p1|^2/2,  V0 = F + (x2^2 + x4^2)/2
+    V1 = (|P - p2|^2 - rp2^2)/2     robot 2's target      V4 = (w^2 - x2^2)/2      |x2| < w
+    V2 = (|P - b2|^2 - r2^2)/2      robot 2's base        V5 = (x3 - lo)(hi - x3)/2  lo < x3 < hi
+    V3 = (|P - C2|^2 - R2^2)/2      robot 2's link        V6 = (v^2 - x4^2)/2      |x4| < v
+    L  = V0 + F sum_k b1k/Vk + W0 + G sum_k b2k/Wk
+
+The paper's limits are ``w = v = 1``, ``lo = 1``, ``hi = 2``. Because V4, V6 depend on speeds,
+``dL/dx2 = x2 (1 + b14 F/V4^2)``, and the control law (8)-(11) demands the accelerations::
+
+    x2'* = (-a1x x2 - dL/dx1) / (1 + b14 F/V4^2),   x4'* = (-a1y x4 - dL/dx3) / (1 + b16 F/V6^2)
+
+clipped to ``[-amax, amax]`` (the paper's "trajectory control scheme", ``amax = 1``; ``inf``
+switches it off), realised by ``u1 = (m1 r1^2 + m2 x3^2) x2'* + 2 m2 x2 x3 x4`` and
+``u2 = m2 x4'* - m2 x2^2 x3``. Without saturation ``dL/dt = -a1x x2^2 - a1y x4^2 - ...``.
+
+Calling convention as in :mod:`findpath_env.systems.point`: ``s`` indexable 0..7, ``p`` indexable
+by the ``PARAMS`` positions; floats, arrays or numba all run the same source.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba.extending import register_jitable
+
+NAME = "arm"
+STATE = ("x1", "x2", "x3", "x4", "y1", "y2", "y3", "y4")
+CONTROLS = ("u1", "u2", "v1", "v2")
+PARAMS = (
+    "p1c1", "p1c2", "p2c1", "p2c2", "rp1", "rp2",
+    "b1c1", "b1c2", "b2c1", "b2c2", "r1", "r2", "eps1", "eps2",
+    "m1", "m2", "m3", "m4",
+    "b11", "b12", "b13", "b14", "b15", "b16",
+    "b21", "b22", "b23", "b24", "b25", "b26",
+    "a1x", "a1y", "a2x", "a2y",
+    "link_sign", "accel_limit",
+    "max_angular_speed", "min_extension", "max_extension", "max_linear_speed",
+)
+BARRIERS = ("V1", "V2", "V3", "V4", "V5", "V6", "W1", "W2", "W3", "W4", "W5", "W6")
+BARRIER_LABELS = {
+    "V1": "gripper 1 vs target T2",
+    "V2": "gripper 1 vs base of robot 2",
+    "V3": "gripper 1 vs link disk of robot 2",
+    "V4": "robot 1 angular speed limit",
+    "V5": "robot 1 extension limits",
+    "V6": "robot 1 linear speed limit",
+    "W1": "gripper 2 vs target T1",
+    "W2": "gripper 2 vs base of robot 1",
+    "W3": "gripper 2 vs link disk of robot 1",
+    "W4": "robot 2 angular speed limit",
+    "W5": "robot 2 extension limits",
+    "W6": "robot 2 linear speed limit",
+}
+
+
+@register_jitable
+def dynamics(s, u, p):
+    """Time derivative of the state under torques/forces ``u = (u1, u2, v1, v2)``, system (7)."""
+    x2, x3, x4 = s[1], s[2], s[3]
+    y2, y3, y4 = s[5], s[6], s[7]
+    m1, m2, m3, m4 = p[14], p[15], p[16], p[17]
+    return (
+        x2,
+        (u[0] - 2.0 * m2 * x2 * x3 * x4) / (m1 * p[10] * p[10] + m2 * x3 * x3),
+        x4,
+        (u[1] + m2 * x2 * x2 * x3) / m2,
+        y2,
+        (u[2] - 2.0 * m4 * y2 * y3 * y4) / (m3 * p[11] * p[11] + m4 * y3 * y3),
+        y4,
+        (u[3] + m4 * y2 * y2 * y3) / m4,
+    )
+
+
+@register_jitable
+def _geometry(s, p):
+    """Trig of both angles, grippers P, Q and link-disk centres/radii C1, R1, C2, R2."""
+    c1 = np.cos(s[0])
+    s1 = np.sin(s[0])
+    cy = np.cos(s[4])
+    sy = np.sin(s[4])
+    x3 = s[2]
+    y3 = s[6]
+    P0 = p[6] + x3 * c1
+    P1 = p[7] + x3 * s1
+    Q0 = p[8] + y3 * cy
+    Q1 = p[9] + y3 * sy
+    k1 = 0.5 * (x3 + p[34] * p[10])
+    k2 = 0.5 * (y3 + p[34] * p[11])
+    C10 = p[6] + k1 * c1
+    C11 = p[7] + k1 * s1
+    C20 = p[8] + k2 * cy
+    C21 = p[9] + k2 * sy
+    R1 = 0.5 * (x3 - p[10]) + p[12]
+    R2 = 0.5 * (y3 - p[11]) + p[13]
+    return (c1, s1, cy, sy, P0, P1, Q0, Q1, k1, k2, C10, C11, C20, C21, R1, R2)
+
+
+@register_jitable
+def terms(s, p):
+    """``(F, G, V0, W0, V1, ..., V6, W1, ..., W6)``."""
+    c1, s1, cy, sy, P0, P1, Q0, Q1, k1, k2, C10, C11, C20, C21, R1, R2 = _geometry(s, p)
+    F = 0.5 * ((P0 - p[0]) ** 2 + (P1 - p[1]) ** 2)
+    G = 0.5 * ((Q0 - p[2]) ** 2 + (Q1 - p[3]) ** 2)
+    V0 = F + 0.5 * (s[1] * s[1] + s[3] * s[3])
+    W0 = G + 0.5 * (s[5] * s[5] + s[7] * s[7])
+    V1 = 0.5 * ((P0 - p[2]) ** 2 + (P1 - p[3]) ** 2 - p[5] * p[5])
+    V2 = 0.5 * ((P0 - p[8]) ** 2 + (P1 - p[9]) ** 2 - p[11] * p[11])
+    V3 = 0.5 * ((P0 - C20) ** 2 + (P1 - C21) ** 2 - R2 * R2)
+    W1 = 0.5 * ((Q0 - p[0]) ** 2 + (Q1 - p[1]) ** 2 - p[4] * p[4])
+    W2 = 0.5 * ((Q0 - p[6]) ** 2 + (Q1 - p[7]) ** 2 - p[10] * p[10])
+    W3 = 0.5 * ((Q0 - C10) ** 2 + (Q1 - C11) ** 2 - R1 * R1)
+    w2, lo, hi, v2 = p[36] * p[36], p[37], p[38], p[39] * p[39]
+    V4 = 0.5 * (w2 - s[1] * s[1])
+    V5 = 0.5 * (s[2] - lo) * (hi - s[2])
+    V6 = 0.5 * (v2 - s[3] * s[3])
+    W4 = 0.5 * (w2 - s[5] * s[5])
+    W5 = 0.5 * (s[6] - lo) * (hi - s[6])
+    W6 = 0.5 * (v2 - s[7] * s[7])
+    return (F, G, V0, W0, V1, V2, V3, V4, V5, V6, W1, W2, W3, W4, W5, W6)
+
+
+@register_jitable
+def barriers(s, p):
+    """``(V1..V6, W1..W6)``; the state is admissible where all are positive."""
+    t = terms(s, p)
+    return (t[4], t[5], t[6], t[7], t[8], t[9], t[10], t[11], t[12], t[13], t[14], t[15])
+
+
+@register_jitable
+def margins(s, p):
+    """Signed margins outside each antitarget in ``BARRIERS`` order: metres for the disks and
+    extension limits, rad/s and m/s for the speed limits."""
+    c1, s1, cy, sy, P0, P1, Q0, Q1, k1, k2, C10, C11, C20, C21, R1, R2 = _geometry(s, p)
+    return (
+        ((P0 - p[2]) ** 2 + (P1 - p[3]) ** 2) ** 0.5 - p[5],
+        ((P0 - p[8]) ** 2 + (P1 - p[9]) ** 2) ** 0.5 - p[11],
+        ((P0 - C20) ** 2 + (P1 - C21) ** 2) ** 0.5 - R2,
+        p[36] - np.abs(s[1]),
+        np.minimum(s[2] - p[37], p[38] - s[2]),
+        p[39] - np.abs(s[3]),
+        ((Q0 - p[0]) ** 2 + (Q1 - p[1]) ** 2) ** 0.5 - p[4],
+        ((Q0 - p[6]) ** 2 + (Q1 - p[7]) ** 2) ** 0.5 - p[10],
+        ((Q0 - C10) ** 2 + (Q1 - C11) ** 2) ** 0.5 - R1,
+        p[36] - np.abs(s[5]),
+        np.minimum(s[6] - p[37], p[38] - s[6]),
+        p[39] - np.abs(s[7]),
+    )
+
+
+@register_jitable
+def liapunov(s, p):
+    """The Liapunov function L."""
+    t = terms(s, p)
+    F, G = t[0], t[1]
+    SV = p[18] / t[4] + p[19] / t[5] + p[20] / t[6] + p[21] / t[7] + p[22] / t[8] + p[23] / t[9]
+    SW = p[24] / t[10] + p[25] / t[11] + p[26] / t[12] + p[27] / t[13] + p[28] / t[14] + p[29] / t[15]
+    return t[2] + F * SV + t[3] + G * SW
+
+
+@register_jitable
+def _partials(s, p):
+    """Gradient of L (8 components) and the speed-barrier factors ``1 + b14 F/V4^2``,
+    ``1 + b16 F/V6^2``, ``1 + b24 G/W4^2``, ``1 + b26 G/W6^2`` that scale the accelerations."""
+    c1, s1, cy, sy, P0, P1, Q0, Q1, k1, k2, C10, C11, C20, C21, R1, R2 = _geometry(s, p)
+    t = terms(s, p)
+    F, G = t[0], t[1]
+    V1, V2, V3, V4, V5, V6 = t[4], t[5], t[6], t[7], t[8], t[9]
+    W1, W2, W3, W4, W5, W6 = t[10], t[11], t[12], t[13], t[14], t[15]
+    x3, y3 = s[2], s[6]
+    SV = 1.0 + p[18] / V1 + p[19] / V2 + p[20] / V3 + p[21] / V4 + p[22] / V5 + p[23] / V6
+    SW = 1.0 + p[24] / W1 + p[25] / W2 + p[26] / W3 + p[27] / W4 + p[28] / W5 + p[29] / W6
+    # A_k = beta_k F / V_k^2: the weight of dV_k in dL (it enters with a minus sign)
+    AV1 = p[18] * F / (V1 * V1)
+    AV2 = p[19] * F / (V2 * V2)
+    AV3 = p[20] * F / (V3 * V3)
+    AV4 = p[21] * F / (V4 * V4)
+    AV5 = p[22] * F / (V5 * V5)
+    AV6 = p[23] * F / (V6 * V6)
+    AW1 = p[24] * G / (W1 * W1)
+    AW2 = p[25] * G / (W2 * W2)
+    AW3 = p[26] * G / (W3 * W3)
+    AW4 = p[27] * G / (W4 * W4)
+    AW5 = p[28] * G / (W5 * W5)
+    AW6 = p[29] * G / (W6 * W6)
+    # difference vectors from the gripper to each attracting / repelling centre
+    e0, e1 = P0 - p[0], P1 - p[1]
+    d10, d11 = P0 - p[2], P1 - p[3]
+    d20, d21 = P0 - p[8], P1 - p[9]
+    d30, d31 = P0 - C20, P1 - C21
+    f0, f1 = Q0 - p[2], Q1 - p[3]
+    q10, q11 = Q0 - p[0], Q1 - p[1]
+    q20, q21 = Q0 - p[6], Q1 - p[7]
+    q30, q31 = Q0 - C10, Q1 - C11
+    # dP/dx1 = x3 (-sin, cos): v . dP/dx1 = x3 (v1 cos - v0 sin); dP/dx3 = (cos, sin)
+    gx1 = x3 * (
+        SV * (e1 * c1 - e0 * s1)
+        - AV1 * (d11 * c1 - d10 * s1)
+        - AV2 * (d21 * c1 - d20 * s1)
+        - AV3 * (d31 * c1 - d30 * s1)
+    ) + AW3 * k1 * (q31 * c1 - q30 * s1)
+    gx3 = (
+        SV * (e0 * c1 + e1 * s1)
+        - AV1 * (d10 * c1 + d11 * s1)
+        - AV2 * (d20 * c1 + d21 * s1)
+        - AV3 * (d30 * c1 + d31 * s1)
+        - AV5 * (0.5 * (p[37] + p[38]) - x3)
+        + AW3 * 0.5 * (q30 * c1 + q31 * s1 + R1)
+    )
+    gy1 = y3 * (
+        SW * (f1 * cy - f0 * sy)
+        - AW1 * (q11 * cy - q10 * sy)
+        - AW2 * (q21 * cy - q20 * sy)
+        - AW3 * (q31 * cy - q30 * sy)
+    ) + AV3 * k2 * (d31 * cy - d30 * sy)
+    gy3 = (
+        SW * (f0 * cy + f1 * sy)
+        - AW1 * (q10 * cy + q11 * sy)
+        - AW2 * (q20 * cy + q21 * sy)
+        - AW3 * (q30 * cy + q31 * sy)
+        - AW5 * (0.5 * (p[37] + p[38]) - y3)
+        + AV3 * 0.5 * (d30 * cy + d31 * sy + R2)
+    )
+    kx2 = 1.0 + AV4
+    kx4 = 1.0 + AV6
+    ky2 = 1.0 + AW4
+    ky4 = 1.0 + AW6
+    grad = (gx1, s[1] * kx2, gx3, s[3] * kx4, gy1, s[5] * ky2, gy3, s[7] * ky4)
+    return grad, (kx2, kx4, ky2, ky4)
+
+
+@register_jitable
+def gradient(s, p):
+    """Exact gradient ``dL/ds`` (8 components) by the chain rule."""
+    grad, k = _partials(s, p)
+    return grad
+
+
+@register_jitable
+def demanded_acceleration(s, p):
+    """Accelerations ``(x2', x4', y2', y4')`` the control law asks for, before saturation."""
+    g, k = _partials(s, p)
+    return (
+        (-p[30] * s[1] - g[0]) / k[0],
+        (-p[31] * s[3] - g[2]) / k[1],
+        (-p[32] * s[5] - g[4]) / k[2],
+        (-p[33] * s[7] - g[6]) / k[3],
+    )
+
+
+@register_jitable
+def expert_control(s, p):
+    """The control law (8)-(11) with the accelerations clipped to ``[-accel_limit, accel_limit]``:
+    ``(u1, u2, v1, v2)``."""
+    a = demanded_acceleration(s, p)
+    lim = p[35]
+    a0 = np.minimum(np.maximum(a[0], -lim), lim)
+    a1 = np.minimum(np.maximum(a[1], -lim), lim)
+    a2 = np.minimum(np.maximum(a[2], -lim), lim)
+    a3 = np.minimum(np.maximum(a[3], -lim), lim)
+    x2, x3, x4 = s[1], s[2], s[3]
+    y2, y3, y4 = s[5], s[6], s[7]
+    m1, m2, m3, m4 = p[14], p[15], p[16], p[17]
+    return (
+        (m1 * p[10] * p[10] + m2 * x3 * x3) * a0 + 2.0 * m2 * x2 * x3 * x4,
+        m2 * a1 - m2 * x2 * x2 * x3,
+        (m3 * p[11] * p[11] + m4 * y3 * y3) * a2 + 2.0 * m4 * y2 * y3 * y4,
+        m4 * a3 - m4 * y2 * y2 * y3,
+    )
+
+
+@register_jitable
+def gripper(s, p):
+    """Gripper positions ``(P0, P1, Q0, Q1)``."""
+    c1, s1, cy, sy, P0, P1, Q0, Q1, k1, k2, C10, C11, C20, C21, R1, R2 = _geometry(s, p)
+    return (P0, P1, Q0, Q1)
+
+
+@register_jitable
+def target_distance(s, p):
+    """Distances of gripper 1 to p1 and of gripper 2 to p2."""
+    P0, P1, Q0, Q1 = gripper(s, p)
+    return (((P0 - p[0]) ** 2 + (P1 - p[1]) ** 2) ** 0.5, ((Q0 - p[2]) ** 2 + (Q1 - p[3]) ** 2) ** 0.5)
