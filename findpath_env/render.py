@@ -1,0 +1,325 @@
+"""Drawing of both systems with matplotlib (Agg): one routine for everything.
+
+* :func:`draw_scene` draws targets, antitargets, the objects / arms and their trails on a given
+  ``Axes`` — used by the paper-reproduction figures (``findpath reproduce``);
+* :func:`render_frame` renders one RGB frame ``(H, W, 3)`` uint8 for the environments'
+  ``rgb_array`` mode, reusing one cached figure and canvas per frame size;
+* :func:`scene_figure` (a titled :func:`draw_scene` figure) and :func:`series_figure` (stacked
+  time-series :class:`Panel` s) build the report figures.
+
+Colours: object / robot 1 is blue, 2 is orange; everything is drawn in its owner's colour. The
+antitargets of one object are the other's things: its target (filled disk), its avoidance disk
+(points, dashed), its base disk (arms, hatched) and its moving link disk (arms, dashed). Pure NumPy + matplotlib; nothing here imports the agents or torch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")  # noqa: E402  (headless, before pyplot is touched anywhere)
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
+
+from findpath_env.systems import System, get_system
+
+#: colour of object / robot 1 and 2
+COLOURS = ("tab:blue", "tab:orange")
+_BASE_GREY = "0.55"
+
+
+def _param(system: System, params: np.ndarray, name: str) -> float:
+    """One named entry of a ``(P,)`` parameter vector."""
+    return float(params[system.param_names.index(name)])
+
+
+def _pair(system: System, params: np.ndarray, a: str, b: str) -> np.ndarray:
+    """The point ``(params[a], params[b])`` as a ``(2,)`` array."""
+    return np.array([_param(system, params, a), _param(system, params, b)])
+
+
+def positions(system_name: str, params: np.ndarray, states: np.ndarray) -> np.ndarray:
+    """Object / gripper positions ``(T, 2, 2)``: ``[t, k]`` is object ``k``'s ``(x, y)``."""
+    system = get_system(system_name)
+    g = system.gripper(np.asarray(states, dtype=np.float64).reshape(-1, 8), params)
+    return g.reshape(-1, 2, 2)
+
+
+def bases(system_name: str, params: np.ndarray) -> np.ndarray | None:
+    """Arm base centres ``(2, 2)`` (``None`` for the point masses)."""
+    if system_name != "arm":
+        return None
+    system = get_system(system_name)
+    return np.stack([_pair(system, params, "b1c1", "b1c2"), _pair(system, params, "b2c1", "b2c2")])
+
+
+def link_disks(params: np.ndarray, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The arms' moving link disks (the antitargets V3/W3): centres ``(T, 2, 2)`` and radii
+    ``(T, 2)``. The centre honours ``link_sign`` (``-1`` the paper's ``(x3 - r)/2``, ``+1`` the
+    real link's ``(x3 + r)/2``); the radius is ``(x3 - r)/2 + eps``."""
+    system = get_system("arm")
+    s = np.asarray(states, dtype=np.float64).reshape(-1, 8)
+    base = bases("arm", params)
+    sign = _param(system, params, "link_sign")
+    centres, radii = np.empty((len(s), 2, 2)), np.empty((len(s), 2))
+    for k, (ia, ie, r, eps) in enumerate(((0, 2, "r1", "eps1"), (4, 6, "r2", "eps2"))):
+        rk, ek = _param(system, params, r), _param(system, params, eps)
+        ext = 0.5 * (s[:, ie] + sign * rk)
+        direction = np.stack([np.cos(s[:, ia]), np.sin(s[:, ia])], axis=-1)
+        centres[:, k] = base[k] + ext[:, None] * direction
+        radii[:, k] = 0.5 * (s[:, ie] - rk) + ek
+    return centres, radii
+
+
+def scene_limits(system_name: str, params: np.ndarray, states: np.ndarray, pad: float = 0.08,
+                 aspect: float | None = None,
+                 workspace: bool = False) -> tuple[float, float, float, float]:
+    """``(xmin, xmax, ymin, ymax)`` of a view holding the targets, the arms' base disks and the
+    paths of ``states (T, 8)``, widened to width/height ``aspect`` if given (else tight). With
+    ``workspace`` the arms' whole workspace (bases +- max extension) replaces the paths, so the
+    view does not move from frame to frame."""
+    system = get_system(system_name)
+    p = np.asarray(params, dtype=np.float64)
+    boxes = [np.stack([_pair(system, p, f"p{k}c1", f"p{k}c2"), np.full(2, _param(system, p, f"rp{k}"))])
+             for k in (1, 2)]
+    if system_name == "arm":
+        reach = "max_extension" if workspace else None
+        for k, b in enumerate(bases(system_name, p)):
+            boxes.append(np.stack([b, np.full(2, _param(system, p, reach or f"r{k + 1}"))]))
+    if not (workspace and system_name == "arm"):
+        xy = positions(system_name, p, states).reshape(-1, 2)
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        boxes += [np.stack([q, np.zeros(2)]) for q in (xy.min(0), xy.max(0))] if len(xy) else []
+    lo = np.min([c - r for c, r in boxes], axis=0)
+    hi = np.max([c + r for c, r in boxes], axis=0)
+    centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * (1.0 + pad)
+    if aspect is not None:
+        half = np.maximum(half, [half[1] * aspect, half[0] / aspect])
+    return centre[0] - half[0], centre[0] + half[0], centre[1] - half[1], centre[1] + half[1]
+
+
+def _default_instants(n: int, count: int) -> np.ndarray:
+    """``count`` sample indices spread evenly over ``[0, n)`` including both ends."""
+    return np.unique(np.linspace(0, n - 1, max(count, 1)).round().astype(int))
+
+
+def _draw_targets(ax: Axes, system: System, params: np.ndarray, labels: bool) -> None:
+    """Target disks T1 (blue) and T2 (orange); each is also the other's antitarget."""
+    for k in range(2):
+        centre = _pair(system, params, f"p{k + 1}c1", f"p{k + 1}c2")
+        r = _param(system, params, f"rp{k + 1}")
+        ax.add_patch(Circle(centre, r, facecolor=COLOURS[k], alpha=0.18, edgecolor=COLOURS[k],
+                            lw=1.5, label=f"target T{k + 1}" if labels else None, zorder=1))
+        ax.plot(*centre, marker="+", color=COLOURS[k], ms=8, zorder=2)
+
+
+def _draw_bases(ax: Axes, system: System, params: np.ndarray, labels: bool) -> None:
+    """Base disks (link 1, radius r): an antitarget of the other robot's gripper."""
+    for k, centre in enumerate(bases("arm", params)):
+        r = _param(system, params, f"r{k + 1}")
+        ax.add_patch(Circle(centre, r, facecolor="none", edgecolor=COLOURS[k], hatch="//",
+                            lw=1.0, alpha=0.45, zorder=1,
+                            label=f"base disk {k + 1} (antitarget of {2 - k})" if labels else None))
+        ax.plot(*centre, marker="s", color=_BASE_GREY, ms=6, zorder=4)
+
+
+def _draw_moving_disks(ax: Axes, centres: np.ndarray, radii: np.ndarray, label: str | None,
+                       alpha: float) -> None:
+    """Dashed moving antitarget disks: ``centres (I, 2, 2)``, ``radii (I, 2)``."""
+    for i in range(len(centres)):
+        for k in range(2):
+            ax.add_patch(Circle(centres[i, k], radii[i, k], facecolor="none", edgecolor=COLOURS[k],
+                                ls="--", lw=0.8, alpha=alpha, zorder=2,
+                                label=label.format(k=k + 1, o=2 - k) if label and i == 0 else None))
+
+
+def _draw_arms(ax: Axes, base: np.ndarray, grip: np.ndarray, alphas: np.ndarray,
+               labels: bool) -> None:
+    """Base-to-gripper segments at the drawn instants: ``grip (I, 2, 2)``, ``alphas (I,)``."""
+    for i in range(len(grip)):
+        for k in range(2):
+            seg = np.stack([base[k], grip[i, k]])
+            ax.plot(seg[:, 0], seg[:, 1], color=COLOURS[k], lw=2.2, alpha=alphas[i],
+                    solid_capstyle="round", zorder=5,
+                    label=f"arm {k + 1}" if labels and i == len(grip) - 1 else None)
+
+
+def _annotate_times(ax: Axes, xy: np.ndarray, times: np.ndarray, spacing: float) -> None:
+    """Label the drawn instants ``xy (I, 2, 2)`` with ``times (I,)``, skipping a label closer
+    than ``spacing`` to an earlier one of the same object (the objects rest at the end)."""
+    for k in range(2):
+        placed: list[np.ndarray] = []
+        for point, t in zip(xy[:, k], times):
+            if all(np.linalg.norm(point - q) >= spacing for q in placed):
+                ax.annotate(f"t={t:.3g}", point, textcoords="offset points", xytext=(4, 4),
+                            fontsize=7, color=COLOURS[k], zorder=7)
+                placed.append(point)
+
+
+def draw_scene(ax: Axes, system_name: str, params: np.ndarray, states: np.ndarray, *,
+               instants: Sequence[int] | None = None, trail: bool = True, labels: bool = True,
+               times: np.ndarray | None = None, annotate: bool = False,
+               limits: tuple[float, float, float, float] | None = None) -> None:
+    """Draw one scene on ``ax``.
+
+    ``params`` is the ``(P,)`` parameter vector of ``system_name``; ``states`` ``(T, 8)`` the
+    trajectory. ``instants`` are sample indices at which the objects (points: a dot and the
+    avoidance disk; arms: base-to-gripper segments and link disks) are drawn, earlier ones
+    fainter; by default the last sample (points) or 6 evenly spread samples (arms). ``trail``
+    draws the paths of the objects / grippers. ``times`` ``(T,)`` with ``annotate`` labels the
+    instants with their time. ``limits`` fixes the view (default :func:`scene_limits`).
+    """
+    system = get_system(system_name)
+    p = np.asarray(params, dtype=np.float64)
+    s = np.asarray(states, dtype=np.float64).reshape(-1, 8)
+    arm = system_name == "arm"
+    if instants is None:
+        instants = _default_instants(len(s), 6) if arm else np.array([len(s) - 1])
+    idx = np.asarray(instants, dtype=int)
+    alphas = np.linspace(0.35, 1.0, len(idx)) if len(idx) > 1 else np.ones(1)
+    xy = positions(system_name, p, s)
+    _draw_targets(ax, system, p, labels)
+    if arm:
+        _draw_bases(ax, system, p, labels)
+        centres, radii = link_disks(p, s[idx])
+        _draw_moving_disks(ax, centres, radii, "link disk {k} (antitarget of {o})" if labels else None, 0.5)
+        _draw_arms(ax, bases("arm", p), xy[idx], alphas, labels)
+    else:
+        rap = np.array([_param(system, p, "rap1"), _param(system, p, "rap2")])
+        _draw_moving_disks(ax, xy[idx], np.broadcast_to(rap, (len(idx), 2)),
+                           "avoidance disk {k} (antitarget of {o})" if labels else None, 0.6)
+    if trail:
+        for k in range(2):
+            ax.plot(xy[:, k, 0], xy[:, k, 1], color=COLOURS[k], lw=1.2, zorder=3,
+                    label=("gripper" if arm else "object") + f" {k + 1} path" if labels else None)
+    for j, i in enumerate(idx):
+        for k in range(2):
+            ax.plot(*xy[i, k], "o", color=COLOURS[k], ms=5, alpha=alphas[j], zorder=6,
+                    mec="k", mew=0.5)
+    x0, x1, y0, y1 = limits if limits is not None else scene_limits(system_name, p, s)
+    if annotate and times is not None:
+        _annotate_times(ax, xy[idx], times[idx], 0.04 * max(x1 - x0, y1 - y0))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+
+
+# ---------------------------------------------------------------------------- env frames
+_FRAME_DPI = 100
+_FIGURES: dict[tuple[int, int], tuple[Figure, FigureCanvasAgg, Axes]] = {}
+
+
+def _frame_figure(size: tuple[int, int]) -> tuple[Figure, FigureCanvasAgg, Axes]:
+    """The cached figure, canvas and (frameless, full-size) axes for a ``(W, H)`` pixel size."""
+    key = (int(size[0]), int(size[1]))
+    if key[0] <= 0 or key[1] <= 0:
+        raise ValueError(f"size must be two positive pixel counts (W, H), got {size!r}")
+    if key not in _FIGURES:
+        fig = Figure(figsize=(key[0] / _FRAME_DPI, key[1] / _FRAME_DPI), dpi=_FRAME_DPI)
+        canvas = FigureCanvasAgg(fig)
+        ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+        _FIGURES[key] = (fig, canvas, ax)
+    return _FIGURES[key]
+
+
+def render_frame(system_name: str, params: np.ndarray, trail: np.ndarray,
+                 size: tuple[int, int] = (600, 600)) -> np.ndarray:
+    """One RGB frame ``(H, W, 3)`` uint8 of the scene: targets, antitargets, the current
+    objects / arms (the last row of ``trail``) and the paths so far.
+
+    ``params`` is the ``(P,)`` parameter vector, ``trail`` the ``(T, 8)`` states visited
+    (``T >= 1``). Reuses one cached figure per ``size = (W, H)``.
+    """
+    s = np.asarray(trail, dtype=np.float64).reshape(-1, 8)
+    if len(s) == 0:
+        raise ValueError("trail must hold at least one state, got shape (0, 8)")
+    fig, canvas, ax = _frame_figure(size)
+    ax.clear()
+    ax.set_axis_off()
+    limits = scene_limits(system_name, params, s, aspect=size[0] / size[1], workspace=True)
+    draw_scene(ax, system_name, params, s, instants=[len(s) - 1], trail=len(s) > 1,
+               labels=False, limits=limits)
+    canvas.draw()
+    rgba = np.asarray(canvas.buffer_rgba())
+    return np.ascontiguousarray(rgba[..., :3])
+
+
+# ---------------------------------------------------------------------------- report figures
+@dataclass(frozen=True)
+class Panel:
+    """One axes of a time-series figure: ``series`` are ``(label, values (T,), colour,
+    linestyle)``; ``shade`` ``(T,)`` bool marks intervals to highlight (labelled
+    ``shade_label``); ``zero`` draws the line y = 0."""
+
+    ylabel: str
+    series: Sequence[tuple[str, np.ndarray, str, str]]
+    yscale: str = "linear"
+    zero: bool = False
+    shade: np.ndarray | None = None
+    shade_label: str = ""
+
+
+def _shade(ax: Axes, times: np.ndarray, mask: np.ndarray, label: str) -> None:
+    """Shade the time intervals where ``mask`` is true."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    for j, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
+        ax.axvspan(times[a], times[min(b, len(times) - 1)], color="tab:red", alpha=0.15, lw=0,
+                   label=label if j == 0 else None)
+
+
+def series_figure(times: np.ndarray, panels: Sequence[Panel], title: str,
+                  figsize: tuple[float, float] = (8.0, 6.0)) -> Figure:
+    """Stacked time-series panels over a shared time axis ``times (T,)``."""
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, panel in zip(axes, panels):
+        for label, values, colour, ls in panel.series:
+            ax.plot(times[: len(values)], values, color=colour, ls=ls, lw=1.3, label=label)
+        if panel.zero:
+            ax.axhline(0.0, color="0.3", lw=0.7)
+        if panel.shade is not None and panel.shade.any():
+            _shade(ax, times, panel.shade, panel.shade_label)
+        ax.set_yscale(panel.yscale)
+        ax.set_ylabel(panel.ylabel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="best")
+    axes[-1].set_xlabel("time t")
+    fig.suptitle(title)
+    fig.get_layout_engine().set(rect=(0, 0.055, 1, 0.945))
+    return fig
+
+
+def scene_figure(system_name: str, params: np.ndarray, states: np.ndarray, times: np.ndarray,
+                 title: str, *, instants: Sequence[int] | None = None, width: float = 9.0,
+                 xlabel: str = "z1", ylabel: str = "z3",
+                 extra: Callable[[Axes], None] | None = None,
+                 limits: tuple[float, float, float, float] | None = None) -> Figure:
+    """A titled figure of :func:`draw_scene` (equal aspect, labelled axes, legend below), the
+    instants annotated with their times; its height follows the scene's aspect ratio.
+    ``extra(ax)`` may draw more (labelled) artists before the legend is made; ``limits``
+    overrides the view of :func:`scene_limits`."""
+    limits = scene_limits(system_name, params, states) if limits is None else limits
+    ratio = (limits[3] - limits[2]) / (limits[1] - limits[0])
+    fig = Figure(figsize=(width, float(np.clip(0.8 * width * ratio, 3.0, 8.0)) + 1.8),
+                 layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    draw_scene(ax, system_name, params, states, instants=instants, times=times, annotate=True,
+               limits=limits)
+    if extra is not None:
+        extra(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    fig.suptitle(title)
+    ax.grid(alpha=0.25)
+    fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=8,
+               frameon=False)
+    fig.get_layout_engine().set(rect=(0, 0.055, 1, 0.945))
+    return fig
