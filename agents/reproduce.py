@@ -13,13 +13,8 @@ Writes to ``--out`` (default ``results/paper/``), each file atomically:
 from __future__ import annotations
 
 import argparse
-import datetime as _dt
 import json
 import math
-import os
-import platform
-import subprocess
-import tempfile
 import time
 from dataclasses import dataclass
 from functools import cached_property
@@ -30,7 +25,7 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from findpath_env import geometry
+from findpath_env import geometry, records
 from findpath_env.integrate import get_stepper
 from findpath_env.render import Panel, scene_figure, scene_limits, series_figure
 from findpath_env.scenario import PAPER_EXAMPLES, Scenario, ScenarioError, load_scenario
@@ -325,52 +320,9 @@ def finding_domain(summaries: dict[str, dict[str, Any]]) -> dict[str, Any]:
 
 
 # ============================================================================ provenance
-def _git(*args: str) -> str | None:
-    """Output of ``git args`` in the repository holding this file (``None`` without git)."""
-    try:
-        done = subprocess.run(["git", *args], capture_output=True, text=True, timeout=10,
-                              cwd=Path(__file__).resolve().parents[1])
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return done.stdout.strip() if done.returncode == 0 else None
-
-
 def provenance(out: Path) -> dict[str, str]:
-    """Command, commit (``+uncommitted`` when code or configs differ from it, new files
-    included), machine and date of this run."""
-    sha = _git("rev-parse", "--short", "HEAD")
-    if sha is None:
-        sha = "unknown (no git)"
-    elif _git("status", "--porcelain", "--", "agents", "findpath_env", "configs"):
-        sha += "+uncommitted"
-    machine = f"{platform.platform()}, {platform.machine()}, {os.cpu_count()} CPUs, " \
-              f"Python {platform.python_version()}"
-    return {"command": f"findpath reproduce --out {out}", "commit": sha, "machine": machine,
-            "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
-
-
-def footer(prov: dict[str, str]) -> str:
-    """One-line figure footer."""
-    return f"{prov['command']} | commit {prov['commit']} | {prov['machine']} | {prov['date']}"
-
-
-# ============================================================================ files
-def write_atomic(path: Path, write: Callable[[str], None]) -> None:
-    """Call ``write(tmp_path)`` on a temporary file next to ``path``, then ``os.replace``."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; results are shared files
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def write_text(path: Path, text: str) -> None:
-    write_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    """Command, commit (``+uncommitted`` when code or configs differ from it), machine, date."""
+    return records.provenance(f"findpath reproduce --out {out}")
 
 
 # ============================================================================ figures
@@ -648,8 +600,8 @@ def write_figures(rep: Reproduction, out: Path, prov: dict[str, str],
     """Every figure of ``FIGURES``, with the provenance footer, atomically as PNG."""
     for name, draw in FIGURES.items():
         fig = draw(rep)
-        fig.text(0.5, 0.005, footer(prov), ha="center", va="bottom", fontsize=6, color="0.4")
-        write_atomic(out / name, lambda tmp, f=fig: f.savefig(tmp, dpi=120, format="png"))
+        fig.text(0.5, 0.005, records.footer(prov), ha="center", va="bottom", fontsize=6, color="0.4")
+        records.atomic_write_with(out / name, lambda tmp, f=fig: f.savefig(tmp, dpi=120, format="png"))
         step(name)
 
 
@@ -672,9 +624,9 @@ def run(args: argparse.Namespace) -> int:
         start = time.perf_counter()
         write_figures(rep, out, prov, step)
         timing["figures_s"] = round(time.perf_counter() - start, 4)
-        write_text(out / "reproduction.json", json.dumps(data, indent=2) + "\n")
-        write_text(out / "reproduction.md", markdown(data))
-        write_text(out / "README_SNIPPET.md", readme_snippet(data, out))
+        records.atomic_write(out / "reproduction.json", json.dumps(data, indent=2) + "\n")
+        records.atomic_write(out / "reproduction.md", markdown(data))
+        records.atomic_write(out / "README_SNIPPET.md", readme_snippet(data, out))
         step("reports")
     finally:
         bar.close()

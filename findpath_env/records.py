@@ -1,8 +1,9 @@
 """Provenance of results (command, commit, machine, date) and atomic writes.
 
-Everything written to ``results/`` says what produced it (:func:`provenance`) and is written
-through a temporary file and a rename (:func:`atomic_write`, :func:`atomic_write_bytes`), so an
-interrupted run never leaves a half-written file."""
+Everything written to ``results/`` says what produced it (:func:`provenance`, :func:`footer`) and
+is written through a temporary file in the same directory and a rename (:func:`atomic_write_with`
+and its text / bytes forms), so an interrupted run never leaves a half-written file.
+"""
 
 from __future__ import annotations
 
@@ -12,17 +13,28 @@ import platform
 import subprocess
 import tempfile
 from pathlib import Path
+from typing import Callable
+
+_REPO = Path(__file__).resolve().parents[1]
 
 
-def _commit() -> str:
+def _git(*args: str) -> str | None:
+    """Output of ``git args`` in the repository holding this package (``None`` without git)."""
     try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                             check=True, cwd=os.getcwd())
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, cwd=os.getcwd()).stdout
-        return out.stdout.strip() + ("+dirty" if dirty.strip() else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
+        done = subprocess.run(["git", *args], capture_output=True, text=True, timeout=10, cwd=_REPO)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout.strip() if done.returncode == 0 else None
+
+
+def git_commit() -> str:
+    """Short commit hash, with ``+uncommitted`` when code or configs differ from it."""
+    sha = _git("rev-parse", "--short", "HEAD")
+    if sha is None:
+        return "unknown (no git)"
+    if _git("status", "--porcelain", "--", "agents", "findpath_env", "configs", "benchmarks"):
+        sha += "+uncommitted"
+    return sha
 
 
 def _cpu() -> str:
@@ -35,35 +47,51 @@ def _cpu() -> str:
     return platform.processor() or "unknown CPU"
 
 
+def machine() -> str:
+    """CPU model, core count, OS and Python version of this machine."""
+    return (f"{_cpu()}, {os.cpu_count()} cores, {platform.system()} {platform.machine()}, "
+            f"Python {platform.python_version()}")
+
+
 def provenance(command: str) -> dict[str, str]:
-    """What produced a result: command, commit, machine, Python/NumPy versions, date."""
+    """What produced a result: ``command``, ``commit``, ``machine``, ``date`` and a one-line
+    ``markdown`` summary of them."""
     import numpy
 
     info = {
-        "command": command, "commit": _commit(),
-        "machine": f"{_cpu()}, {os.cpu_count()} cores, {platform.system()} {platform.machine()}",
-        "python": platform.python_version(), "numpy": numpy.__version__,
+        "command": command, "commit": git_commit(), "machine": machine(),
+        "numpy": numpy.__version__,
         "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
     }
-    info["markdown"] = (f"Command: `{command}` · commit `{info['commit']}` · {info['machine']} · "
-                        f"Python {info['python']}, NumPy {info['numpy']} · {info['date']}")
+    info["markdown"] = (f"Command: `{command}` · commit `{info['commit']}` · {info['machine']}, "
+                        f"NumPy {info['numpy']} · {info['date']}")
     return info
 
 
-def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same directory and a rename."""
+def footer(prov: dict[str, str]) -> str:
+    """One-line figure footer naming command, commit, machine and date."""
+    return f"{prov['command']} | commit {prov['commit']} | {prov['machine']} | {prov['date']}"
+
+
+def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None]) -> None:
+    """Call ``write(tmp_path)`` on a temporary file next to ``path``, then rename it to ``path``
+    (``os.replace`` is atomic on one file system). The temporary file is removed on failure."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix or ".tmp")
+    os.close(fd)
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+        write(tmp)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; results are shared files
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically."""
+    atomic_write_with(path, lambda tmp: Path(tmp).write_bytes(data))
 
 
 def atomic_write(path: str | os.PathLike, text: str) -> None:
