@@ -33,14 +33,26 @@ def _axpy(s, h, k):
     )
 
 
+def jitable_as(system: str):
+    """``register_jitable`` under a per-system name. Kernels built by one factory for both systems
+    would otherwise share their helpers' names, which numba uses to tell inlined helpers (and
+    on-disk cache entries) apart."""
+    def decorate(fn):
+        fn.__name__ = f"{system}_{fn.__name__}"
+        fn.__qualname__ = f"{system}_{fn.__qualname__}"
+        return register_jitable(fn)
+    return decorate
+
+
 def _compile(mod: ModuleType) -> SimpleNamespace:
     """The RK4 stage functions of one system module and their numba kernels. The system's maths
     enter as closure constants, so numba inlines them and caches each system's kernels."""
     expert_control, dynamics = mod.expert_control, mod.dynamics
     liapunov, gradient, barriers = mod.liapunov, mod.gradient, mod.barriers
     margins, target_distance = mod.margins, mod.target_distance
+    tag = mod.NAME
 
-    @register_jitable
+    @jitable_as(tag)
     def stage_control(s, p, r, w, lo, hi):
         """``clip(w * expert(s) + r, lo, hi)``; the expert is not evaluated when ``w == 0``."""
         if w != 0.0:
@@ -55,7 +67,7 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
             np.minimum(np.maximum(u[3], lo[3]), hi[3]),
         )
 
-    @register_jitable
+    @jitable_as(tag)
     def rk4(s, p, r, w, lo, hi, h):
         """One RK4 step from the state tuple ``s``; returns the new state and the control
         applied in the first stage (the control 'at' the start of the step)."""
@@ -214,6 +226,12 @@ class Stepper:
 
 
 _KERNELS: dict[str, SimpleNamespace] = {name: _compile(s.module) for name, s in SYSTEMS.items()}
+
+
+def kernels(system: System | str) -> SimpleNamespace:
+    """The compiled pieces of a system: ``rk4`` (the jitable one-step function on state tuples,
+    for other kernels to inline), ``rk4_batch``, ``rk4_single``, ``simulate``, ``evaluate``."""
+    return _KERNELS[system if isinstance(system, str) else system.name]
 
 
 def rk4_step_numpy(system: System, states, params, residual=_ZERO4, expert_weight=1.0,

@@ -1,0 +1,11 @@
+"""Gymnasium environments of both systems and their native vector versions.
+
+``FindPath2Point-v0`` (:class:`FindPath2PointEnv`), ``FindPath2Arm-v0`` (:class:`FindPath2ArmEnv`),
+vectorised by :class:`~findpath_env.envs.vector.FindPathVectorEnv`; all of them step through the
+task kernels of :mod:`findpath_env.envs.task`.
+"""
+
+from findpath_env.envs.arm import FindPath2ArmEnv
+from findpath_env.envs.point import FindPath2PointEnv
+
+__all__ = ["FindPath2ArmEnv", "FindPath2PointEnv"]

@@ -1,0 +1,89 @@
+"""The paper's Liapunov control law as a Stable-Baselines3 policy.
+
+:class:`LiapunovExpert` reads the observation of ``FindPath2Point-v0`` / ``FindPath2Arm-v0`` (single,
+vector or SB3 VecEnv), recovers the paper-ordered state and the episode's targets from it
+(:func:`findpath_env.envs.task.decode_observation`; the fixed parameters come from the env), and
+returns the control law (3)-(6) / (8)-(11) of :mod:`findpath_env.systems` as the normalised
+action ``clip(u / control_bound, -1, 1)``.
+
+**Zero-order hold is not the paper's closed loop.** In plain mode the env holds the action over
+a whole RK4 step, so this policy applies the expert's control at the start of the step in all four
+RK4 stages; the paper recomputes the control in every stage. That shifts Example 1's arrival by
+about 0.2 time units and the arms' by up to 0.03 (SPEC §3), and near an antitarget, where the
+control changes fast, it can even fail where the closed loop succeeds. The observation is float32,
+which adds a rounding error of the same kind. The paper's loop itself is the env's
+``expert_in_the_loop=True`` mode: there the expert is evaluated inside every RK4 stage by the
+env's integrator, the action is a residual on top of it, and this policy returns the zero
+residual (reproducing the paper's trajectories bit for bit).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.policies import BasePolicy
+
+from findpath_env.envs.task import decode_observation
+from findpath_env.systems import get_system
+
+
+def _findpath_env(env: Any):
+    """The underlying findpath env of a gymnasium env, a gymnasium vector env or an SB3 VecEnv."""
+    if hasattr(env, "get_attr"):  # SB3 VecEnv: ask the first sub-env
+        return env.get_attr("unwrapped", [0])[0]
+    unwrapped = getattr(env, "unwrapped", env)
+    if hasattr(unwrapped, "template"):  # findpath's native vector env
+        return unwrapped.template
+    if hasattr(unwrapped, "envs"):  # gymnasium Sync/AsyncVectorEnv
+        return unwrapped.envs[0].unwrapped
+    return unwrapped
+
+
+class LiapunovExpert(BasePolicy):
+    """The Liapunov expert of ``env`` as an SB3 policy.
+
+    :param env: a ``FindPath2Point-v0`` or ``FindPath2Arm-v0`` env, single, vectorised (native or
+        gymnasium) or an SB3 VecEnv of them; all its sub-envs must share the fixed parameters
+        (one scenario or one random distribution), as ``make`` and ``make_vec`` build them.
+    """
+
+    def __init__(self, env: Any):
+        inner = _findpath_env(env)
+        if not hasattr(inner, "system_name") or not hasattr(inner, "control_bound"):
+            raise ValueError(f"LiapunovExpert needs a FindPath2Point-v0 / FindPath2Arm-v0 env, got "
+                             f"{type(inner).__name__}")
+        super().__init__(inner.observation_space, inner.action_space)
+        self.system = get_system(inner.system_name)
+        self.expert_in_the_loop = bool(inner.expert_in_the_loop)
+        self.base_params = np.array(inner.scenario.params, dtype=np.float64)
+        self.control_bound = np.array(inner.control_bound, dtype=np.float64)
+
+    def actions(self, observations: np.ndarray) -> np.ndarray:
+        """Normalised expert actions ``(..., 4)`` float32 for observations ``(..., n_obs)``."""
+        obs = np.asarray(observations, dtype=np.float64)
+        if self.expert_in_the_loop:
+            return np.zeros(obs.shape[:-1] + (4,), dtype=np.float32)
+        states, params = decode_observation(self.system.name, obs, self.base_params)
+        with np.errstate(all="ignore"):
+            u = self.system.expert_control(states, params) / self.control_bound
+        # a non-finite control (only at an antitarget's boundary) is pushed to the bound
+        u = np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0)
+        return np.clip(u, -1.0, 1.0).astype(np.float32)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        """SB3's signature: ``(action, None)``; ``observation`` is ``(n_obs,)`` or ``(N, n_obs)``,
+        and the action ``(4,)`` or ``(N, 4)`` accordingly."""
+        obs = np.asarray(observation)
+        n_obs = self.observation_space.shape[0]
+        if obs.shape[-1:] != (n_obs,) or obs.ndim > 2:
+            raise ValueError(f"observation must have shape ({n_obs},) or (N, {n_obs}), got {obs.shape}")
+        return self.actions(obs), None
+
+    def _predict(self, observation: th.Tensor, deterministic: bool = True) -> th.Tensor:
+        return th.as_tensor(self.actions(observation.detach().cpu().numpy()))
+
+    def forward(self, observation: th.Tensor, deterministic: bool = True) -> th.Tensor:
+        return self._predict(observation, deterministic)
+

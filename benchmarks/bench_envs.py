@@ -1,0 +1,101 @@
+"""Speed of the findpath envs side by side with Gymnasium's Pendulum-v1 and CartPole-v1.
+
+    OMP_NUM_THREADS=1 python benchmarks/bench_envs.py [--quick]
+
+Measures, in one process: µs per wrapped ``step`` of single envs made by ``gymnasium.make``
+(Pendulum-v1, FindPath2Point-v0, FindPath2Arm-v0), and env-steps/s of native vector envs
+(CartPole-v1 at N=1024, FindPath2Point-v0 / FindPath2Arm-v0 at N=8192, autoreset included).
+Writes ``results/bench_envs.json`` and ``results/bench_envs.md`` with command, commit, machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import findpath_env  # noqa: F401
+from findpath_env.records import atomic_write, provenance
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+
+
+def single_step_us(env_id: str, n: int, repeats: int = 5) -> float:
+    """Best-of-``repeats`` mean µs per ``step`` of a ``gymnasium.make`` env (resets excluded)."""
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    actions = [env.action_space.sample() for _ in range(256)]
+    best = np.inf
+    for _ in range(repeats):
+        total = 0.0
+        for k in range(n):
+            a = actions[k % 256]
+            t0 = time.perf_counter()
+            _, _, te, tr, _ = env.step(a)
+            total += time.perf_counter() - t0
+            if te or tr:
+                env.reset()
+        best = min(best, total / n)
+    return best * 1e6
+
+
+def vector_steps_per_s(env_id: str, num_envs: int, n: int, repeats: int = 3) -> float:
+    """Best-of-``repeats`` env-steps/s of ``gymnasium.make_vec`` (native vector entry point)."""
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    env.reset(seed=0)
+    actions = [env.action_space.sample() for _ in range(8)]
+    for a in actions:
+        env.step(a)  # warm-up (compilation, thread pool)
+    best = 0.0
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for k in range(n):
+            env.step(actions[k % 8])
+        best = max(best, num_envs * n / (time.perf_counter() - t0))
+    return best
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke run)")
+    args = parser.parse_args(argv)
+    n_single, n_vec = (2000, 20) if args.quick else (20000, 200)
+    single = {env_id: single_step_us(env_id, n_single)
+              for env_id in ("Pendulum-v1", "FindPath2Point-v0", "FindPath2Arm-v0")}
+    vector = {
+        "CartPole-v1 N=1024": vector_steps_per_s("CartPole-v1", 1024, n_vec * 4),
+        "FindPath2Point-v0 N=8192": vector_steps_per_s("FindPath2Point-v0", 8192, n_vec),
+        "FindPath2Arm-v0 N=8192": vector_steps_per_s("FindPath2Arm-v0", 8192, n_vec),
+    }
+    pend = single["Pendulum-v1"]
+    cart = vector["CartPole-v1 N=1024"]
+    targets = {
+        "FindPath2Point-v0 step / Pendulum-v1 step (target <= 0.75)": single["FindPath2Point-v0"] / pend,
+        "FindPath2Arm-v0 step / Pendulum-v1 step (target <= 1.25)": single["FindPath2Arm-v0"] / pend,
+        "FindPath2Point-v0 N=8192 / CartPole-v1 N=1024 steps/s (target >= 0.5)":
+            vector["FindPath2Point-v0 N=8192"] / cart,
+    }
+    record = {**provenance("python benchmarks/bench_envs.py " + " ".join(argv or sys.argv[1:])),
+              "single_step_us": single, "vector_steps_per_s": vector, "ratios": targets}
+    RESULTS.mkdir(exist_ok=True)
+    atomic_write(RESULTS / "bench_envs.json", json.dumps(record, indent=2) + "\n")
+    lines = ["# Environment speed", ""]
+    lines += [record["markdown"]]
+    lines += ["", "| single env (gymnasium.make) | µs / step |", "|---|---|"]
+    lines += [f"| {k} | {v:.2f} |" for k, v in single.items()]
+    lines += ["", "| native vector env | env-steps / s |", "|---|---|"]
+    lines += [f"| {k} | {v:.3g} |" for k, v in vector.items()]
+    lines += ["", "| ratio | value |", "|---|---|"]
+    lines += [f"| {k} | {v:.3f} |" for k, v in targets.items()]
+    atomic_write(RESULTS / "bench_envs.md", "\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

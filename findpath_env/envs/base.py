@@ -1,0 +1,214 @@
+"""What the two single environments share: construction from a scenario, the fast step through
+the task kernels (:mod:`findpath_env.envs.task`), reset, info and rendering. The system-specific
+documentation (spaces, observation layout, bounds) lives in :mod:`~findpath_env.envs.point` and
+:mod:`~findpath_env.envs.arm`."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from findpath_env.envs.task import (
+    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, LIAPUNOV, LIAPUNOV_RATE, OBJECT_NAMES, OBSERVATION_LIMITS,
+    OUT_BASE, REWARD, SUCCESS, TERMINATED, TIME, TRUNCATED, VIOLATION, RewardConfig, TaskConfig,
+    get_task,
+)
+from findpath_env.geometry import CLEARANCES
+from findpath_env.random_scenarios import RandomScenario, resolve_scenario
+from findpath_env.scenario import Scenario, ScenarioError
+from findpath_env.systems import get_system
+
+
+def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residual_scale: float,
+                success_tolerance: float | str | None, success_speed: float | None,
+                reward: RewardConfig | dict | None, defaults: tuple[float, float]) -> TaskConfig:
+    """The validated :class:`TaskConfig` of an env; ``defaults`` = (success tolerance, speed) of
+    the system, ``success_tolerance="scenario"`` takes the scenario's arrival tolerance."""
+    if success_tolerance == "scenario":
+        success_tolerance = base.arrival_tolerance
+    elif success_tolerance is None:
+        success_tolerance = defaults[0]
+    return TaskConfig(
+        system=system, dt=base.dt, max_steps=base.n_steps, arrival_tolerance=base.arrival_tolerance,
+        safety_radius=float(base.safety[CLEARANCES[system][2]]),
+        success_tolerance=success_tolerance,
+        success_speed=defaults[1] if success_speed is None else success_speed,
+        expert_in_the_loop=bool(expert_in_the_loop), residual_scale=residual_scale,
+        reward=RewardConfig.from_kwargs(reward),
+    )
+
+
+def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.ndarray:
+    """``state`` validated against the episode's parameters (``base`` with the episode's targets)
+    with :meth:`Scenario.check_state`, and clear on real geometry."""
+    if not np.array_equal(params, base.params):
+        base = base.replace(parameters={"p1": [float(params[0]), float(params[1])],
+                                        "p2": [float(params[2]), float(params[3])]})
+    s = base.check_state(state, where)
+    names, fn, key = CLEARANCES[base.system]
+    for name, c in zip(names, fn(s, base.params, float(base.safety[key]))):
+        if not c > 0:
+            raise ScenarioError(f"{where} violates the real geometry: clearance {name!r} = {c:.6g}, "
+                                f"must be > 0")
+    return s
+
+
+class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Base of :class:`~findpath_env.envs.point.FindPath2PointEnv` and
+    :class:`~findpath_env.envs.arm.FindPath2ArmEnv`; see those for the documentation."""
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+    system_name: str = ""
+    #: (success tolerance, success speed) used when the constructor gets ``None``
+    default_success: tuple[float, float] = (0.0, 0.0)
+
+    def __init__(self, scenario: str | os.PathLike | Scenario | RandomScenario = "random", *,
+                 expert_in_the_loop: bool = False, residual_scale: float = 1.0,
+                 success_tolerance: float | str | None = None, success_speed: float | None = None,
+                 reward: RewardConfig | dict | None = None, render_mode: str | None = None):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                             f"got {render_mode!r}")
+        self.render_mode = render_mode
+        resolved = resolve_scenario(scenario, self.system_name)
+        self.random_scenario: RandomScenario | None = (
+            resolved if isinstance(resolved, RandomScenario) else None)
+        #: the fixed scenario (for a random one: its base, whose targets are resampled per episode)
+        self.scenario: Scenario = resolved.base if self.random_scenario else resolved
+        self.system = get_system(self.system_name)
+        self.config = task_config(
+            self.system_name, self.scenario, expert_in_the_loop=expert_in_the_loop,
+            residual_scale=residual_scale, success_tolerance=success_tolerance,
+            success_speed=success_speed, reward=reward, defaults=self.default_success)
+        self.expert_in_the_loop = self.config.expert_in_the_loop
+        self.control_bound = np.array(self.scenario.control_bound, dtype=np.float64)
+        self._task = get_task(self.system_name)
+        b = self._task.buffers(1, len(self.system.param_names))
+        self._states, self._params, self._action = b.states, b.params, b.actions
+        self._memory, self._obs, self._out = b.memory, b.obs, b.out
+        self._bound = b.bound
+        self._bound[0] = self.control_bound
+        self._params[0] = self.scenario.params
+        self._cfg = self.config.vector()
+        self._clearance_names = self._task.clearance_names
+        self._violation_names = ("",) + self._task.violation_names  # index = code + 1
+        self._objects = OBJECT_NAMES[self.system_name]
+        self._trail: list[np.ndarray] = []
+        self._window = None
+
+        limit = OBSERVATION_LIMITS[self.system_name]
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+        self.observation_space = spaces.Box(-limit, limit, shape=(self._task.n_obs,),
+                                            dtype=np.float32)
+
+    # ------------------------------------------------------------------ state
+    @property
+    def state(self) -> np.ndarray:
+        """The current state in the paper's order ``(x1, x2, x3, x4, y1, y2, y3, y4)`` (a copy)."""
+        return self._states[0].copy()
+
+    @property
+    def params(self) -> np.ndarray:
+        """The episode's parameter vector ``(P,)`` (``systems.<system>.PARAMS`` layout, a copy)."""
+        return self._params[0].copy()
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = {} if options is None else options
+        unknown = sorted(set(options) - {"state"})
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['state']")
+        if self.random_scenario is not None:
+            params, states = self.random_scenario.sample(self.np_random, 1)
+            self._params[0], self._states[0] = params[0], states[0]
+        else:
+            self._states[0] = self.scenario.initial_state
+        if "state" in options:
+            self._states[0] = scenario_state(self.scenario, self._params[0], options["state"],
+                                             "options['state']")
+        self._task.reset_rows(np.zeros(1, dtype=np.int64), self._states, self._params, self._bound,
+                              self._cfg, self._memory, self._obs, self._out)
+        if self.render_mode is not None:
+            self._trail = [self._states[0].copy()]
+            if self.render_mode == "human":
+                self.render()
+        return self._obs[0].copy(), self._info(self._out[0].tolist())
+
+    def step(self, action):
+        a = action if type(action) is np.ndarray else np.asarray(action)
+        if a.shape != (4,):
+            raise ValueError(f"action must have shape (4,), got {a.shape}")
+        try:
+            self._action[0] = a
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be 4 numbers, got {action!r}") from None
+        self._task.step_one(self._states, self._params, self._action, self._bound, self._cfg,
+                            self._memory, self._obs, self._out)
+        out = self._out[0].tolist()
+        if out[BAD_ACTION]:
+            raise ValueError(f"action must be finite, got {a.tolist()}")
+        terminated, truncated = out[TERMINATED] > 0.0, out[TRUNCATED] > 0.0
+        if self.render_mode is not None:
+            self._trail.append(self._states[0].copy())
+            if self.render_mode == "human":
+                self.render()
+        return self._obs[0].copy(), out[REWARD], terminated, truncated, self._info(out)
+
+    def _info(self, out: list[float]) -> dict[str, Any]:
+        """The info dict from one row of the task output (plain Python floats)."""
+        o1, o2 = self._objects
+        return {
+            "is_success": out[SUCCESS] > 0.0,
+            "time": out[TIME],
+            "arrival_time": {o1: out[ARRIVAL_1], o2: out[ARRIVAL_2]},
+            "clearance": dict(zip(self._clearance_names, out[OUT_BASE:])),
+            "violation": self._violation_names[int(out[VIOLATION]) + 1],
+            "liapunov": out[LIAPUNOV],
+            "liapunov_rate": out[LIAPUNOV_RATE],
+        }
+
+    # ------------------------------------------------------------------ rendering
+    def render(self):
+        """``rgb_array``: an ``(H, W, 3)`` uint8 frame of targets, antitargets, the objects / arms
+        and their trails (:func:`findpath_env.render.render_frame`); ``human``: that frame in a
+        pygame window (if a display is available)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
+            return None
+        from findpath_env.render import render_frame
+
+        trail = np.array(self._trail) if self._trail else self._states[:1].copy()
+        frame = render_frame(self.system_name, self._params[0], trail, size=(480, 480))
+        if self.render_mode == "rgb_array":
+            return frame
+        self._show(frame)
+        return None
+
+    def _show(self, frame: np.ndarray) -> None:
+        import pygame
+
+        if self._window is None:
+            try:
+                pygame.display.init()
+                self._window = pygame.display.set_mode(frame.shape[1::-1])
+            except pygame.error as exc:
+                raise RuntimeError(f"render_mode='human' needs a display ({exc}); "
+                                   "use render_mode='rgb_array'") from None
+            self._clock = pygame.time.Clock()
+        pygame.event.pump()
+        self._window.blit(pygame.surfarray.make_surface(frame.swapaxes(0, 1)), (0, 0))
+        pygame.display.flip()
+        self._clock.tick(self.metadata["render_fps"])
+
+    def close(self):
+        if self._window is not None:
+            import pygame
+
+            pygame.display.quit()
+            pygame.quit()
+            self._window = None

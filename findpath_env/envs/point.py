@@ -1,0 +1,82 @@
+r"""``FindPath2Point-v0``: two point masses find their targets around each other (paper §3).
+
+## Description
+
+Two point masses move in the plane (double integrators). Each must reach its own target disk
+while avoiding the other's target and the other object. This is the paper's Section 3
+(Vanualailai, Ha & Nakagiri 1998), SPEC §1; the maths is :mod:`findpath_env.systems.point`::
+
+    x1' = x2, x2' = u1, x3' = x4, x4' = u2         object 1 at (x1, x3)
+    y1' = y2, y2' = v1, y3' = y4, y4' = v2         object 2 at (y1, y3)
+
+integrated with classical RK4 at the scenario's ``dt``.
+
+## Action space
+
+``Box(-1, 1, (4,), float32)``: the normalised accelerations ``(u1, u2, v1, v2) / B`` with
+``B = scenario.control_bound`` (150 on every paper example, where the expert peaks at 100, so it
+is never clipped there). Actions outside ``[-1, 1]`` are clipped to it; so the applied control
+never exceeds ``B``. With ``expert_in_the_loop=True`` the action is a *residual*: the control
+applied in every RK4 stage is ``clip(expert(s) + residual_scale * B * a, -B, B)``; a zero action
+reproduces the paper's closed loop exactly.
+
+## Observation space
+
+``Box(-1000, 1000, (14,), float32)`` (values are clipped to it; the expert stays within 60):
+
+| Num | Observation | Num | Observation |
+|-----|-------------|-----|-------------|
+| 0, 1 | object 1 relative to its target, ``(x1, x3) - p1`` | 8, 9 | object 1 relative to target 2, ``(x1, x3) - p2`` |
+| 2, 3 | velocity of object 1, ``(x2, x4)`` | 10, 11 | object 2 relative to target 1, ``(y1, y3) - p1`` |
+| 4, 5 | object 2 relative to its target, ``(y1, y3) - p2`` | 12, 13 | object 2 relative to object 1, ``(y1 - x1, y3 - x3)`` |
+| 6, 7 | velocity of object 2, ``(y2, y4)`` | | |
+
+The problem is translation invariant, so these relative positions (with the fixed radii, beta and
+convergence parameters of the scenario) determine the state and the randomised targets: the task
+is Markov under the random distribution, and :class:`agents.expert.LiapunovExpert` recovers the
+control law from them.
+
+## Rewards
+
+Liapunov potential shaping plus success bonus, violation penalty and control cost, see
+:mod:`findpath_env.envs.task` (:class:`~findpath_env.envs.task.RewardConfig`).
+
+## Starting state
+
+``scenario="random"`` (default): targets and initial state drawn from
+``configs/scenarios/point_random.yaml`` (around Example 1, every sample admissible);
+``"example1"``/``"example2"`` or a YAML path: the scenario's fixed initial state.
+``reset(options={"state": s})`` starts from the paper-ordered state ``s`` (validated).
+
+## Episode end
+
+* ``terminated`` on success — both objects within ``success_tolerance`` of their target centres
+  (default 1.4, the paper examples' arrival tolerance; ``"scenario"`` takes the scenario's) and
+  slower than ``success_speed`` (default 1.0) — or on a violation of the *real* geometry (SPEC §6):
+  ``collision`` (objects are discs of ``safety.object_radius``: centre distance < 2 radius) or
+  ``target`` (an object's centre inside the other's target disk), or ``non_finite`` (the RK4 step
+  left the floats; the last finite state is kept);
+* ``truncated`` at the scenario's ``t_final`` (``scenario.n_steps`` steps; internal counter).
+
+## Info
+
+``is_success``, ``time``, ``arrival_time`` (``{"object_1", "object_2"}``: first time within the
+scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (``{"collision", "target"}``, length
+units, < 0 is a violation), ``violation`` (its name or ``""``), ``liapunov`` (L), ``liapunov_rate``
+(dL/dt under the current control rule).
+
+## Arguments
+
+``gymnasium.make("FindPath2Point-v0", scenario="random", expert_in_the_loop=False,
+residual_scale=1.0, success_tolerance=None, success_speed=None, reward=None, render_mode=None)``.
+"""
+
+from __future__ import annotations
+
+from findpath_env.envs.base import FindPathEnv
+
+
+class FindPath2PointEnv(FindPathEnv):
+    __doc__ = __doc__
+    system_name = "point"
+    default_success = (1.4, 1.0)

@@ -1,0 +1,486 @@
+r"""The task, written once: observation, reward, termination and info of both systems, batched over
+a leading axis and compiled with numba from the core maths (:mod:`findpath_env.systems`,
+:mod:`findpath_env.integrate`, :mod:`findpath_env.geometry`).
+
+The single envs (:mod:`~findpath_env.envs.point`, :mod:`~findpath_env.envs.arm`), the native
+vector env (:mod:`~findpath_env.envs.vector`) and the PettingZoo envs all call the two kernels of
+:class:`TaskKernels` on ``(N, ...)`` arrays (``N = 1`` for a single env, serial; a batch runs in
+parallel), so one transition is computed by exactly the same code everywhere.
+
+**One step** of row ``i`` (``step``):
+
+1. the action ``a`` (4 numbers) must be finite, else the row is flagged ``BAD_ACTION`` and left
+   untouched; it is clipped to ``[-1, 1]`` and scaled by the scenario's ``control_bound`` ``B``;
+2. one RK4 step (:mod:`findpath_env.integrate`): plain mode holds ``u = B a`` over the step
+   (zero-order hold); expert-in-the-loop mode applies ``clip(expert(s) + residual_scale B a,
+   -B, B)`` in every RK4 stage. A non-finite result keeps the last state and is a ``non_finite``
+   violation;
+3. clearances (:mod:`findpath_env.geometry`); the first negative one (in clearance order) is the
+   violation;
+4. success: both objects within ``success_tolerance`` of their target centres, each moving slower
+   than ``success_speed`` (point: ``|velocity|``; arm: gripper speed ``sqrt((x3 x2)^2 + x4^2)``),
+   and no violation;
+5. ``arrival_time`` of each object: the first time within the scenario's ``arrival_tolerance``
+   (the paper's criterion, SPEC §3), ``inf`` until then (a first-passage time that has not
+   happened; unlike NaN it compares equal to itself, which Gymnasium's determinism checks need);
+6. reward (below); ``terminated = success or violation``; ``truncated`` when the step count
+   reaches the scenario's ``n_steps`` (``t = t_final``) without termination.
+
+**Reward** (all weights in :class:`RewardConfig`)::
+
+    r = w_shape (gamma Phi(s') - Phi(s)) + bonus [success] - penalty [violation] - c |a|^2 / 4
+    Phi(s) = -log(1 + min(L(s), L_cap)),   Phi = -log(1 + L_cap) outside the Liapunov domain
+
+Potential-based shaping with ``Phi = -L`` preserves optimal policies (Ng, Harada & Russell 1999)
+for the discount ``gamma`` used in the shaping term: set ``RewardConfig.gamma`` to the agent's
+discount. L spans orders of magnitude (about 1.5e3 at the start of Example 1, 1e-5 at the end of
+Example 3, unbounded near antitargets), so the raw ``-L`` would drown every other term and blow up
+near the barriers; ``-log(1 + L)`` is monotone in L (the same ordering of states, so still a
+potential that points downhill along the expert's flow), bounded by the cap and of order one per
+episode. Outside the domain (a state inside a Liapunov antitarget, reachable in plain mode where
+the real geometry is still clear) L is meaningless and Phi takes its floor value. The potential of
+a terminal state is *not* zeroed: Phi <= 0 would turn every termination into a bonus
+``log(1 + L)``; at success Phi is about 0 anyway. ``c |a|^2 / 4`` is the mean square of the
+*normalised* action (in expert-in-the-loop mode: of the residual, so the pure expert pays none).
+
+**Per-agent use** (PettingZoo): :data:`AGENT_VIEWS` reorders an observation so that agent ``k``'s
+own block comes first (:func:`agent_observation`); the step output carries the shared shaping
+term and each agent's own control cost (``COST_1``, ``COST_2``), so team and individual rewards
+can be composed without recomputing anything.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+from types import SimpleNamespace
+
+import numpy as np
+from numba import njit, prange
+from numba.extending import register_jitable
+
+from findpath_env import integrate
+from findpath_env.geometry import CLEARANCES, point_segment_distance
+from findpath_env.systems import SYSTEMS, arm, get_system, point
+
+# ---------------------------------------------------------------------------- layouts
+#: columns of the per-row step output ``out`` (N, OUT_BASE + n_clearances)
+REWARD, SHAPING, COST_1, COST_2, TERMINATED, TRUNCATED, SUCCESS, VIOLATION, TIME, LIAPUNOV, \
+    LIAPUNOV_RATE, DIST_1, DIST_2, SPEED_1, SPEED_2, ARRIVAL_1, ARRIVAL_2, BAD_ACTION = range(18)
+OUT_BASE = 18
+#: columns of the per-row memory (N, MEMORY): step count, arrival times, current potential
+M_STEP, M_ARRIVAL_1, M_ARRIVAL_2, M_PHI = range(4)
+MEMORY = 4
+#: entries of the config vector built by :meth:`TaskConfig.vector`
+(C_DT, C_EXPERT_WEIGHT, C_RESIDUAL_SCALE, C_SUCCESS_TOL, C_SUCCESS_SPEED, C_ARRIVAL_TOL,
+ C_RADIUS, C_SHAPING_WEIGHT, C_GAMMA, C_LIAPUNOV_CAP, C_SUCCESS_BONUS, C_VIOLATION_PENALTY,
+ C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT) = range(15)
+
+#: observation layout of each system (documented in the env classes)
+POINT_OBSERVATION = (
+    "x1-p1c1", "x3-p1c2", "x2", "x4",          # object 1 relative to its target, velocity
+    "y1-p2c1", "y3-p2c2", "y2", "y4",          # object 2 relative to its target, velocity
+    "x1-p2c1", "x3-p2c2", "y1-p1c1", "y3-p1c2",  # each object relative to the other's target
+    "y1-x1", "y3-x3",                          # object 2 relative to object 1
+)
+ARM_OBSERVATION = (
+    "cos x1", "sin x1", "x2", "x3", "x4",      # robot 1 joint state
+    "cos y1", "sin y1", "y2", "y3", "y4",      # robot 2 joint state
+    "P0-p1c1", "P1-p1c2", "Q0-p2c1", "Q1-p2c2",  # grippers relative to their targets
+    "P0-p2c1", "P1-p2c2", "Q0-p1c1", "Q1-p1c2",  # grippers relative to the other's target
+    "P0-b2c1", "P1-b2c2", "Q0-b1c1", "Q1-b1c2",  # grippers relative to the other's base
+    "Q0-P0", "Q1-P1",                          # gripper 2 relative to gripper 1
+)
+OBSERVATIONS = {"point": POINT_OBSERVATION, "arm": ARM_OBSERVATION}
+#: observations are clipped to [-limit, limit] (far beyond anything the expert visits)
+OBSERVATION_LIMITS = {"point": 1.0e3, "arm": 10.0}
+OBJECT_NAMES = {"point": ("object_1", "object_2"), "arm": ("robot_1", "robot_2")}
+
+
+#: agent k's view: ``obs[..., order] * sign`` puts its own block first (agent 0: identity)
+_AGENT_1_VIEW = {
+    # (Y-p2, Ydot, X-p1, Xdot, Y-p1, X-p2, X-Y)
+    "point": ((4, 5, 6, 7, 0, 1, 2, 3, 10, 11, 8, 9, 12, 13), (12, 13)),
+    # (robot 2 joints, robot 1 joints, Q-p2, P-p1, Q-p1, P-p2, Q-b1, P-b2, P-Q)
+    "arm": ((5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 12, 13, 10, 11, 16, 17, 14, 15, 20, 21, 18, 19, 22, 23),
+            (22, 23)),
+}
+AGENT_VIEWS: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+for _name, (_order, _negated) in _AGENT_1_VIEW.items():
+    _sign = np.ones(len(_order), dtype=np.float32)
+    _sign[list(_negated)] = -1.0
+    AGENT_VIEWS[_name] = (np.array(_order), _sign)
+
+
+def agent_observation(system: str, obs: np.ndarray, agent: int) -> np.ndarray:
+    """``obs`` ``(..., n_obs)`` as seen by agent ``agent`` (0 or 1): its own object first."""
+    if agent == 0:
+        return obs
+    order, sign = AGENT_VIEWS[system]
+    return obs[..., order] * sign
+
+
+# ---------------------------------------------------------------------------- configuration
+@dataclass(frozen=True)
+class RewardConfig:
+    """Weights of the reward (see the module docstring for the formula)."""
+
+    shaping_weight: float = 1.0
+    gamma: float = 0.99
+    liapunov_cap: float = 1.0e6
+    success_bonus: float = 10.0
+    violation_penalty: float = 10.0
+    control_cost: float = 0.01
+
+    @classmethod
+    def from_kwargs(cls, reward: "RewardConfig | dict | None") -> "RewardConfig":
+        """A config from ``None`` (defaults), a mapping of field overrides or a config."""
+        if reward is None:
+            return cls()
+        if isinstance(reward, cls):
+            return reward
+        if not isinstance(reward, dict):
+            raise ValueError(f"reward must be a dict or RewardConfig, got {type(reward).__name__}")
+        allowed = {f.name for f in fields(cls)}
+        unknown = sorted(set(reward) - allowed)
+        if unknown:
+            raise ValueError(f"unknown reward key(s) {unknown}; allowed: {sorted(allowed)}")
+        out = cls(**{**asdict(cls()), **reward})
+        for f in fields(cls):
+            v = getattr(out, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                raise ValueError(f"reward.{f.name} must be a finite number >= 0, got {v!r}")
+        if not 0 <= out.gamma <= 1 or not out.liapunov_cap > 0:
+            raise ValueError(f"reward.gamma must be in [0, 1] and reward.liapunov_cap > 0, got "
+                             f"{out.gamma} and {out.liapunov_cap}")
+        return out
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Everything the kernels need besides states and parameters, validated."""
+
+    system: str
+    dt: float
+    max_steps: int
+    arrival_tolerance: float
+    safety_radius: float
+    success_tolerance: float
+    success_speed: float
+    expert_in_the_loop: bool = False
+    residual_scale: float = 1.0
+    reward: RewardConfig = RewardConfig()
+
+    def __post_init__(self):
+        for name in ("success_tolerance", "success_speed", "residual_scale"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+
+    def vector(self) -> np.ndarray:
+        """The float64 config vector indexed by the ``C_*`` constants."""
+        r = self.reward
+        v = np.empty(15)
+        v[C_DT], v[C_MAX_STEPS] = self.dt, self.max_steps
+        v[C_EXPERT_WEIGHT] = 1.0 if self.expert_in_the_loop else 0.0
+        v[C_RESIDUAL_SCALE] = self.residual_scale if self.expert_in_the_loop else 1.0
+        v[C_SUCCESS_TOL], v[C_SUCCESS_SPEED] = self.success_tolerance, self.success_speed
+        v[C_ARRIVAL_TOL], v[C_RADIUS] = self.arrival_tolerance, self.safety_radius
+        v[C_SHAPING_WEIGHT], v[C_GAMMA], v[C_LIAPUNOV_CAP] = r.shaping_weight, r.gamma, r.liapunov_cap
+        v[C_SUCCESS_BONUS], v[C_VIOLATION_PENALTY] = r.success_bonus, r.violation_penalty
+        v[C_CONTROL_COST] = r.control_cost
+        v[C_OBS_LIMIT] = OBSERVATION_LIMITS[self.system]
+        return v
+
+
+def violation_names(system: str) -> tuple[str, ...]:
+    """Violation names by code (``out[:, VIOLATION]``): the clearances, then ``non_finite``."""
+    return CLEARANCES[system][0] + ("non_finite",)
+
+
+# ---------------------------------------------------------------------------- system pieces
+@register_jitable
+def _point_observation(s, p):
+    return (s[0] - p[0], s[2] - p[1], s[1], s[3], s[4] - p[2], s[6] - p[3], s[5], s[7],
+            s[0] - p[2], s[2] - p[3], s[4] - p[0], s[6] - p[1], s[4] - s[0], s[6] - s[2])
+
+
+@register_jitable
+def _point_speeds(s):
+    return ((s[1] * s[1] + s[3] * s[3]) ** 0.5, (s[5] * s[5] + s[7] * s[7]) ** 0.5)
+
+
+@register_jitable
+def _arm_observation(s, p):
+    P0, P1, Q0, Q1 = arm.gripper(s, p)
+    return (np.cos(s[0]), np.sin(s[0]), s[1], s[2], s[3],
+            np.cos(s[4]), np.sin(s[4]), s[5], s[6], s[7],
+            P0 - p[0], P1 - p[1], Q0 - p[2], Q1 - p[3],
+            P0 - p[2], P1 - p[3], Q0 - p[0], Q1 - p[1],
+            P0 - p[8], P1 - p[9], Q0 - p[6], Q1 - p[7],
+            Q0 - P0, Q1 - P1)
+
+
+@register_jitable
+def _arm_speeds(s):
+    return (((s[2] * s[1]) ** 2 + s[3] * s[3]) ** 0.5, ((s[6] * s[5]) ** 2 + s[7] * s[7]) ** 0.5)
+
+
+@register_jitable
+def _point_swept_collision(s0, s1, radius):
+    """Collision clearance over the whole step, the relative position moving on a straight
+    line from ``s0`` to ``s1``: fast objects cannot tunnel through each other between samples."""
+    return point_segment_distance(0.0, 0.0, s0[4] - s0[0], s0[6] - s0[2],
+                                  s1[4] - s1[0], s1[6] - s1[2]) - 2.0 * radius
+
+
+@register_jitable
+def _arm_swept_collision(s0, s1, radius):
+    """Arms are checked at the step's end only: at the paper's dt and speed limits a gripper moves
+    at most ``x3 |x2| dt`` <= 0.02 m per step (the ``links`` check also catches crossings)."""
+    return np.inf
+
+
+#: per system: maths module, observation, speeds, swept check of clearance 0
+_PIECES = {"point": (point, _point_observation, _point_speeds, _point_swept_collision),
+           "arm": (arm, _arm_observation, _arm_speeds, _arm_swept_collision)}
+
+
+def decode_observation(system: str, obs: np.ndarray, base_params: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Paper-ordered states ``(..., 8)`` and parameters ``(..., P)`` that reproduce ``obs``
+    ``(..., n_obs)`` given the fixed parameters ``base_params`` ``(P,)`` (targets overwritten).
+
+    Points are translation invariant, so the frame is chosen with ``p1`` at the origin; arms are
+    decoded in the world frame from their (fixed) bases. Used by the expert policy."""
+    o = np.asarray(obs, dtype=np.float64)
+    params = np.broadcast_to(np.asarray(base_params, dtype=np.float64),
+                             o.shape[:-1] + (len(base_params),)).copy()
+    s = np.empty(o.shape[:-1] + (8,))
+    if system == "point":
+        p2 = o[..., 0:2] - o[..., 8:10]  # X - p1 - (X - p2) = p2 - p1
+        params[..., 0:2] = 0.0
+        params[..., 2:4] = p2
+        s[..., 0], s[..., 2] = o[..., 0], o[..., 1]
+        s[..., 1], s[..., 3] = o[..., 2], o[..., 3]
+        s[..., 4], s[..., 6] = o[..., 4] + p2[..., 0], o[..., 5] + p2[..., 1]
+        s[..., 5], s[..., 7] = o[..., 6], o[..., 7]
+    else:
+        s[..., 0] = np.arctan2(o[..., 1], o[..., 0])
+        s[..., 1:4] = o[..., 2:5]
+        s[..., 4] = np.arctan2(o[..., 6], o[..., 5])
+        s[..., 5:8] = o[..., 7:10]
+        grip = get_system("arm").gripper(s, params)
+        params[..., 0:2] = grip[..., 0:2] - o[..., 10:12]
+        params[..., 2:4] = grip[..., 2:4] - o[..., 12:14]
+    return s, params
+
+
+# ---------------------------------------------------------------------------- kernels
+def _compile(name: str) -> SimpleNamespace:
+    mod, observation, speeds, swept_collision = _PIECES[name]
+    rk4 = integrate.kernels(name).rk4
+    expert_control, dynamics, gradient = mod.expert_control, mod.dynamics, mod.gradient
+    liapunov, barriers, target_distance = mod.liapunov, mod.barriers, mod.target_distance
+    clearances = CLEARANCES[name][1]
+
+    @integrate.jitable_as(name)
+    def potential(s, p, cap):
+        """``-log(1 + min(L, cap))``; the floor ``-log(1 + cap)`` outside the domain."""
+        b = barriers(s, p)
+        for j in range(len(b)):
+            if not b[j] > 0.0:
+                return -np.log1p(cap)
+        L = liapunov(s, p)
+        if not L < cap:  # also catches NaN
+            return -np.log1p(cap)
+        return -np.log1p(L)
+
+    @integrate.jitable_as(name)
+    def describe(i, s, p, r, b, cfg, memory, obs, out):
+        """Observation and the state-dependent columns of ``out`` for row ``i`` at state ``s``;
+        returns the violation code (-1: none). dL/dt is taken under the current control rule,
+        ``clip(w expert(s) + r, -b, b)`` (``r``: residual or held control, ``b``: bound)."""
+        o = observation(s, p)
+        lim = cfg[C_OBS_LIMIT]
+        for j in range(len(o)):
+            obs[i, j] = min(max(o[j], -lim), lim)
+        w = cfg[C_EXPERT_WEIGHT]
+        if w != 0.0:
+            e = expert_control(s, p)
+            v = (e[0] + r[0], e[1] + r[1], e[2] + r[2], e[3] + r[3])
+        else:
+            v = (r[0], r[1], r[2], r[3])
+        u = (min(max(v[0], -b[0]), b[0]), min(max(v[1], -b[1]), b[1]),
+             min(max(v[2], -b[2]), b[2]), min(max(v[3], -b[3]), b[3]))
+        g = gradient(s, p)
+        f = dynamics(s, u, p)
+        rate = 0.0
+        for j in range(8):
+            rate += g[j] * f[j]
+        L = liapunov(s, p)
+        out[i, LIAPUNOV] = L if np.isfinite(L) else cfg[C_LIAPUNOV_CAP]
+        out[i, LIAPUNOV_RATE] = rate if np.isfinite(rate) else 0.0
+        d = target_distance(s, p)
+        v = speeds(s)
+        out[i, DIST_1], out[i, DIST_2] = d[0], d[1]
+        out[i, SPEED_1], out[i, SPEED_2] = v[0], v[1]
+        t = memory[i, M_STEP] * cfg[C_DT]
+        out[i, TIME] = t
+        tol = cfg[C_ARRIVAL_TOL]
+        if memory[i, M_ARRIVAL_1] == np.inf and d[0] < tol:
+            memory[i, M_ARRIVAL_1] = t
+        if memory[i, M_ARRIVAL_2] == np.inf and d[1] < tol:
+            memory[i, M_ARRIVAL_2] = t
+        out[i, ARRIVAL_1], out[i, ARRIVAL_2] = memory[i, M_ARRIVAL_1], memory[i, M_ARRIVAL_2]
+        c = clearances(s, p, cfg[C_RADIUS])
+        code = -1
+        for j in range(len(c)):
+            out[i, OUT_BASE + j] = c[j]
+            if code < 0 and c[j] < 0.0:
+                code = j
+        return code
+
+    @integrate.jitable_as(name)
+    def reset_row(i, states, params, bound, cfg, memory, obs, out):
+        s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
+             states[i, 4], states[i, 5], states[i, 6], states[i, 7])
+        p = params[i]
+        memory[i, M_STEP] = 0.0
+        memory[i, M_ARRIVAL_1] = np.inf
+        memory[i, M_ARRIVAL_2] = np.inf
+        memory[i, M_PHI] = potential(s, p, cfg[C_LIAPUNOV_CAP])
+        describe(i, s, p, (0.0, 0.0, 0.0, 0.0), bound[i], cfg, memory, obs, out)
+        for j in range(VIOLATION):  # reward .. success: nothing happened yet
+            out[i, j] = 0.0
+        out[i, VIOLATION] = -1.0
+        out[i, BAD_ACTION] = 0.0
+
+    @integrate.jitable_as(name)
+    def step_row(i, states, params, actions, bound, cfg, memory, obs, out):
+        a = actions[i]
+        if not (np.isfinite(a[0]) and np.isfinite(a[1]) and np.isfinite(a[2]) and np.isfinite(a[3])):
+            out[i, BAD_ACTION] = 1.0
+            return
+        out[i, BAD_ACTION] = 0.0
+        a0 = min(max(a[0], -1.0), 1.0)
+        a1 = min(max(a[1], -1.0), 1.0)
+        a2 = min(max(a[2], -1.0), 1.0)
+        a3 = min(max(a[3], -1.0), 1.0)
+        b = bound[i]
+        k = cfg[C_RESIDUAL_SCALE]
+        r = (k * a0 * b[0], k * a1 * b[1], k * a2 * b[2], k * a3 * b[3])
+        p = params[i]
+        s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
+             states[i, 4], states[i, 5], states[i, 6], states[i, 7])
+        new, u = rk4(s, p, r, cfg[C_EXPERT_WEIGHT], (-b[0], -b[1], -b[2], -b[3]),
+                     (b[0], b[1], b[2], b[3]), cfg[C_DT])
+        s_old = s
+        finite = True
+        for j in range(8):
+            finite = finite and np.isfinite(new[j])
+        if finite:
+            s = new
+            for j in range(8):
+                states[i, j] = new[j]
+        memory[i, M_STEP] += 1.0
+        code = describe(i, s, p, r, b, cfg, memory, obs, out)
+        swept = swept_collision(s_old, s, cfg[C_RADIUS])
+        if swept < out[i, OUT_BASE]:
+            out[i, OUT_BASE] = swept
+            if swept < 0.0:
+                code = 0
+        if not finite:
+            code = len(out[i]) - OUT_BASE  # "non_finite", after the clearances
+        phi = potential(s, p, cfg[C_LIAPUNOV_CAP])
+        shaping = cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - memory[i, M_PHI])
+        memory[i, M_PHI] = phi
+        tol, vmax = cfg[C_SUCCESS_TOL], cfg[C_SUCCESS_SPEED]
+        success = (code < 0 and out[i, DIST_1] < tol and out[i, DIST_2] < tol
+                   and out[i, SPEED_1] < vmax and out[i, SPEED_2] < vmax)
+        c = 0.25 * cfg[C_CONTROL_COST]
+        cost1 = c * (a0 * a0 + a1 * a1)
+        cost2 = c * (a2 * a2 + a3 * a3)
+        reward = shaping - cost1 - cost2
+        if success:
+            reward += cfg[C_SUCCESS_BONUS]
+        if code >= 0:
+            reward -= cfg[C_VIOLATION_PENALTY]
+        terminated = success or code >= 0
+        out[i, REWARD], out[i, SHAPING], out[i, COST_1], out[i, COST_2] = reward, shaping, cost1, cost2
+        out[i, TERMINATED] = 1.0 if terminated else 0.0
+        out[i, TRUNCATED] = 1.0 if (not terminated and memory[i, M_STEP] >= cfg[C_MAX_STEPS]) else 0.0
+        out[i, SUCCESS] = 1.0 if success else 0.0
+        out[i, VIOLATION] = code
+
+    # error_model="numpy": a division by zero near an antitarget gives inf/NaN (caught by the
+    # non-finite guards above) instead of raising ZeroDivisionError
+    # numba's on-disk cache keys a closure by its qualname and the pickled closure cells; the
+    # local helpers pickle by name (the same for both systems), so every kernel also closes over
+    # the system name, which keeps the point and arm kernels apart in the cache
+    tag = name
+
+    @njit(cache=True, error_model="numpy")
+    def step_one(states, params, actions, bound, cfg, memory, obs, out):
+        if len(tag) == 0:
+            return
+        step_row(0, states, params, actions, bound, cfg, memory, obs, out)
+
+    @njit(cache=True, parallel=True, error_model="numpy")
+    def step_batch(states, params, actions, bound, cfg, memory, obs, out, active):
+        if len(tag) == 0:
+            return
+        for i in prange(states.shape[0]):
+            if active[i]:
+                step_row(i, states, params, actions, bound, cfg, memory, obs, out)
+
+    @njit(cache=True, error_model="numpy")
+    def reset_rows(rows, states, params, bound, cfg, memory, obs, out):
+        if len(tag) == 0:
+            return
+        for i in rows:
+            reset_row(i, states, params, bound, cfg, memory, obs, out)
+
+    return SimpleNamespace(step_one=step_one, step_batch=step_batch, reset_rows=reset_rows)
+
+
+class TaskKernels:
+    """The compiled task of one system and the buffers' shapes.
+
+    Buffers (all C-contiguous, rows = environments): ``states`` (N, 8) float64, ``params``
+    (N, P) float64, ``actions`` (N, 4) float64, ``bound`` (N, 4) float64, ``cfg`` from
+    :meth:`TaskConfig.vector`, ``memory`` (N, MEMORY) float64, ``obs`` (N, n_obs) float32,
+    ``out`` (N, OUT_BASE + n_clearances) float64.
+
+    * ``step_one(...)`` steps row 0 serially (the single env's hot path);
+    * ``step_batch(..., active)`` steps the rows where ``active`` (N,) bool is true, in parallel;
+    * ``reset_rows(rows, ...)`` (int64 indices) starts new episodes at the rows' current states.
+    """
+
+    def __init__(self, system: str):
+        self.system = get_system(system).name
+        self.n_obs = len(OBSERVATIONS[self.system])
+        self.clearance_names = CLEARANCES[self.system][0]
+        self.violation_names = violation_names(self.system)
+        self.n_out = OUT_BASE + len(self.clearance_names)
+        k = _KERNELS[self.system]
+        self.step_one, self.step_batch, self.reset_rows = k.step_one, k.step_batch, k.reset_rows
+
+    def buffers(self, n: int, n_params: int) -> SimpleNamespace:
+        """Fresh zeroed buffers for ``n`` rows."""
+        return SimpleNamespace(
+            states=np.zeros((n, 8)), params=np.zeros((n, n_params)), actions=np.zeros((n, 4)),
+            bound=np.zeros((n, 4)), memory=np.zeros((n, MEMORY)),
+            obs=np.zeros((n, self.n_obs), dtype=np.float32), out=np.zeros((n, self.n_out)),
+        )
+
+
+_KERNELS = {name: _compile(name) for name in SYSTEMS}
+_TASKS: dict[str, TaskKernels] = {}
+
+
+def get_task(system: str) -> TaskKernels:
+    """The (shared) :class:`TaskKernels` of a system."""
+    if system not in _TASKS:
+        _TASKS[system] = TaskKernels(system)
+    return _TASKS[system]

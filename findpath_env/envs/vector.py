@@ -1,0 +1,197 @@
+"""Native vector versions of both environments: N scenarios stepped in one parallel numba call.
+
+``gymnasium.make_vec("FindPath2Point-v0", num_envs=N)`` (the default ``vector_entry_point`` mode)
+builds a :class:`FindPath2PointVectorEnv`; every constructor keyword of the single env is
+accepted (``scenario``, ``expert_in_the_loop``, ``residual_scale``, ``success_tolerance``,
+``success_speed``, ``reward``). Row ``i`` is *exactly* the single env: the same task kernels
+(:mod:`findpath_env.envs.task`), and per-row random generators seeded as
+:class:`gymnasium.vector.SyncVectorEnv` seeds its sub-envs (``reset(seed=s)`` gives row ``i`` the
+seed ``s + i``), so a vector env equals N single envs given the same seeds and actions.
+
+**Autoreset: ``AutoresetMode.NEXT_STEP``** (Gymnasium's default, as ``SyncVectorEnv``): when row
+``i`` terminates or truncates, its final observation and info are returned by that step; on the
+*next* ``step`` the row is reset instead of stepped (its action is ignored), and that step returns
+the reset observation with reward 0, ``terminated = truncated = False`` and the reset info.
+
+Info is a dict of arrays with the single env's keys, in Gymnasium's vector layout (each key
+``k`` with a boolean mask ``_k``; nested dicts for ``arrival_time`` and ``clearance``).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from findpath_env.envs.arm import FindPath2ArmEnv
+from findpath_env.envs.base import FindPathEnv, scenario_state
+from findpath_env.envs.point import FindPath2PointEnv
+from findpath_env.envs.task import (
+    ARRIVAL_1, ARRIVAL_2, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, REWARD, SUCCESS, TERMINATED, TIME,
+    TRUNCATED, VIOLATION,
+)
+from findpath_env.random_scenarios import RandomScenario
+from findpath_env.scenario import Scenario
+
+
+class FindPathVectorEnv(VectorEnv):
+    """N copies of a single env class (:attr:`single_env_class`) in one set of batch arrays."""
+
+    metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
+    single_env_class: type[FindPathEnv] = FindPathEnv
+
+    def __init__(self, num_envs: int = 1,
+                 scenario: str | os.PathLike | Scenario | RandomScenario = "random", *,
+                 render_mode: str | None = None, **kwargs: Any):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if render_mode is not None:
+            raise ValueError("the native vector env does not render; use a single env or "
+                             "vectorization_mode='sync' for render_mode")
+        # one single env holds the validated configuration, the spaces and the scenario
+        self.template = self.single_env_class(scenario, **kwargs)
+        t = self.template
+        self.num_envs = num_envs
+        self.render_mode = None
+        self.scenario, self.random_scenario, self.system = t.scenario, t.random_scenario, t.system
+        self.config, self.expert_in_the_loop = t.config, t.expert_in_the_loop
+        self.control_bound = t.control_bound
+        self.single_observation_space = t.observation_space
+        self.single_action_space = t.action_space
+        self.observation_space = batch_space(t.observation_space, num_envs)
+        self.action_space = batch_space(t.action_space, num_envs)
+        self._task = t._task
+        b = self._task.buffers(num_envs, len(self.system.param_names))
+        self._b = b
+        b.bound[:] = self.control_bound
+        b.params[:] = self.scenario.params
+        self._cfg = t._cfg
+        self._rngs: list[np.random.Generator | None] = [None] * num_envs
+        self._autoreset = np.zeros(num_envs, dtype=np.bool_)
+        self._all = np.ones(num_envs, dtype=np.bool_)
+        self._violation_names = np.array(t._violation_names, dtype=object)
+
+    @property
+    def state(self) -> np.ndarray:
+        """Current states ``(N, 8)`` in the paper's order (a copy)."""
+        return self._b.states.copy()
+
+    @property
+    def params(self) -> np.ndarray:
+        """The rows' parameter vectors ``(N, P)`` (a copy)."""
+        return self._b.params.copy()
+
+    # ------------------------------------------------------------------ episodes
+    def _new_episodes(self, rows: np.ndarray, states: np.ndarray | None = None) -> None:
+        """Draw (random scenario) or copy (fixed) the rows' targets and initial states, then let
+        the kernel start the episodes; ``states`` (len(rows), 8) overrides the initial states."""
+        b = self._b
+        if self.random_scenario is not None:
+            b.params[rows], b.states[rows] = self.random_scenario.sample_each(
+                [self._rngs[i] for i in rows])
+        else:
+            b.states[rows] = self.scenario.initial_state
+        if states is not None:
+            for k, i in enumerate(rows):
+                b.states[i] = scenario_state(self.scenario, b.params[i], states[k],
+                                             f"options['state'][{k}]")
+        self._task.reset_rows(rows.astype(np.int64), b.states, b.params, b.bound, self._cfg,
+                              b.memory, b.obs, b.out)
+
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict[str, Any] | None = None):
+        super().reset(seed=seed if seed is None or isinstance(seed, int) else None)
+        if seed is None or isinstance(seed, int):
+            seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int, None or a list of {self.num_envs}, "
+                                 f"got a list of {len(seeds)}")
+        for i, s in enumerate(seeds):
+            if s is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(s)
+        options = {} if options is None else options
+        unknown = sorted(set(options) - {"state"})
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['state']")
+        states = None
+        if "state" in options:
+            s = np.asarray(options["state"], dtype=np.float64)
+            if s.shape not in ((8,), (self.num_envs, 8)):
+                raise ValueError(f"options['state'] must have shape (8,) or ({self.num_envs}, 8), "
+                                 f"got {s.shape}")
+            states = np.broadcast_to(s, (self.num_envs, 8))
+        self._new_episodes(np.arange(self.num_envs), states)
+        self._autoreset[:] = False
+        return self._b.obs.copy(), self._infos()
+
+    def step(self, actions):
+        b = self._b
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs, 4):
+            raise ValueError(f"actions must have shape ({self.num_envs}, 4), got {a.shape}")
+        try:
+            b.actions[:] = a
+        except (TypeError, ValueError):
+            raise ValueError(f"actions must be numbers, got dtype {a.dtype}") from None
+        bad = ~np.isfinite(b.actions).all(axis=1)
+        if bad.any():
+            raise ValueError(f"actions must be finite; rows {np.flatnonzero(bad).tolist()} are not")
+        resets = np.flatnonzero(self._autoreset)
+        if resets.size:
+            self._new_episodes(resets)
+            active = ~self._autoreset
+        else:
+            active = self._all
+        self._task.step_batch(b.states, b.params, b.actions, b.bound, self._cfg, b.memory, b.obs,
+                              b.out, active)
+        out = b.out
+        terminated = out[:, TERMINATED] > 0.0
+        truncated = out[:, TRUNCATED] > 0.0
+        self._autoreset = terminated | truncated
+        return b.obs.copy(), out[:, REWARD].copy(), terminated, truncated, self._infos()
+
+    def _infos(self) -> dict[str, Any]:
+        """The rows' info in Gymnasium's vector layout (every row has every key)."""
+        out, n = self._b.out, self.num_envs
+        o1, o2 = self.template._objects
+
+        def mask() -> np.ndarray:
+            return np.ones(n, dtype=np.bool_)
+
+        clearance: dict[str, np.ndarray] = {}
+        for j, name in enumerate(self.template._clearance_names):
+            clearance[name], clearance[f"_{name}"] = out[:, OUT_BASE + j].copy(), mask()
+        return {
+            "is_success": out[:, SUCCESS] > 0.0, "_is_success": mask(),
+            "time": out[:, TIME].copy(), "_time": mask(),
+            "arrival_time": {o1: out[:, ARRIVAL_1].copy(), f"_{o1}": mask(),
+                             o2: out[:, ARRIVAL_2].copy(), f"_{o2}": mask()},
+            "_arrival_time": mask(),
+            "clearance": clearance, "_clearance": mask(),
+            "violation": self._violation_names[out[:, VIOLATION].astype(np.intp) + 1],
+            "_violation": mask(),
+            "liapunov": out[:, LIAPUNOV].copy(), "_liapunov": mask(),
+            "liapunov_rate": out[:, LIAPUNOV_RATE].copy(), "_liapunov_rate": mask(),
+        }
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self.template.close()
+
+
+class FindPath2PointVectorEnv(FindPathVectorEnv):
+    """Native vector ``FindPath2Point-v0`` (see :mod:`findpath_env.envs.point`)."""
+
+    single_env_class = FindPath2PointEnv
+
+
+class FindPath2ArmVectorEnv(FindPathVectorEnv):
+    """Native vector ``FindPath2Arm-v0`` (see :mod:`findpath_env.envs.arm`)."""
+
+    single_env_class = FindPath2ArmEnv

@@ -1,0 +1,212 @@
+"""Seeded random distributions of scenarios around the paper's geometry.
+
+A :class:`RandomScenario` is a base :class:`~findpath_env.scenario.Scenario` (a paper example:
+every fixed parameter, the RK4 step, control bound, arrival tolerance, safety geometry) plus
+uniform boxes for the target centres and the initial state. :meth:`RandomScenario.sample` draws
+``n`` admissible samples at once as a parameter array ``(n, P)`` and a state array ``(n, 8)``:
+candidates are drawn in a batch and the inadmissible ones redrawn, so every sample lies outside
+all Liapunov antitargets and joint/speed limits (``System.barriers > 0``), is clear on real
+geometry (:mod:`findpath_env.geometry`) and, for arms, has both targets within reach.
+
+YAML layout (``configs/scenarios/point_random.yaml`` is a complete, commented example)::
+
+    name: point_random
+    system: point
+    base: example1                 # paper example name or path of a scenario YAML
+    t_final: 40.0                  # optional override of the base's final time
+    sample:
+      parameters: {p1: {low: [..], high: [..]}, p2: {...}}   # only target centres
+      initial_state: {low: [8 numbers], high: [8 numbers]}
+    max_tries: 1000                # redraw rounds before a ScenarioError
+
+Only the target centres can be sampled, because the environments' observation carries them and
+nothing else: with anything else random the task would not be Markov for an agent (nor could the
+expert recover its control law from the observation).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from findpath_env.geometry import CLEARANCES
+from findpath_env.scenario import (
+    Scenario, ScenarioError, _mapping, _numbers, _unknown, config_dir, load_scenario, load_yaml,
+)
+from findpath_env.systems import get_system
+
+#: sampled parameter field -> its positions in ``systems.<system>.PARAMS`` (same for both)
+SAMPLED_FIELDS = {"p1": (0, 1), "p2": (2, 3)}
+TOP_LEVEL = {"name", "system", "base", "description", "t_final", "sample", "max_tries"}
+
+
+@dataclass(frozen=True)
+class RandomScenario:
+    """A seeded distribution of scenarios; build it with :func:`load_random_scenario`."""
+
+    name: str
+    base: Scenario
+    param_low: np.ndarray   # (P,) lower bounds (= base value where not sampled)
+    param_high: np.ndarray  # (P,)
+    state_low: np.ndarray   # (8,)
+    state_high: np.ndarray  # (8,)
+    max_tries: int = 1000
+    description: str = ""
+
+    @property
+    def system(self) -> str:
+        return self.base.system
+
+    def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """``n`` admissible samples: parameters ``(n, P)`` and initial states ``(n, 8)``.
+        Deterministic given ``rng``'s state; one batched draw per round, failed rows redrawn."""
+        def draw(todo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return (rng.uniform(self.param_low, self.param_high, size=(todo.size, self.param_low.size)),
+                    rng.uniform(self.state_low, self.state_high, size=(todo.size, 8)))
+        return self._until_admissible(n, draw)
+
+    def sample_each(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
+        """One admissible sample per generator, ``(len(rngs), P)`` and ``(len(rngs), 8)``: row
+        ``k`` equals ``sample(rngs[k], 1)`` (the same draws in the same order), but admissibility
+        is checked for all rows at once (the vector env's autoreset)."""
+        def draw(todo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            rows = [self.sample_draw(rngs[k]) for k in todo]
+            return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+        return self._until_admissible(len(rngs), draw)
+
+    def sample_draw(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """One candidate (parameters ``(P,)``, state ``(8,)``), drawn as :meth:`sample` draws a row."""
+        return (rng.uniform(self.param_low, self.param_high, size=(1, self.param_low.size))[0],
+                rng.uniform(self.state_low, self.state_high, size=(1, 8))[0])
+
+    def _until_admissible(self, n: int, draw) -> tuple[np.ndarray, np.ndarray]:
+        """Rejection sampling: ``draw(todo)`` gives candidates for the pending rows ``todo``."""
+        params = np.empty((n, self.param_low.size))
+        states = np.empty((n, 8))
+        todo = np.arange(n)
+        for _ in range(self.max_tries):
+            p, s = draw(todo)
+            ok = self.admissible(s, p)
+            params[todo[ok]], states[todo[ok]] = p[ok], s[ok]
+            todo = todo[~ok]
+            if todo.size == 0:
+                return params, states
+        raise ScenarioError(f"{self.name}: no admissible sample in max_tries={self.max_tries} "
+                            f"rounds; widen the sample boxes or move them away from the antitargets")
+
+    def admissible(self, states: np.ndarray, params: np.ndarray) -> np.ndarray:
+        """Boolean ``(n,)``: inside the Liapunov domain, clear on real geometry, targets
+        disjoint and (arms) reachable."""
+        system = get_system(self.system)
+        ok = np.all(system.barriers(states, params) > 0, axis=-1)
+        _, fn, key = CLEARANCES[self.system]
+        s, p = states.T, params.T
+        ok &= np.all(np.stack(fn(s, p, self.base.safety[key])) > 0, axis=0)
+        gap = np.hypot(p[0] - p[2], p[1] - p[3]) - p[4] - p[5]
+        ok &= gap > 0
+        if self.system == "arm":
+            lo, hi = p[37], p[38]
+            for target, base in ((0, 6), (2, 8)):
+                reach = np.hypot(p[target] - p[base], p[target + 1] - p[base + 1])
+                ok &= (reach > lo) & (reach < hi)
+        return ok
+
+
+def _box(raw: Any, n: int, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    raw = _mapping(raw, where)
+    _unknown(raw, {"low", "high"}, where)
+    for key in ("low", "high"):
+        if key not in raw:
+            raise ScenarioError(f"{where}.{key} is required ({n} numbers)")
+    low = _numbers(raw["low"], n, f"{where}.low")
+    high = _numbers(raw["high"], n, f"{where}.high")
+    for i, (a, b) in enumerate(zip(low, high)):
+        if not a <= b:
+            raise ScenarioError(f"{where}: low[{i}] = {a} must be <= high[{i}] = {b}")
+    return low, high
+
+
+def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random scenario") -> RandomScenario:
+    """Validate a random-distribution mapping (the YAML) and build the :class:`RandomScenario`."""
+    data = _mapping(data, source)
+    _unknown(data, TOP_LEVEL, source)
+    for key in ("name", "system", "base", "sample"):
+        if key not in data:
+            raise ScenarioError(f"{source}: missing required key {key!r}")
+    name = data["name"]
+    if not isinstance(name, str) or not name:
+        raise ScenarioError(f"name must be a non-empty string, got {name!r}")
+    base = load_scenario(data["base"])
+    if base.system != data["system"]:
+        raise ScenarioError(f"base {data['base']!r} is a {base.system!r} scenario but system is "
+                            f"{data['system']!r}")
+    if "t_final" in data:
+        base = base.replace(t_final=_numbers(data["t_final"], 1, "t_final", "pos")[0])
+    sample = _mapping(data["sample"], "sample")
+    _unknown(sample, {"parameters", "initial_state"}, "sample")
+    if "initial_state" not in sample:
+        raise ScenarioError("sample.initial_state is required (low and high, 8 numbers each)")
+    s_low, s_high = _box(sample["initial_state"], 8, "sample.initial_state")
+    p_low, p_high = base.params.copy(), base.params.copy()
+    sampled = _mapping(sample.get("parameters", {}), "sample.parameters")
+    _unknown(sampled, SAMPLED_FIELDS, "sample.parameters")
+    for field, idx in SAMPLED_FIELDS.items():
+        if field in sampled:
+            low, high = _box(sampled[field], len(idx), f"sample.parameters.{field}")
+            p_low[list(idx)], p_high[list(idx)] = low, high
+    max_tries = data.get("max_tries", 1000)
+    if isinstance(max_tries, bool) or not isinstance(max_tries, int) or max_tries < 1:
+        raise ScenarioError(f"max_tries must be an integer >= 1, got {max_tries!r}")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ScenarioError(f"description must be a string, got {type(description).__name__}")
+    for arr in (p_low, p_high):
+        arr.setflags(write=False)
+    return RandomScenario(
+        name=name, base=base, param_low=p_low, param_high=p_high,
+        state_low=np.array(s_low), state_high=np.array(s_high), max_tries=max_tries,
+        description=description,
+    )
+
+
+def load_random_scenario(name_or_path: str | os.PathLike) -> RandomScenario:
+    """``"point"``/``"arm"`` (the packaged ``configs/scenarios/<system>_random.yaml``) or a path."""
+    if name_or_path in ("point", "arm"):
+        path = config_dir() / "scenarios" / f"{name_or_path}_random.yaml"
+    else:
+        path = Path(name_or_path)
+    return random_scenario_from_dict(load_yaml(path, "random scenario file"), source=str(path))
+
+
+def is_random_scenario_file(data: Any) -> bool:
+    """Whether a parsed YAML mapping describes a distribution (has ``base`` and ``sample``)."""
+    return isinstance(data, Mapping) and "sample" in data and "base" in data
+
+
+def resolve_scenario(scenario: str | os.PathLike | Scenario | RandomScenario,
+                     system: str) -> Scenario | RandomScenario:
+    """What an environment's ``scenario=`` argument names: ``"random"`` (the packaged
+    distribution of ``system``), a paper example name, a scenario or distribution YAML path, or
+    a ready :class:`Scenario` / :class:`RandomScenario`. Checks that it is a ``system`` scenario."""
+    if isinstance(scenario, (Scenario, RandomScenario)):
+        resolved = scenario
+    elif scenario == "random":
+        resolved = load_random_scenario(system)
+    elif isinstance(scenario, (str, os.PathLike)):
+        path = Path(scenario)
+        if path.suffix in (".yaml", ".yml") and path.is_file() and \
+                is_random_scenario_file(load_yaml(path)):
+            resolved = load_random_scenario(path)
+        else:
+            resolved = load_scenario(scenario)
+    else:
+        raise ScenarioError(f"scenario must be a name, a path, a Scenario or a RandomScenario, "
+                            f"got {type(scenario).__name__}")
+    if resolved.system != system:
+        raise ScenarioError(f"scenario {resolved.name!r} is a {resolved.system!r} scenario; this "
+                            f"environment needs a {system!r} one")
+    return resolved

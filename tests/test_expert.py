@@ -1,0 +1,84 @@
+"""agents.expert.LiapunovExpert through the public API (SB3 evaluate_policy, vector envs)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+
+import findpath_env  # noqa: F401
+from agents.expert import LiapunovExpert
+from findpath_env.envs.task import decode_observation
+from findpath_env.systems import get_system
+
+PAPER = [("FindPath2Point-v0", "example1"), ("FindPath2Point-v0", "example2"),
+         ("FindPath2Arm-v0", "example3"), ("FindPath2Arm-v0", "example4")]
+
+
+def _success_rate(env_id, n, **kwargs):
+    env = gym.make_vec(env_id, num_envs=n, **kwargs)
+    policy = LiapunovExpert(env)
+    obs, _ = env.reset(seed=123)
+    ended = np.zeros(n, dtype=bool)
+    success = np.zeros(n, dtype=bool)
+    while not ended.all():
+        obs, _, term, trunc, info = env.step(policy.predict(obs)[0])
+        new = (term | trunc) & ~ended
+        success |= new & info["is_success"]
+        ended |= term | trunc
+    return success.mean()
+
+
+@pytest.mark.parametrize("env_id,example", PAPER)
+@pytest.mark.parametrize("loop", [True, False])
+def test_expert_succeeds_on_paper_examples(env_id, example, loop):
+    env = gym.make(env_id, scenario=example, expert_in_the_loop=loop)
+    policy = LiapunovExpert(env)
+    _, lengths = evaluate_policy(policy, Monitor(env), n_eval_episodes=1,
+                                 return_episode_rewards=True)
+    obs, _ = env.reset()
+    done = False
+    while not done:
+        obs, _, te, tr, info = env.step(policy.predict(obs)[0])
+        done = te or tr
+    assert info["is_success"] and info["violation"] == ""
+    assert lengths[0] < env.unwrapped.scenario.n_steps
+
+
+@pytest.mark.parametrize("env_id,minimum", [("FindPath2Point-v0", 0.9), ("FindPath2Arm-v0", 0.9)])
+@pytest.mark.parametrize("loop", [True, False])
+def test_expert_succeeds_on_most_random_scenarios(env_id, minimum, loop):
+    rate = _success_rate(env_id, 48, expert_in_the_loop=loop)
+    print(f"{env_id} expert_in_the_loop={loop}: success rate {rate:.3f} on 48 random scenarios")
+    assert rate >= minimum
+
+
+def test_predict_single_batch_and_sb3_vecenv():
+    env = gym.make("FindPath2Arm-v0")
+    policy = LiapunovExpert(env)
+    obs, _ = env.reset(seed=0)
+    action, state = policy.predict(obs)
+    assert action.shape == (4,) and action.dtype == np.float32 and state is None
+    batch, _ = policy.predict(np.stack([obs, obs]))
+    assert batch.shape == (2, 4) and np.array_equal(batch[0], action)
+    vec = make_vec_env("FindPath2Arm-v0", n_envs=2, seed=0)
+    assert LiapunovExpert(vec).predict(vec.reset())[0].shape == (2, 4)
+    with pytest.raises(ValueError, match="observation"):
+        policy.predict(np.zeros(5))
+
+
+def test_action_is_the_control_law_of_the_decoded_state():
+    env = gym.make("FindPath2Point-v0", scenario="example1")
+    obs, _ = env.reset()
+    u = get_system("point").expert_control(env.unwrapped.state, env.unwrapped.params)
+    action = LiapunovExpert(env).predict(obs)[0]
+    np.testing.assert_allclose(action, u / env.unwrapped.control_bound, rtol=1e-5, atol=1e-6)
+    states, _ = decode_observation("point", obs, env.unwrapped.params)
+    assert np.abs(states - (env.unwrapped.state - [12, 0, 0, 0, 12, 0, 0, 0])).max() < 1e-5
+
+
+def test_in_the_loop_expert_is_zero_residual():
+    env = gym.make("FindPath2Point-v0", expert_in_the_loop=True)
+    obs, _ = env.reset(seed=0)
+    assert not LiapunovExpert(env).predict(obs)[0].any()

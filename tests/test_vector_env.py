@@ -1,0 +1,86 @@
+"""The native vector envs against N single envs (SyncVectorEnv) and their autoreset."""
+
+import dataclasses
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import data_equivalence
+from gymnasium.vector import AutoresetMode
+
+import findpath_env  # noqa: F401
+from findpath_env.envs.vector import FindPath2PointVectorEnv
+from findpath_env.random_scenarios import load_random_scenario
+
+IDS = ["FindPath2Point-v0", "FindPath2Arm-v0"]
+
+
+def test_make_vec_uses_native_vector_env():
+    env = gym.make_vec("FindPath2Point-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    assert isinstance(env, FindPath2PointVectorEnv)
+    assert env.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (3, 14) and obs.dtype == np.float32 and env.observation_space.contains(obs)
+    assert set(info) >= {"is_success", "time", "arrival_time", "clearance", "violation",
+                         "liapunov", "liapunov_rate"}
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("loop", [False, True])
+def test_vector_equals_single_envs_bit_for_bit(env_id, loop):
+    """Same seeds and actions: obs, rewards, flags and info identical, through autoresets
+    (a short time limit forces truncations; full-thrust actions force violations)."""
+    random = load_random_scenario("point" if "Point" in env_id else "arm")
+    short = dataclasses.replace(random, base=random.base.replace(t_final=100 * random.base.dt))
+    kw = dict(num_envs=3, scenario=short, expert_in_the_loop=loop, residual_scale=0.3)
+    native = gym.make_vec(env_id, vectorization_mode="vector_entry_point", **kw)
+    sync = gym.make_vec(env_id, vectorization_mode="sync", **kw)
+    a, b = native.reset(seed=11), sync.reset(seed=11)
+    assert data_equivalence(a, b, exact=True)
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(400):
+        actions = rng.choice([-1.0, 0.0, 1.0], (3, 4)).astype(np.float32)
+        a, b = native.step(actions), sync.step(actions)
+        assert data_equivalence(a, b, exact=True)
+        ended += int(a[2].sum() + a[3].sum())
+    assert ended > 0  # autoreset was exercised
+
+
+def test_autoreset_next_step_semantics():
+    env = gym.make_vec("FindPath2Point-v0", num_envs=2)
+    env.reset(seed=0)
+    push = np.array([[0, 1, 0, -1], [0, 0, 0, 0]], dtype=np.float32)
+    env.unwrapped.reset(seed=0, options={"state": [[0, 0, 10, 40, 0, 0, 17, -40],
+                                                      [-25, 1, 0, 5, 25, 1, 0, 5]]})
+    for _ in range(5):
+        obs, rew, term, trunc, info = env.step(push)
+        if term[0]:
+            break
+    assert term[0] and info["violation"][0] == "collision"
+    obs, rew, term, trunc, info = env.step(push)  # row 0 is reset, not stepped
+    assert rew[0] == 0.0 and not term[0] and not trunc[0] and info["time"][0] == 0.0
+    assert info["time"][1] > 0.0
+
+
+def test_vector_bad_input():
+    env = gym.make_vec("FindPath2Arm-v0", num_envs=2)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="actions"):
+        env.step(np.zeros((3, 4), dtype=np.float32))
+    with pytest.raises(ValueError, match=r"actions must be finite; rows \[1\]"):
+        env.step(np.array([[0, 0, 0, 0], [0, np.inf, 0, 0]], dtype=np.float32))
+    with pytest.raises(ValueError, match="seed"):
+        env.reset(seed=[1, 2, 3])
+
+
+def test_random_samples_are_admissible_and_rowwise_reproducible():
+    random = load_random_scenario("arm")
+    params, states = random.sample(np.random.default_rng(5), 200)
+    assert random.admissible(states, params).all()
+    assert params[:, :4].std(axis=0).min() > 0  # the targets really vary
+    rngs = [np.random.default_rng(k) for k in range(4)]
+    each = random.sample_each(rngs)
+    for k in range(4):
+        p, s = random.sample(np.random.default_rng(k), 1)
+        assert np.array_equal(each[0][k], p[0]) and np.array_equal(each[1][k], s[0])
