@@ -61,27 +61,25 @@ class RandomScenario:
     def system(self) -> str:
         return self.base.system
 
+    def _candidates(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Parameters ``(k, P)`` and states ``(k, 8)`` from uniforms ``u`` ``(k, P + 8)`` in [0, 1)."""
+        n_params = self.param_low.size
+        return (self.param_low + (self.param_high - self.param_low) * u[:, :n_params],
+                self.state_low + (self.state_high - self.state_low) * u[:, n_params:])
+
     def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """``n`` admissible samples: parameters ``(n, P)`` and initial states ``(n, 8)``.
         Deterministic given ``rng``'s state; one batched draw per round, failed rows redrawn."""
-        def draw(todo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            return (rng.uniform(self.param_low, self.param_high, size=(todo.size, self.param_low.size)),
-                    rng.uniform(self.state_low, self.state_high, size=(todo.size, 8)))
-        return self._until_admissible(n, draw)
+        width = self.param_low.size + 8
+        return self._until_admissible(n, lambda todo: self._candidates(rng.random((todo.size, width))))
 
     def sample_each(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
         """One admissible sample per generator, ``(len(rngs), P)`` and ``(len(rngs), 8)``: row
         ``k`` equals ``sample(rngs[k], 1)`` (the same draws in the same order), but admissibility
         is checked for all rows at once (the vector env's autoreset)."""
-        def draw(todo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            rows = [self.sample_draw(rngs[k]) for k in todo]
-            return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
-        return self._until_admissible(len(rngs), draw)
-
-    def sample_draw(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """One candidate (parameters ``(P,)``, state ``(8,)``), drawn as :meth:`sample` draws a row."""
-        return (rng.uniform(self.param_low, self.param_high, size=(1, self.param_low.size))[0],
-                rng.uniform(self.state_low, self.state_high, size=(1, 8))[0])
+        width = self.param_low.size + 8
+        return self._until_admissible(
+            len(rngs), lambda todo: self._candidates(np.array([rngs[k].random(width) for k in todo])))
 
     def _until_admissible(self, n: int, draw) -> tuple[np.ndarray, np.ndarray]:
         """Rejection sampling: ``draw(todo)`` gives candidates for the pending rows ``todo``."""
