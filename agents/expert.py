@@ -2,7 +2,7 @@
 
 :class:`LiapunovExpert` reads the observation of ``FindPath2Point-v0`` / ``FindPath2Arm-v0`` (single,
 vector or SB3 VecEnv), recovers the paper-ordered state and the episode's targets from it
-(:func:`findpath_env.envs.task.decode_observation`; the fixed parameters come from the env), and
+(:func:`findpath_env.envs.task.expert_actions`; the fixed parameters come from the env), and
 returns the control law (3)-(6) / (8)-(11) of :mod:`findpath_env.systems` as the normalised
 action ``clip(u / control_bound, -1, 1)``.
 
@@ -25,7 +25,7 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.policies import BasePolicy
 
-from findpath_env.envs.task import decode_observation
+from findpath_env.envs.task import expert_actions
 from findpath_env.systems import get_system
 
 
@@ -65,12 +65,7 @@ class LiapunovExpert(BasePolicy):
         obs = np.asarray(observations, dtype=np.float64)
         if self.expert_in_the_loop:
             return np.zeros(obs.shape[:-1] + (4,), dtype=np.float32)
-        states, params = decode_observation(self.system.name, obs, self.base_params)
-        with np.errstate(all="ignore"):
-            u = self.system.expert_control(states, params) / self.control_bound
-        # a non-finite control (only at an antitarget's boundary) is pushed to the bound
-        u = np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0)
-        return np.clip(u, -1.0, 1.0).astype(np.float32)
+        return expert_actions(self.system.name, obs, self.base_params, self.control_bound)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """SB3's signature: ``(action, None)``; ``observation`` is ``(n_obs,)`` or ``(N, n_obs)``,

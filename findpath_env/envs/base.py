@@ -116,6 +116,21 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         """The episode's parameter vector ``(P,)`` (``systems.<system>.PARAMS`` layout, a copy)."""
         return self._params[0].copy()
 
+    @property
+    def task_output(self) -> np.ndarray:
+        """The task kernels' output row of the last reset/step, a read-only live view
+        (columns: the constants of :mod:`findpath_env.envs.task`, then the clearances)."""
+        view = self._out[0].view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def observation_buffer(self) -> np.ndarray:
+        """The current observation, a read-only live view (``reset``/``step`` return copies)."""
+        view = self._obs[0].view()
+        view.flags.writeable = False
+        return view
+
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)

@@ -276,6 +276,19 @@ def decode_observation(system: str, obs: np.ndarray, base_params: np.ndarray
     return s, params
 
 
+def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray,
+                   control_bound: np.ndarray) -> np.ndarray:
+    """Normalised centralised expert actions ``(..., 4)`` float32 from centralised observations
+    ``(..., n_obs)``: ``clip(u / control_bound, -1, 1)``, a non-finite control (only on an
+    antitarget's boundary) pushed to the bound. ``agents.expert.LiapunovExpert`` and the
+    PettingZoo per-agent experts both act through this function."""
+    states, params = decode_observation(system, np.asarray(central_obs, dtype=np.float64), base_params)
+    with np.errstate(all="ignore"):
+        u = get_system(system).expert_control(states, params) / control_bound
+    return np.clip(np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0), -1.0, 1.0).astype(np.float32)
+
+
+
 # ---------------------------------------------------------------------------- kernels
 def _compile(name: str) -> SimpleNamespace:
     mod, observation, speeds, swept_collision = _PIECES[name]
