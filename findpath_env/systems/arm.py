@@ -175,6 +175,34 @@ def liapunov(s, p):
 
 
 @register_jitable
+def _robot_partials(c, s, ext, S, A1, A2, A3, A5, e0, e1, d10, d11, d20, d21, d30, d31,
+                    mid, B3, k, q0, q1, R):
+    """``(dL/dangle, dL/dextension)`` of one robot, the other robot's data mirrored in.
+
+    ``c, s``: cos and sin of its angle; ``ext``: its extension; ``S = 1 + sum beta/V``;
+    ``A_k = beta_k F / V_k^2``; ``e, d1, d2, d3``: its gripper minus its target, the other's
+    target, the other's base and the other's link-disk centre; ``mid``: the middle of the
+    extension range; ``B3``: the other robot's ``A_3``, whose link disk (centre at ``k`` along
+    this arm, radius ``R``) this robot carries; ``q``: the other gripper minus that centre.
+    The gripper moves with ``dP/dangle = ext (-s, c)`` and ``dP/dext = (c, s)``."""
+    g_angle = ext * (
+        S * (e1 * c - e0 * s)
+        - A1 * (d11 * c - d10 * s)
+        - A2 * (d21 * c - d20 * s)
+        - A3 * (d31 * c - d30 * s)
+    ) + B3 * k * (q1 * c - q0 * s)
+    g_ext = (
+        S * (e0 * c + e1 * s)
+        - A1 * (d10 * c + d11 * s)
+        - A2 * (d20 * c + d21 * s)
+        - A3 * (d30 * c + d31 * s)
+        - A5 * (mid - ext)
+        + B3 * 0.5 * (q0 * c + q1 * s + R)
+    )
+    return g_angle, g_ext
+
+
+@register_jitable
 def _partials(s, p):
     """Gradient of L (8 components) and the speed-barrier factors ``1 + b14 F/V4^2``,
     ``1 + b16 F/V6^2``, ``1 + b24 G/W4^2``, ``1 + b26 G/W6^2`` that scale the accelerations."""
@@ -208,35 +236,11 @@ def _partials(s, p):
     q10, q11 = Q0 - p[0], Q1 - p[1]
     q20, q21 = Q0 - p[6], Q1 - p[7]
     q30, q31 = Q0 - C10, Q1 - C11
-    # dP/dx1 = x3 (-sin, cos): v . dP/dx1 = x3 (v1 cos - v0 sin); dP/dx3 = (cos, sin)
-    gx1 = x3 * (
-        SV * (e1 * c1 - e0 * s1)
-        - AV1 * (d11 * c1 - d10 * s1)
-        - AV2 * (d21 * c1 - d20 * s1)
-        - AV3 * (d31 * c1 - d30 * s1)
-    ) + AW3 * k1 * (q31 * c1 - q30 * s1)
-    gx3 = (
-        SV * (e0 * c1 + e1 * s1)
-        - AV1 * (d10 * c1 + d11 * s1)
-        - AV2 * (d20 * c1 + d21 * s1)
-        - AV3 * (d30 * c1 + d31 * s1)
-        - AV5 * (0.5 * (p[37] + p[38]) - x3)
-        + AW3 * 0.5 * (q30 * c1 + q31 * s1 + R1)
-    )
-    gy1 = y3 * (
-        SW * (f1 * cy - f0 * sy)
-        - AW1 * (q11 * cy - q10 * sy)
-        - AW2 * (q21 * cy - q20 * sy)
-        - AW3 * (q31 * cy - q30 * sy)
-    ) + AV3 * k2 * (d31 * cy - d30 * sy)
-    gy3 = (
-        SW * (f0 * cy + f1 * sy)
-        - AW1 * (q10 * cy + q11 * sy)
-        - AW2 * (q20 * cy + q21 * sy)
-        - AW3 * (q30 * cy + q31 * sy)
-        - AW5 * (0.5 * (p[37] + p[38]) - y3)
-        + AV3 * 0.5 * (d30 * cy + d31 * sy + R2)
-    )
+    mid = 0.5 * (p[37] + p[38])
+    gx1, gx3 = _robot_partials(c1, s1, x3, SV, AV1, AV2, AV3, AV5, e0, e1, d10, d11, d20, d21,
+                               d30, d31, mid, AW3, k1, q30, q31, R1)
+    gy1, gy3 = _robot_partials(cy, sy, y3, SW, AW1, AW2, AW3, AW5, f0, f1, q10, q11, q20, q21,
+                               q30, q31, mid, AV3, k2, d30, d31, R2)
     kx2 = 1.0 + AV4
     kx4 = 1.0 + AV6
     ky2 = 1.0 + AW4
