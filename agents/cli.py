@@ -61,4 +61,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    # ``python -m agents.cli`` runs this file as ``__main__``, while the subcommand modules raise
+    # ``agents.cli.UserError`` (a second import of this file, a different class): call the
+    # imported module's ``main`` so that ``except UserError`` catches it (else: a traceback)
+    from agents.cli import main as _main
+
+    sys.exit(_main())

@@ -1,0 +1,477 @@
+"""``findpath train``: train an SB3 agent on a findpath env, rl-baselines3-zoo style.
+
+    findpath train --algo sac --env FindPath2Arm-v0 -n 20000 --seed 0 --out runs/sac_arm
+    findpath train --algo td3 --env FindPath2Arm-v0 --residual --out runs/rtd3_arm
+    findpath train --resume --out runs/sac_arm            # continue a killed run
+
+Hyperparameters come from ``configs/hyperparams/<algo>.yml`` (or ``--conf-file``), keyed by env
+id, with zoo keys (``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``policy_kwargs`` as a
+string, ``noise_type``/``noise_std``, ``lin_<x>`` learning-rate schedules) plus findpath's
+``env_kwargs``, ``residual_scale`` and ``critic_warmup``; a ``residual:`` block overrides them
+under ``--residual``; ``--hyperparams k=v`` overrides last.
+
+Output directory::
+
+    config.yml              the resolved configuration (what --resume reads)
+    checkpoint.json         pointer to the last complete checkpoint (written last, atomically)
+    checkpoints/            model, replay buffer (off-policy), VecNormalize of that checkpoint
+    best_model.zip          best mean reward of the EvalCallback (is_success recorded)
+    final_model.zip         at the end of training
+    evaluations.npz         EvalCallback log: timesteps, results, ep_lengths, successes
+    tb/                     TensorBoard logs
+
+Models are self-describing zips (:mod:`agents.model_io`): ``findpath eval --policy x.zip``.
+Training runs on the env's native vector env through :class:`agents.vec_adapter.GymnasiumVecEnv`,
+with one torch and one numba thread per process (:func:`one_thread`).
+
+Resume: a checkpoint is complete once ``checkpoint.json`` points at it (files are written first,
+each atomically). ``--resume`` reloads model, optimiser state, VecNormalize statistics and the
+off-policy replay buffer, continues ``num_timesteps``, the TensorBoard run and the EvalCallback
+log. SB3 calls callbacks before it stores a step's transition, so the replay buffer of a resumed
+run lacks the one transition per sub-env of the step the checkpoint was taken at.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import json
+import os
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from agents.cli import UserError
+from agents.model_io import atomic_path, save_model
+
+ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
+#: keys of a hyperparameter block that are not arguments of the algorithm's constructor
+SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "noise_type", "noise_std", "env_kwargs",
+                "residual_scale", "critic_warmup", "residual")
+DEFAULT_RESIDUAL_SCALE = 0.3
+#: SB3's default discount (every algorithm here)
+DEFAULT_GAMMA = 0.99
+#: seeds: training sub-envs use seed + i; the EvalCallback's env uses this offset + seed
+EVAL_CALLBACK_SEED_OFFSET = 1_000_000
+
+
+def algo_class(name: str) -> type:
+    """The SB3 class of ``name`` (SB3 is imported here: the CLI parser needs none of it)."""
+    from stable_baselines3 import A2C, PPO, SAC, TD3
+
+    classes = {"ppo": PPO, "sac": SAC, "td3": TD3, "a2c": A2C}
+    if name not in classes:
+        raise UserError(f"unknown algorithm {name!r}; choose from {list(ALGO_NAMES)}")
+    return classes[name]
+
+
+# ---------------------------------------------------------------------- configuration
+def hyperparams_path(algo: str) -> Path:
+    from findpath_env.scenario import config_dir
+
+    return config_dir() / "hyperparams" / f"{algo}.yml"
+
+
+def parse_overrides(items: list[str] | None) -> dict[str, Any]:
+    """``["k=v", ...]`` as a dict, each value parsed as YAML (``1e-3``, ``true``, ``[64, 64]``)."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise UserError(f"--hyperparams expects key=value, got {item!r}")
+        try:
+            out[key] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise UserError(f"--hyperparams {key}: cannot parse value {value!r}") from None
+    return out
+
+
+def resolve_config(algo: str, env_id: str, residual: bool, conf_file: str | None,
+                   overrides: dict[str, Any]) -> dict[str, Any]:
+    """The hyperparameter block for ``algo`` on ``env_id`` (residual block and overrides applied)."""
+    from findpath_env.scenario import load_yaml
+
+    path = Path(conf_file) if conf_file else hyperparams_path(algo)
+    table = load_yaml(path, "hyperparameter file") or {}
+    if not isinstance(table, dict):
+        raise UserError(f"hyperparameter file {str(path)!r} must map env ids to settings")
+    if env_id not in table:
+        raise UserError(f"hyperparameter file {str(path)!r} has no entry for {env_id!r} "
+                        f"(has {sorted(table)})")
+    block = dict(table[env_id])
+    extra = block.pop("residual", {}) or {}
+    if residual:
+        block.update(extra)
+    block.update(overrides)
+    return block
+
+
+def _schedule(value):
+    """Zoo's ``lin_<x>``: linear decay from ``x`` to 0."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        try:
+            start = float(value[4:])
+        except ValueError:
+            raise UserError(f"schedule {value!r} must be lin_<number>") from None
+        return lambda progress: progress * start
+    return value
+
+
+def _policy_kwargs(value) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if isinstance(value, dict):
+        return dict(value)
+    import torch as th
+
+    try:
+        out = eval(str(value), {"__builtins__": {}}, {"dict": dict, "nn": th.nn, "th": th})  # noqa: S307
+    except Exception as exc:  # noqa: BLE001  (any parse error of the user's string)
+        raise UserError(f"policy_kwargs {value!r} cannot be parsed: {exc}") from None
+    if not isinstance(out, dict):
+        raise UserError(f"policy_kwargs must be a dict, got {value!r}")
+    return out
+
+
+#: ranges of common hyperparameters, checked before SB3 sees them (it would fail late or NaN)
+RANGES: dict[str, tuple[float, float]] = {
+    "gamma": (0.0, 1.0), "gae_lambda": (0.0, 1.0), "tau": (0.0, 1.0), "clip_range": (0.0, 10.0),
+    "ent_coef": (0.0, 10.0), "vf_coef": (0.0, 100.0), "max_grad_norm": (0.0, 1e9),
+    "noise_std": (0.0, 10.0), "residual_scale": (0.0, 10.0),
+}
+POSITIVE_INTS = ("n_steps", "batch_size", "n_epochs", "buffer_size", "gradient_steps",
+                 "policy_delay", "n_envs", "n_timesteps")
+
+
+def check_values(block: dict[str, Any]) -> None:
+    """A :class:`UserError` naming the first out-of-range value of ``block``."""
+    for key, (lo, hi) in RANGES.items():
+        v = block.get(key)
+        if v is None or (key == "ent_coef" and isinstance(v, str)):
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
+            raise UserError(f"hyperparameter {key} must be a number in [{lo:g}, {hi:g}], got {v!r}")
+    for key in POSITIVE_INTS:
+        v = block.get(key)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < (1 if key != "gradient_steps" else -1) or v == 0):
+            raise UserError(f"hyperparameter {key} must be a positive integer, got {v!r}")
+    lr = block.get("learning_rate")
+    if lr is not None and not (isinstance(lr, str) and lr.startswith("lin_")) and (
+            isinstance(lr, bool) or not isinstance(lr, (int, float)) or not lr > 0):
+        raise UserError(f"hyperparameter learning_rate must be a positive number or lin_<x>, "
+                        f"got {lr!r}")
+
+
+def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, Any]:
+    """Constructor arguments of the SB3 class from a hyperparameter block; unknown keys and bad
+    values are :class:`UserError`s naming them."""
+    cls = algo_class(algo)
+    check_values(block)
+    allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "env"}
+    kwargs = {k: v for k, v in block.items() if k not in SPECIAL_KEYS}
+    unknown = sorted(set(kwargs) - allowed)
+    if unknown:
+        raise UserError(f"unknown hyperparameter(s) {unknown} for {algo}")
+    kwargs.setdefault("policy", "MlpPolicy")
+    kwargs["policy_kwargs"] = _policy_kwargs(kwargs.get("policy_kwargs"))
+    for key in ("learning_rate", "clip_range"):
+        if key in kwargs:
+            kwargs[key] = _schedule(kwargs[key])
+    if block.get("noise_type"):
+        from stable_baselines3.common.noise import NormalActionNoise
+
+        if block["noise_type"] != "normal":
+            raise UserError(f"noise_type must be 'normal', got {block['noise_type']!r}")
+        std = float(block.get("noise_std", 0.1))
+        kwargs["action_noise"] = NormalActionNoise(np.zeros(n_actions), std * np.ones(n_actions))
+    if "train_freq" in kwargs and isinstance(kwargs["train_freq"], list):
+        kwargs["train_freq"] = tuple(kwargs["train_freq"])
+    return kwargs
+
+
+# ---------------------------------------------------------------------- environments
+def env_options(config: dict[str, Any]) -> dict[str, Any]:
+    """Keyword arguments of ``gymnasium.make_vec`` for a resolved config: ``env_kwargs``, the
+    scenario, the residual mode, and the env's shaping discount set to the agent's ``gamma``."""
+    from agents.residual import residual_env_kwargs
+
+    kwargs = dict(config["hyperparams"].get("env_kwargs") or {})
+    # potential-based shaping preserves optimal policies only for the agent's own discount
+    reward = dict(kwargs.get("reward") or {})
+    reward.setdefault("gamma", float(config["hyperparams"].get("gamma", DEFAULT_GAMMA)))
+    kwargs["reward"] = reward
+    if config.get("scenario"):
+        kwargs["scenario"] = config["scenario"]
+    if config["residual"]:
+        kwargs.update(residual_env_kwargs(
+            config["hyperparams"].get("residual_scale", DEFAULT_RESIDUAL_SCALE)))
+    return kwargs
+
+
+def _normalize_kwargs(value) -> dict[str, Any] | None:
+    if not value:
+        return None
+    if value is True:
+        return {}
+    if isinstance(value, str):
+        return _policy_kwargs(value)
+    return dict(value)
+
+
+def make_sb3_env(config: dict[str, Any], n_envs: int, seed: int, training: bool = True):
+    """SB3 VecEnv over the native vector env: monitored (SB3 logs ``is_success``) and, if configured,
+    ``VecNormalize`` (not updated and reward not normalised when ``training`` is False)."""
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from agents.vec_adapter import GymnasiumVecEnv, make_vector
+
+    venv = VecMonitor(GymnasiumVecEnv(make_vector(config["env"], n_envs, **env_options(config))))
+    venv.seed(seed)
+    norm = _normalize_kwargs(config["hyperparams"].get("normalize"))
+    if norm is not None:
+        if not training:
+            norm = {**norm, "norm_reward": False}
+        venv = VecNormalize(venv, training=training, **norm)
+    return venv
+
+
+# ---------------------------------------------------------------------- callbacks
+def _model_meta(config: dict[str, Any]) -> dict[str, Any]:
+    return {"algo": config["algo"], "env": config["env"], "scenario": config.get("scenario"),
+            "residual": config["residual"], "env_options": env_options(config),
+            "seed": config["seed"]}
+
+
+def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env):
+    from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+
+    from agents.residual import CriticWarmup
+
+    n_envs = config["n_envs"]
+
+    class SaveBest(BaseCallback):
+        """Called by the EvalCallback on a new best: save the model atomically."""
+
+        def _on_step(self) -> bool:
+            save_model(self.model, out / "best_model.zip", _model_meta(config), vecnorm)
+            return True
+
+    class Checkpoint(BaseCallback):
+        """Every ``save_freq`` steps: model, replay buffer, VecNormalize, then the pointer."""
+
+        def __init__(self, save_freq: int):
+            super().__init__()
+            self.every = max(save_freq // n_envs, 1)
+
+        def _on_step(self) -> bool:
+            if self.n_calls % self.every == 0:
+                save_checkpoint(self.model, out, config, vecnorm)
+            return True
+
+    class AtomicEvalLog(BaseCallback):
+        """After every evaluation: move the EvalCallback's log into place atomically."""
+
+        def _on_step(self) -> bool:
+            tmp = out / ".evaluations.tmp.npz"
+            if tmp.exists():
+                os.replace(tmp, out / "evaluations.npz")
+            return True
+
+    evaluator = EvalCallback(
+        eval_env, n_eval_episodes=config["eval_episodes"],
+        eval_freq=max(config["eval_freq"] // n_envs, 1), log_path=None, best_model_save_path=None,
+        deterministic=True, callback_on_new_best=SaveBest(), callback_after_eval=AtomicEvalLog(),
+        verbose=0)
+    _restore_eval_log(evaluator, out)
+    callbacks = [evaluator, Checkpoint(config["save_freq"])]
+    warmup = int(config["hyperparams"].get("critic_warmup", 0) or 0)
+    if config["residual"] and warmup > 0:
+        callbacks.append(CriticWarmup(warmup))
+    return callbacks
+
+
+def _restore_eval_log(evaluator, out: Path) -> None:
+    """Point the EvalCallback's log at a temporary name and reload an earlier log (resume)."""
+    evaluator.log_path = str(out / ".evaluations.tmp")
+    log = out / "evaluations.npz"
+    if log.exists():
+        with np.load(log) as data:
+            evaluator.evaluations_timesteps = list(data["timesteps"])
+            evaluator.evaluations_results = [list(r) for r in data["results"]]
+            evaluator.evaluations_length = [list(r) for r in data["ep_lengths"]]
+            if "successes" in data:
+                evaluator.evaluations_successes = [list(r) for r in data["successes"]]
+            best = np.max(np.mean(data["results"], axis=1)) if len(data["results"]) else -np.inf
+            evaluator.best_mean_reward = float(best)
+
+
+def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
+    """A complete checkpoint: files first, the ``checkpoint.json`` pointer last."""
+    steps = int(model.num_timesteps)
+    ckpt = out / "checkpoints"
+    entry: dict[str, Any] = {"timesteps": steps, "model": f"checkpoints/model_{steps}.zip"}
+    save_model(model, out / entry["model"], _model_meta(config), vecnorm)
+    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
+        entry["replay_buffer"] = f"checkpoints/replay_buffer_{steps}.pkl"
+        with atomic_path(out / entry["replay_buffer"], ".pkl") as tmp:
+            model.save_replay_buffer(tmp)
+    if vecnorm is not None:
+        entry["vecnormalize"] = f"checkpoints/vecnormalize_{steps}.pkl"
+        with atomic_path(out / entry["vecnormalize"], ".pkl") as tmp:
+            vecnorm.save(tmp)
+    with atomic_path(out / "checkpoint.json") as tmp:
+        tmp.write_text(json.dumps(entry, indent=1))
+    keep = set(entry.values())
+    for old in ckpt.iterdir():
+        if f"checkpoints/{old.name}" not in keep and not old.name.startswith("."):
+            old.unlink(missing_ok=True)
+
+
+# ---------------------------------------------------------------------- training
+def build_config(args: argparse.Namespace) -> dict[str, Any]:
+    """The resolved configuration of a fresh run from the command line."""
+    from agents.vec_adapter import check_env_id
+
+    algo_class(args.algo)
+    check_env_id(args.env)
+    block = resolve_config(args.algo, args.env, args.residual, args.conf_file,
+                           parse_overrides(args.hyperparams))
+    check_values(block)
+    n_envs = int(args.n_envs or block.get("n_envs", 1))
+    n_timesteps = int(args.timesteps or block.get("n_timesteps", 0))
+    if n_envs < 1 or n_timesteps < 1:
+        raise UserError(f"n_envs and n_timesteps must be >= 1, got {n_envs} and {n_timesteps}")
+    return {
+        "algo": args.algo, "env": args.env, "scenario": args.scenario, "seed": int(args.seed),
+        "residual": bool(args.residual), "n_envs": n_envs, "n_timesteps": n_timesteps,
+        "eval_freq": int(args.eval_freq), "eval_episodes": int(args.eval_episodes),
+        "save_freq": int(args.save_freq or max(args.eval_freq, 10_000)), "device": args.device,
+        "hyperparams": block,
+        "command": "findpath train " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+        if sys.argv[1:2] == ["train"] else "findpath train (API)",
+    }
+
+
+def one_thread() -> None:
+    """One torch thread and one numba thread: torch with two threads is erratic on this CPU,
+    and the native vector env's parallel kernel gains nothing on a handful of rows but stalls
+    whenever another process holds the second core (parallel sweeps run one run per core)."""
+    import numba
+    import torch as th
+
+    th.set_num_threads(1)
+    numba.set_num_threads(1)
+
+
+def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar: bool = True):
+    """Train (or continue) the run ``config`` into ``out``; returns the model."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from agents.residual import zero_init_actor
+
+    one_thread()
+    algo, block = config["algo"], config["hyperparams"]
+    env = make_sb3_env(config, config["n_envs"], config["seed"])
+    eval_env = make_sb3_env(config, min(config["eval_episodes"], 8),
+                            EVAL_CALLBACK_SEED_OFFSET + config["seed"], training=False)
+    pointer = out / "checkpoint.json"
+    if resume:
+        entry = json.loads(pointer.read_text())
+        if "vecnormalize" in entry:
+            env = VecNormalize.load(str(out / entry["vecnormalize"]), env.venv)
+        model = algo_class(algo).load(str(out / entry["model"]), env=env, device=config["device"],
+                                 tensorboard_log=str(out / "tb"))
+        if "replay_buffer" in entry:
+            model.load_replay_buffer(str(out / entry["replay_buffer"]))
+    else:
+        kwargs = algo_kwargs(algo, block, env.action_space.shape[0])
+        try:
+            model = algo_class(algo)(env=env, seed=config["seed"], device=config["device"],
+                                tensorboard_log=str(out / "tb"), verbose=0, **kwargs)
+        except (TypeError, ValueError, AssertionError, KeyError) as exc:
+            raise UserError(f"bad hyperparameters for {algo}: {exc}".splitlines()[0]) from None
+        if config["residual"]:
+            zero_init_actor(model)
+    vecnorm = env if isinstance(env, VecNormalize) else None
+    remaining = config["n_timesteps"] - model.num_timesteps
+    if remaining > 0:
+        start = time.perf_counter()
+        model.learn(remaining, callback=_callbacks(config, out, vecnorm, eval_env),
+                    reset_num_timesteps=not resume, tb_log_name="run", progress_bar=progress_bar)
+        _record_wall_time(out, time.perf_counter() - start)
+    save_model(model, out / "final_model.zip", _model_meta(config), vecnorm)
+    if not (out / "best_model.zip").exists():
+        save_model(model, out / "best_model.zip", _model_meta(config), vecnorm)
+    env.close()
+    eval_env.close()
+    return model
+
+
+def _record_wall_time(out: Path, seconds: float) -> None:
+    """Accumulate training wall time over resumed segments in ``wall_time.json``."""
+    path = out / "wall_time.json"
+    total = json.loads(path.read_text())["seconds"] if path.exists() else 0.0
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps({"seconds": total + seconds}))
+
+
+def write_config(config: dict[str, Any], out: Path) -> None:
+    with atomic_path(out / "config.yml") as tmp:
+        tmp.write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def read_config(out: Path) -> dict[str, Any]:
+    from findpath_env.scenario import load_yaml
+
+    if not (out / "config.yml").is_file() or not (out / "checkpoint.json").is_file():
+        raise UserError(f"cannot resume: {str(out)!r} has no config.yml and checkpoint.json "
+                        "(no checkpoint was written yet)")
+    return load_yaml(out / "config.yml", "run configuration")
+
+
+# ---------------------------------------------------------------------- CLI
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--algo", default="ppo", help=f"one of {', '.join(ALGO_NAMES)}")
+    parser.add_argument("--env", default="FindPath2Arm-v0", help="env id")
+    parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
+    parser.add_argument("-n", "--timesteps", type=int, default=None, help="overrides n_timesteps")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--n-envs", type=int, default=None, help="overrides n_envs")
+    parser.add_argument("--out", default=None, help="output directory (default runs/<algo>_<env>_<seed>)")
+    parser.add_argument("--hyperparams", nargs="+", metavar="K=V", help="override hyperparameters")
+    parser.add_argument("--conf-file", default=None, help="hyperparameter YAML (default configs/hyperparams/<algo>.yml)")
+    parser.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations")
+    parser.add_argument("--eval-episodes", type=int, default=20)
+    parser.add_argument("--save-freq", type=int, default=None, help="env steps between checkpoints")
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--residual", action="store_true", help="learn a residual on the expert")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the run in --out from its last checkpoint (-n extends it)")
+    parser.add_argument("--no-progress-bar", action="store_true")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.resume:
+        if not args.out:
+            raise UserError("--resume needs --out DIR of the run to continue")
+        out = Path(args.out)
+        config = read_config(out)
+        if args.timesteps:
+            config["n_timesteps"] = int(args.timesteps)
+            write_config(config, out)
+    else:
+        config = build_config(args)
+        tag = ("r" if config["residual"] else "") + config["algo"]
+        out = Path(args.out or f"runs/{tag}_{config['env']}_{config['seed']}")
+        if (out / "checkpoint.json").exists():
+            raise UserError(f"{str(out)!r} already holds a run; use --resume or another --out")
+        out.mkdir(parents=True, exist_ok=True)
+        write_config(config, out)
+    model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar)
+    print(f"trained {config['algo']} on {config['env']} for {model.num_timesteps} steps -> {out}")
+    return 0

@@ -1,0 +1,31 @@
+# Discount 0.999, not 0.99: an episode is 700-3000 env steps (one RK4 step each), so with 0.99 the
+# success bonus is worth 0.99^700 ~ 1e-3 of its value and the shaping term (1 - gamma) log(1 + L)
+# pays ~0.04 per step for *staying* at high L, more than descending L earns (PPO with 0.99 learnt
+# to dawdle: undiscounted return 170 vs the expert's 48, no success in 300k steps). findpath train
+# sets the env's shaping discount (reward.gamma) to this gamma.
+# SAC sized for a 2-core CPU: SB3's defaults ([256, 256], one gradient step per transition) run at
+# ~35 env steps/s here. [64, 64] networks and one gradient step per 8 transitions
+# (4 sub-envs x train_freq 8 = 32 transitions, then 4 gradient steps of 256 samples) run at
+# ~1100-1400 env steps/s (measured with one torch and one numba thread): 150k steps ~ 135 s per
+# run including EvalCallback. Observations normalised (VecNormalize), rewards not (off-policy).
+# The replay buffer is checkpointed for --resume.
+FindPath2Point-v0: &point
+  n_timesteps: 150000
+  policy: MlpPolicy
+  n_envs: 4
+  buffer_size: 200000
+  learning_starts: 2000
+  batch_size: 256
+  train_freq: 8
+  gradient_steps: 4
+  learning_rate: 1.0e-3
+  gamma: 0.999             # see the note at the top
+  tau: 0.01
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  residual:
+    residual_scale: 0.3
+    learning_starts: 0        # no uniform-random warm-up: start at the expert (+ actor noise)
+    critic_warmup: 5000       # critic only for the first 5000 steps
+FindPath2Arm-v0:
+  <<: *point

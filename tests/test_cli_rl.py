@@ -1,0 +1,132 @@
+"""Bad input to train / eval / benchmark / expert-map: one clear line on stderr, exit 2."""
+
+import json
+import os
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+from agents.cli import main
+from agents.model_io import META_NAME
+
+PPO_SMOKE = ["--hyperparams", "n_steps=32", "batch_size=32", "n_epochs=1"]
+
+
+@pytest.fixture(scope="module")
+def point_model(tmp_path_factory):
+    out = tmp_path_factory.mktemp("model")
+    assert main(["train", "--algo", "ppo", "--env", "FindPath2Point-v0", "-n", "64", "--n-envs",
+                 "2", "--eval-freq", "64", "--eval-episodes", "1", "--out", str(out),
+                 "--no-progress-bar", *PPO_SMOKE]) == 0
+    return out / "final_model.zip"
+
+
+def one_line_error(capsys, argv, match):
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"findpath {argv[0]}: error: "), err
+    assert match in err, err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["train", "--algo", "dqn"], "unknown algorithm 'dqn'"),
+    (["train", "--env", "Nope-v0"], "unknown env 'Nope-v0'"),
+    (["eval", "--env", "Nope-v0"], "unknown env 'Nope-v0'"),
+    (["train", "--env", "FindPath2Point-v0", "--hyperparams", "foo=1"], "unknown hyperparameter(s) ['foo']"),
+    (["train", "--env", "FindPath2Point-v0", "--hyperparams", "gamma=2"], "gamma must be a number in [0, 1]"),
+    (["train", "--env", "FindPath2Point-v0", "--hyperparams", "learning_rate=abc"], "learning_rate"),
+    (["train", "--env", "FindPath2Point-v0", "--hyperparams", "n_steps=-5"], "n_steps must be a positive integer"),
+    (["train", "--algo", "sac", "--env", "FindPath2Point-v0", "--hyperparams", "policy_kwargs=dict(net_arch=[64,"],
+     "policy_kwargs"),
+    (["train", "--env", "FindPath2Point-v0", "--hyperparams", "novalue"], "key=value"),
+    (["train", "--env", "FindPath2Point-v0", "--conf-file", "/no/such.yml"], "does not exist"),
+    (["train", "--resume", "--out", "/no/such/run"], "cannot resume"),
+    (["eval", "--policy", "/no/such/model.zip", "--env", "FindPath2Point-v0"], "does not exist"),
+    (["eval", "--policy", "greedy", "--env", "FindPath2Point-v0"], "--policy must be one of"),
+    (["eval", "--env", "FindPath2Point-v0", "--scenario", "nowhere"], "unknown scenario 'nowhere'"),
+    (["eval", "--env", "FindPath2Point-v0", "--episodes", "0"], "--episodes must be >= 1"),
+    (["benchmark", "--algos", "ppo,dqn"], "unknown policy"),
+    (["benchmark", "--envs", "Nope-v0"], "unknown env"),
+    (["expert-map", "--env", "FindPath2Point-v0", "--scenario", "example3"], "use --env FindPath2Arm-v0"),
+])
+def test_bad_input_is_one_line(capsys, tmp_path, argv, match):
+    if argv[0] == "train" and "--out" not in argv:
+        argv = argv + ["--out", str(tmp_path / "run"), "-n", "64"]
+    one_line_error(capsys, argv, match)
+
+
+def test_not_a_findpath_model(capsys, tmp_path):
+    bad = tmp_path / "plain.zip"
+    with zipfile.ZipFile(bad, "w") as zf:
+        zf.writestr("data", "{}")
+    one_line_error(capsys, ["eval", "--policy", str(bad), "--env", "FindPath2Point-v0"],
+                   "not a findpath model")
+    text = tmp_path / "text.zip"
+    text.write_text("hello")
+    one_line_error(capsys, ["eval", "--policy", str(text), "--env", "FindPath2Point-v0"],
+                   "cannot be read")
+
+
+def test_model_of_another_env(capsys, point_model, tmp_path):
+    one_line_error(capsys, ["eval", "--policy", str(point_model), "--env", "FindPath2Arm-v0"],
+                   "was trained on FindPath2Point-v0")
+    # a model whose metadata lies about its env: the spaces do not match
+    forged = tmp_path / "forged.zip"
+    with zipfile.ZipFile(point_model) as src, zipfile.ZipFile(forged, "w") as dst:
+        for item in src.namelist():
+            data = src.read(item)
+            if item == META_NAME:
+                data = json.dumps({**json.loads(data), "env": "FindPath2Arm-v0"})
+            dst.writestr(item, data)
+    one_line_error(capsys, ["eval", "--policy", str(forged), "--env", "FindPath2Arm-v0"],
+                   "model observations have shape (14,)")
+
+
+def test_existing_run_is_not_overwritten(capsys, point_model):
+    out = point_model.parent
+    (out / "checkpoint.json").write_text("{}")
+    one_line_error(capsys, ["train", "--env", "FindPath2Point-v0", "--out", str(out)],
+                   "already holds a run")
+
+
+def test_console_script_prints_no_traceback(tmp_path):
+    """End to end through a fresh interpreter, as a user runs it."""
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    env.pop("FINDPATH_DEBUG", None)
+    proc = subprocess.run([sys.executable, "-c", "import sys; from agents.cli import main; "
+                           "sys.exit(main(sys.argv[1:]))", "train", "--algo", "ppo", "--env",
+                           "FindPath2Point-v0", "--out", str(tmp_path / "r"), "--hyperparams",
+                           "clip_range=abc"], capture_output=True, text=True, env=env)
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def test_benchmark_end_to_end_and_resume(tmp_path, capsys):
+    """A one-run sweep: trains, evaluates on held-out seeds, writes the table, the curves and the
+    model; `findpath eval` of the committed model reproduces the row's model metrics exactly;
+    a second invocation trains nothing."""
+    out = tmp_path / "results"
+    argv = ["benchmark", "--algos", "residual-ppo", "--envs", "FindPath2Point-v0", "--seeds", "1",
+            "--timesteps", "64", "--eval-episodes", "4", "--eval-freq", "64",
+            "--callback-episodes", "1", "--jobs", "1", "--out", str(out),
+            "--runs-dir", str(tmp_path / "runs")]
+    assert main(argv) == 0
+    report = json.loads((out / "benchmark.json").read_text())
+    rows = {r["policy"]: r for r in report["rows"]}
+    assert set(rows) == {"expert", "expert-zoh", "residual-ppo"}
+    assert "command" in report["provenance"] and (out / "benchmark.md").is_file()
+    assert (out / "learning_curves_FindPath2Point-v0.png").stat().st_size > 1000
+    row = rows["residual-ppo"]
+    assert row["seeds"] == [0] and row["episodes"] == 4 and 0 <= row["success_rate"] <= 1
+    capsys.readouterr()
+    assert main(["eval", "--policy", row["model"], "--env", "FindPath2Point-v0", "--episodes", "4",
+                 "--seed", str(report["budget"]["heldout_seed"]), "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    for key, value in row["model_metrics"].items():
+        assert again[key] == value, key
+    assert main(argv) == 0
+    assert "0 to train" in capsys.readouterr().out

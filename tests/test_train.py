@@ -1,0 +1,110 @@
+"""findpath train at smoke size: every algorithm trains, saves and evaluates; resume continues."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+
+import numpy as np
+import pytest
+import yaml
+
+from agents.cli import main
+from agents.model_io import META_NAME, load_model
+
+#: per algorithm: overrides that make a run take about a second
+SMOKE = {
+    "ppo": ["n_steps=64", "batch_size=64", "n_epochs=1"],
+    "a2c": ["n_steps=8"],
+    "sac": ["learning_starts=64", "batch_size=32", "buffer_size=2000"],
+    "td3": ["learning_starts=64", "batch_size=32", "buffer_size=2000"],
+}
+
+
+def train(tmp_path, algo, *extra, env="FindPath2Point-v0", steps=256, flags=()):
+    out = tmp_path / f"{algo}_run"
+    code = main(["train", "--algo", algo, "--env", env, "-n", str(steps), "--n-envs", "2", *flags,
+                 "--eval-freq", "128", "--eval-episodes", "1", "--out", str(out),
+                 "--no-progress-bar", "--hyperparams", *SMOKE[algo], *extra])
+    assert code == 0
+    return out
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "a2c"])
+def test_train_and_evaluate_every_algorithm(tmp_path, algo, capsys):
+    out = train(tmp_path, algo)
+    for name in ("final_model.zip", "best_model.zip", "config.yml", "evaluations.npz"):
+        assert (out / name).is_file(), name
+    assert any((out / "tb").iterdir())
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["algo"] == algo and config["n_envs"] == 2
+    model, meta = load_model(out / "final_model.zip")
+    assert model.num_timesteps >= 256 and meta["algo"] == algo and meta["residual"] is False
+    assert meta["obs_normalization"] is not None  # normalize: true in every findpath config
+    with np.load(out / "evaluations.npz") as log:
+        assert log["timesteps"].tolist()[:2] == [128, 256]
+        assert log["successes"].shape[0] == len(log["timesteps"])  # EvalCallback saw is_success
+    capsys.readouterr()
+    assert main(["eval", "--policy", str(out / "final_model.zip"), "--env", "FindPath2Point-v0",
+                 "--episodes", "2", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["episodes"] == 2 and 0 <= result["success_rate"] <= 1
+
+
+def test_residual_training_records_its_mode(tmp_path, capsys):
+    out = train(tmp_path, "td3", "critic_warmup=128", env="FindPath2Arm-v0", steps=128,
+                flags=["--residual", "--scenario", "example3"])
+    _, meta = load_model(out / "final_model.zip")
+    assert meta["residual"] is True and meta["env_options"]["expert_in_the_loop"] is True
+    assert meta["env_options"]["residual_scale"] == 0.3  # from the YAML's residual block
+    assert meta["env_options"]["scenario"] == "example3"
+    capsys.readouterr()
+    # evaluation rebuilds the residual env from the file: a (near) expert on example 3
+    assert main(["eval", "--policy", str(out / "final_model.zip"), "--env", "FindPath2Arm-v0",
+                 "--scenario", "example3", "--episodes", "1", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["scenario"] == "example3"
+
+
+def test_models_carry_their_metadata_inside_the_zip(tmp_path):
+    out = train(tmp_path, "ppo")
+    with zipfile.ZipFile(out / "best_model.zip") as zf:
+        meta = json.loads(zf.read(META_NAME))
+    assert meta["env"] == "FindPath2Point-v0" and "num_timesteps" in meta
+
+
+def test_resume_after_sigkill_continues_the_step_count(tmp_path):
+    out = tmp_path / "killed"
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    cmd = [sys.executable, "-m", "agents.cli", "train", "--algo", "sac", "--env",
+           "FindPath2Point-v0", "-n", "3000", "--n-envs", "2", "--save-freq", "200",
+           "--eval-freq", "100000", "--eval-episodes", "1", "--out", str(out), "--no-progress-bar",
+           "--hyperparams", "learning_starts=64", "batch_size=32", "train_freq=1",
+           "gradient_steps=1"]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    pointer = out / "checkpoint.json"
+    deadline = time.time() + 120
+    while not pointer.exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.05)
+    assert pointer.exists(), proc.stderr.read().decode() if proc.poll() is not None else "timeout"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    killed_at = json.loads(pointer.read_text())["timesteps"]
+    assert 0 < killed_at < 3000 and not (out / "final_model.zip").exists()
+    assert "replay_buffer" in json.loads(pointer.read_text())
+    done = subprocess.run([sys.executable, "-m", "agents.cli", "train", "--resume", "--out",
+                           str(out), "--no-progress-bar"], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    model, meta = load_model(out / "final_model.zip")
+    assert model.num_timesteps == meta["num_timesteps"] == 3000
+    ckpt = json.loads(pointer.read_text())
+    assert ckpt["timesteps"] > killed_at
+    # the replay buffer continued too: it holds the transitions since step 0 (2 envs per row),
+    # but for the one being stored when each checkpoint was taken (SB3 calls callbacks first)
+    from stable_baselines3.common.save_util import load_from_pkl
+
+    assert load_from_pkl(out / ckpt["replay_buffer"]).pos == ckpt["timesteps"] // 2 - 2
+    # the TensorBoard run continued in place instead of starting a new one
+    assert [p.name for p in (out / "tb").iterdir()] == ["run_1"]
