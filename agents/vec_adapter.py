@@ -51,7 +51,6 @@ class GymnasiumVecEnv(VecEnv):
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
         self.mode = AutoresetMode(env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP))
         self._actions: np.ndarray | None = None
-        self._mask_reset = True  # until the env rejects options={"reset_mask": ...}
         self.render_mode = getattr(env, "render_mode", None)
 
     # ------------------------------------------------------------------ VecEnv API
@@ -97,26 +96,13 @@ class GymnasiumVecEnv(VecEnv):
         return obs, reward.astype(np.float32, copy=False), done, infos
 
     def _reset_rows(self, done: np.ndarray) -> np.ndarray:
-        """Reset the rows ``done`` now; the observations ``(N, D)`` (only ``done`` rows new).
-
-        Gymnasium's way is ``reset(options={"reset_mask": done})``. findpath's native vector env
-        does not take that option yet; for it the rows are restarted through its
-        ``_new_episodes`` (exactly what its own NextStep autoreset does one step later)."""
-        if self._mask_reset:
-            try:
-                obs, info = self.env.reset(options={"reset_mask": done})
-                for i, d in enumerate(split_info(info, self.num_envs)):
-                    if done[i]:
-                        self.reset_infos[i] = d
-                return obs
-            except ValueError:
-                self._mask_reset = False
-        u = self.env.unwrapped
-        if not hasattr(u, "_new_episodes"):
-            raise ValueError(f"{type(u).__name__} supports neither reset_mask nor row resets")
-        u._new_episodes(np.flatnonzero(done))
-        u._autoreset[done] = False
-        return u._b.obs.copy()
+        """Reset the rows ``done`` now (Gymnasium's ``reset(options={"reset_mask": done})``);
+        the observations ``(N, D)`` (only ``done`` rows new)."""
+        obs, info = self.env.reset(options={"reset_mask": done})
+        for i, d in enumerate(split_info(info, self.num_envs)):
+            if done[i]:
+                self.reset_infos[i] = d
+        return obs
 
     def close(self) -> None:
         self.env.close()

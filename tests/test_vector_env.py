@@ -84,3 +84,18 @@ def test_random_samples_are_admissible_and_rowwise_reproducible():
     for k in range(4):
         p, s = random.sample(np.random.default_rng(k), 1)
         assert np.array_equal(each[0][k], p[0]) and np.array_equal(each[1][k], s[0])
+
+
+def test_reset_mask_restarts_only_the_masked_rows():
+    env = gym.make_vec("FindPath2Point-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    env.reset(seed=7)
+    for _ in range(5):
+        env.step(np.zeros((3, 4), dtype=np.float32))
+    before = env.unwrapped.state
+    obs, info = env.reset(options={"reset_mask": np.array([False, True, False])})
+    after = env.unwrapped.state
+    np.testing.assert_array_equal(after[[0, 2]], before[[0, 2]])
+    assert not np.array_equal(after[1], before[1])
+    assert info["time"][1] == 0.0 and info["time"][0] > 0.0
+    with pytest.raises(ValueError, match=r"reset_mask.*bool array of shape \(3,\)"):
+        env.reset(options={"reset_mask": [1, 0, 0]})

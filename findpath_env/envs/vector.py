@@ -38,6 +38,24 @@ from findpath_env.random_scenarios import RandomScenario
 from findpath_env.scenario import Scenario
 
 
+def _is_seed(s: Any) -> bool:
+    return s is None or (isinstance(s, (int, np.integer)) and not isinstance(s, bool) and s >= 0)
+
+
+def _checked_seed(seed: Any, n: int) -> int | list[int | None] | None:
+    """``seed`` as ``None``, an int or a list of ``n`` ints / ``None``; a ``ValueError`` naming
+    what is allowed otherwise (a str is not a list of seeds, a negative seed is no seed)."""
+    allowed = f"seed must be None, an integer >= 0 or a list of {n} of them"
+    if isinstance(seed, (list, tuple, np.ndarray)):
+        seeds = list(seed)
+        if not all(_is_seed(s) for s in seeds):
+            raise ValueError(f"{allowed}, got {seed!r}")
+        return [None if s is None else int(s) for s in seeds]
+    if not _is_seed(seed):
+        raise ValueError(f"{allowed}, got {seed!r}")
+    return None if seed is None else int(seed)
+
+
 class FindPathVectorEnv(VectorEnv):
     """N copies of a single env class (:attr:`single_env_class`) in one set of batch arrays."""
 
@@ -104,6 +122,7 @@ class FindPathVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None):
+        seed = _checked_seed(seed, self.num_envs)
         super().reset(seed=seed if seed is None or isinstance(seed, int) else None)
         if seed is None or isinstance(seed, int):
             seeds = [None if seed is None else seed + i for i in range(self.num_envs)]
@@ -116,18 +135,30 @@ class FindPathVectorEnv(VectorEnv):
             if s is not None or self._rngs[i] is None:
                 self._rngs[i], _ = seeding.np_random(s)
         options = {} if options is None else options
-        unknown = sorted(set(options) - {"state"})
+        unknown = sorted(set(options) - {"state", "reset_mask"})
         if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['state']")
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['reset_mask', 'state']")
+        rows = np.arange(self.num_envs)
+        if "reset_mask" in options:  # Gymnasium's partial reset: only these rows start anew
+            mask = np.asarray(options["reset_mask"])
+            if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
+                raise ValueError(f"options['reset_mask'] must be a bool array of shape "
+                                 f"({self.num_envs},), got {mask.dtype} {mask.shape}")
+            rows = np.flatnonzero(mask)
         states = None
         if "state" in options:
-            s = np.asarray(options["state"], dtype=np.float64)
+            try:
+                s = np.asarray(options["state"], dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"options['state'] must be numbers of shape (8,) or "
+                                 f"({self.num_envs}, 8), got {options['state']!r}") from None
             if s.shape not in ((8,), (self.num_envs, 8)):
                 raise ValueError(f"options['state'] must have shape (8,) or ({self.num_envs}, 8), "
                                  f"got {s.shape}")
-            states = np.broadcast_to(s, (self.num_envs, 8))
-        self._new_episodes(np.arange(self.num_envs), states)
-        self._autoreset[:] = False
+            states = np.broadcast_to(s, (self.num_envs, 8))[rows]
+        if rows.size:
+            self._new_episodes(rows, states)
+        self._autoreset[rows] = False
         return self._b.obs.copy(), self._infos()
 
     def step(self, actions):
@@ -135,6 +166,8 @@ class FindPathVectorEnv(VectorEnv):
         a = np.asarray(actions)
         if a.shape != (self.num_envs, 4):
             raise ValueError(f"actions must have shape ({self.num_envs}, 4), got {a.shape}")
+        if a.dtype.kind == "c":  # assigning would drop the imaginary part with a warning
+            raise ValueError(f"actions must be real numbers, got dtype {a.dtype}")
         try:
             b.actions[:] = a
         except (TypeError, ValueError):
