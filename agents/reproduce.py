@@ -607,7 +607,13 @@ def write_figures(rep: Reproduction, out: Path, prov: dict[str, str],
 
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):  # was: "[Errno 17] File exists: 'x'"
+        from agents.cli import UserError
+
+        raise UserError(f"--out {str(out)!r} must be a directory (created if missing), but it "
+                        f"or one of its parents is a file") from None
     prov = provenance(out)
     bar, step = _progress_bar(len(PAPER_EXAMPLES) * 2 + 5 + len(FIGURES),
                               not getattr(args, "no_progress", False))

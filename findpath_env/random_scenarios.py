@@ -181,8 +181,10 @@ def load_random_scenario(name_or_path: str | os.PathLike) -> RandomScenario:
 
 
 def is_random_scenario_file(data: Any) -> bool:
-    """Whether a parsed YAML mapping describes a distribution (has ``base`` and ``sample``)."""
-    return isinstance(data, Mapping) and "sample" in data and "base" in data
+    """Whether a parsed YAML mapping describes a distribution (has ``base`` or ``sample``, keys
+    no fixed scenario has: with one of them missing, the error should be the distribution's
+    "missing required key", not the fixed scenario's "unknown key(s) ['sample']")."""
+    return isinstance(data, Mapping) and ("sample" in data or "base" in data)
 
 
 def resolve_scenario(scenario: str | os.PathLike | Scenario | RandomScenario,

@@ -260,7 +260,10 @@ class Scenario:
     def check_state(self, state, where: str = "state") -> np.ndarray:
         """``state`` as a float64 ``(8,)`` array, or a ``ScenarioError`` naming the first
         antitarget (or joint/speed limit) it lies in."""
-        s = np.asarray(state, dtype=np.float64)
+        try:
+            s = np.asarray(state, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ScenarioError(f"{where} must be 8 numbers (x1..x4, y1..y4), got {state!r}") from None
         if s.shape != (8,):
             raise ScenarioError(f"{where} must have 8 components (x1..x4, y1..y4), got shape {s.shape}")
         if not np.all(np.isfinite(s)):
@@ -305,7 +308,11 @@ def load_scenario(name_or_path: str | os.PathLike) -> Scenario:
         path = config_dir() / "paper" / f"{name_or_path}.yaml"
     else:
         path = Path(name_or_path)
+        if name_or_path == "random":  # only environments take a distribution
+            raise ScenarioError(f"'random' is a distribution, not a fixed scenario; here a "
+                                f"fixed one is needed: one of {list(PAPER_EXAMPLES)} or a path to "
+                                f"a .yaml scenario file")
         if isinstance(name_or_path, str) and not path.suffix and not path.exists():
             raise ScenarioError(f"unknown scenario {name_or_path!r}; valid names: "
-                                f"{list(PAPER_EXAMPLES)}, 'random', or a path to a .yaml file")
+                                f"{list(PAPER_EXAMPLES)}, 'random' (environments only) or a path to a .yaml file")
     return Scenario.from_dict(load_yaml(path), source=str(path))

@@ -28,6 +28,9 @@ def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residu
                 reward: RewardConfig | dict | None, defaults: tuple[float, float]) -> TaskConfig:
     """The validated :class:`TaskConfig` of an env; ``defaults`` = (success tolerance, speed) of
     the system, ``success_tolerance="scenario"`` takes the scenario's arrival tolerance."""
+    # a bool, not anything truthy: bool("no") would silently switch the expert on
+    if not isinstance(expert_in_the_loop, (bool, np.bool_)):
+        raise ValueError(f"expert_in_the_loop must be True or False, got {expert_in_the_loop!r}")
     if success_tolerance == "scenario":
         success_tolerance = base.arrival_tolerance
     elif success_tolerance is None:
@@ -57,6 +60,11 @@ def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.
     return s
 
 
+#: the keyword arguments of :class:`FindPathEnv` (and of the vector env besides ``num_envs``)
+CONSTRUCTOR_KWARGS = ("scenario", "expert_in_the_loop", "residual_scale", "success_tolerance",
+                      "success_speed", "reward", "render_mode")
+
+
 class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
     """Base of :class:`~findpath_env.envs.point.FindPath2PointEnv` and
     :class:`~findpath_env.envs.arm.FindPath2ArmEnv`; see those for the documentation."""
@@ -69,7 +77,11 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
     def __init__(self, scenario: str | os.PathLike | Scenario | RandomScenario = "random", *,
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
-                 reward: RewardConfig | dict | None = None, render_mode: str | None = None):
+                 reward: RewardConfig | dict | None = None, render_mode: str | None = None,
+                 **unknown: Any):
+        if unknown:  # Python's own TypeError would not say what is allowed
+            raise TypeError(f"unknown keyword argument(s) {sorted(unknown)} for "
+                            f"{type(self).__name__}; allowed: {sorted(CONSTRUCTOR_KWARGS)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
@@ -158,6 +170,8 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         a = action if type(action) is np.ndarray else np.asarray(action)
         if a.shape != (4,):
             raise ValueError(f"action must have shape (4,), got {a.shape}")
+        if a.dtype.kind == "c":  # assigning would drop the imaginary part with a warning
+            raise ValueError(f"action must be 4 real numbers, got dtype {a.dtype}")
         try:
             self._action[0] = a
         except (TypeError, ValueError):
