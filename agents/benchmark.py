@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.cli import UserError
+from agents.cli import UserError, at_least, output_dir
 
 POLICIES = ("ppo", "sac", "td3", "residual-ppo", "residual-sac", "residual-td3")
 ENVS = ("FindPath2Point-v0", "FindPath2Arm-v0")
@@ -334,11 +334,13 @@ def run(args: argparse.Namespace) -> int:
     args.envs = [e.strip() for e in args.envs.split(",") if e.strip()]
     for env in args.envs:
         check_env_id(env)
-    if args.seeds < 1 or args.eval_episodes < 1:
-        raise UserError("--seeds and --eval-episodes must be >= 1")
-    out = Path(args.out)
+    for flag, value, minimum in (("--seeds", args.seeds, 1), ("--eval-episodes", args.eval_episodes, 1),
+                                 ("--jobs", args.jobs, 1), ("--timesteps", args.timesteps, 0)):
+        at_least(value, minimum, flag)
+    out = output_dir(args.out)
     runs = Path(args.runs_dir) if args.runs_dir else out.parent / "runs" / "benchmark"
-    (out / "models").mkdir(parents=True, exist_ok=True)
+    output_dir(out / "models")
+    output_dir(runs, "--runs-dir")
     start = time.perf_counter()
     runs_list = [Run(p, e, s) for e in args.envs for p in args.algos for s in range(args.seeds)]
     train_all(runs_list, runs, args)

@@ -28,7 +28,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from agents.cli import UserError
+from agents.cli import UserError, at_least
 from agents.metrics import TRAP_THRESHOLDS, EpisodeAccumulator, EpisodeTable, summarize
 
 MAX_ENVS = 1000
@@ -141,8 +141,9 @@ def evaluate(policy: str, env_id: str, scenario: str | None, episodes: int, seed
     """``(summary, table)`` of ``episodes`` episodes of ``policy`` on ``env_id``."""
     from agents.vec_adapter import make_vector
 
-    if episodes < 1:
-        raise UserError(f"--episodes must be >= 1, got {episodes}")
+    at_least(episodes, 1, "--episodes")
+    if n_envs is not None:
+        at_least(n_envs, 1, "--n-envs")
     options, make_act = load_policy(policy, env_id, scenario, device)
     venv = make_vector(env_id, int(n_envs or min(episodes, MAX_ENVS)), **options)
     try:

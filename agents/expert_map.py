@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.cli import UserError
+from agents.cli import UserError, at_least, output_dir
 from agents.metrics import OUTCOMES
 
 #: cell value of a grid point that is not an admissible initial state
@@ -167,9 +167,15 @@ def run(args: argparse.Namespace) -> int:
     nx, ny = args.grid
     if nx < 2 or ny < 2:
         raise UserError(f"--grid needs at least 2 x 2 cells, got {nx} x {ny}")
+    for flag, bounds in (("--x-range", args.x_range), ("--y-range", args.y_range)):
+        if bounds is not None:
+            for value in bounds:
+                at_least(value, -float("inf"), flag)
+            if not bounds[0] < bounds[1]:
+                raise UserError(f"{flag} must be LOW HIGH with LOW < HIGH, got {bounds[0]} {bounds[1]}")
+    out = output_dir(args.out, create=False)  # written only once the map is done
     result = expert_map(args.env, scenario, nx, ny, args.x_range, args.y_range)
     header = provenance("findpath expert-map " + " ".join(shlex.quote(a) for a in sys.argv[2:]))
-    out = Path(args.out)
     stem = f"expert_map_{args.env}_{Path(scenario).stem}"
     atomic_write_bytes(out / f"{stem}.png", plot(result, header))
     atomic_write(out / f"{stem}.json", json.dumps({"provenance": header, **result}))

@@ -606,14 +606,9 @@ def write_figures(rep: Reproduction, out: Path, prov: dict[str, str],
 
 
 def run(args: argparse.Namespace) -> int:
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except (FileExistsError, NotADirectoryError):  # was: "[Errno 17] File exists: 'x'"
-        from agents.cli import UserError
+    from agents.cli import output_dir
 
-        raise UserError(f"--out {str(out)!r} must be a directory (created if missing), but it "
-                        f"or one of its parents is a file") from None
+    out = output_dir(args.out)
     prov = provenance(out)
     bar, step = _progress_bar(len(PAPER_EXAMPLES) * 2 + 5 + len(FIGURES),
                               not getattr(args, "no_progress", False))

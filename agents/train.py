@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from agents.cli import UserError
+from agents.cli import UserError, at_least, output_dir
 from agents.model_io import atomic_path, save_model
 
 ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
@@ -335,13 +335,18 @@ def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
 # ---------------------------------------------------------------------- training
 def build_config(args: argparse.Namespace) -> dict[str, Any]:
     """The resolved configuration of a fresh run from the command line."""
-    from agents.vec_adapter import check_env_id
+    from agents.vec_adapter import check_env_id, check_scenario
 
     algo_class(args.algo)
     check_env_id(args.env)
     block = resolve_config(args.algo, args.env, args.residual, args.conf_file,
                            parse_overrides(args.hyperparams))
     check_values(block)
+    check_scenario(args.env, args.scenario)
+    for flag, value in (("--eval-freq", args.eval_freq), ("--eval-episodes", args.eval_episodes)):
+        at_least(value, 1, flag)
+    if args.save_freq is not None:
+        at_least(args.save_freq, 1, "--save-freq")
     n_envs = int(args.n_envs or block.get("n_envs", 1))
     n_timesteps = int(args.timesteps or block.get("n_timesteps", 0))
     if n_envs < 1 or n_timesteps < 1:
@@ -470,7 +475,7 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.out or f"runs/{tag}_{config['env']}_{config['seed']}")
         if (out / "checkpoint.json").exists():
             raise UserError(f"{str(out)!r} already holds a run; use --resume or another --out")
-        out.mkdir(parents=True, exist_ok=True)
+        out = output_dir(out)
         write_config(config, out)
     model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar)
     print(f"trained {config['algo']} on {config['env']} for {model.num_timesteps} steps -> {out}")

@@ -145,6 +145,19 @@ def check_env_id(env_id: str) -> None:
         raise ValueError(f"unknown env {env_id!r}; valid ids: {known}")
 
 
+def check_scenario(env_id: str, scenario: str | None) -> None:
+    """A ``ValueError`` naming the problem if ``scenario`` (None: ``"random"``) is not a valid
+    scenario of ``env_id``'s system: checked up front, before a run writes anything."""
+    from gymnasium.envs.registration import load_env_creator
+
+    from findpath_env.random_scenarios import resolve_scenario
+
+    env_class = load_env_creator(gym.spec(env_id).entry_point)
+    system = getattr(env_class, "system_name", None)
+    if system:
+        resolve_scenario(scenario or "random", system)
+
+
 def make_vector(env_id: str, num_envs: int, **env_kwargs) -> gym.vector.VectorEnv:
     """``gymnasium.make_vec`` through the id's native ``vector_entry_point`` (one batched call
     for all sub-envs); ids without one (Gymnasium's own) fall back to ``sync``.

@@ -421,9 +421,8 @@ def workdir(tmp_path):
     return tmp_path
 
 
-def _cli_case(argv, fragments, reason=None):
-    marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
-    return pytest.param(argv, fragments, marks=marks, id=" ".join(argv)[:60])
+def _cli_case(argv, fragments):
+    return pytest.param(argv, fragments, id=" ".join(argv)[:60])
 
 
 CLI_CASES = [
@@ -436,37 +435,25 @@ CLI_CASES = [
     _cli_case(["eval", "--env", ARM, "--scenario", "example1", "--episodes", "2"],
               ["'point' scenario", "needs a 'arm' one"]),
     _cli_case(["eval", "--env", POINT, "--scenario", "short.yaml", "--n-envs", "0", "--episodes",
-               "2"], ["--n-envs"],
-              reason="T's agents/evaluate.py: --n-envs 0 is silently replaced by the default "
-                     "(`int(n_envs or min(episodes, MAX_ENVS))`) instead of being rejected"),
-    _cli_case(["train", "--env", POINT, "-n", "64", "--out", "afile"], ["--out", "directory"],
-              reason="T's agents/train.py: --out naming a file gives \"[Errno 17] File exists: "
-                     "'afile'\" (from out.mkdir), which says neither --out nor that a directory "
-                     "is needed"),
+               "2"], ["--n-envs"]),
+    _cli_case(["train", "--env", POINT, "-n", "64", "--out", "afile"], ["--out", "directory"]),
     _cli_case(["benchmark", "--algos", "ppo", "--envs", POINT, "--seeds", "1", "--out", "afile"],
-              ["--out", "directory"],
-              reason="T's agents/benchmark.py: --out naming a file gives \"[Errno 20] Not a "
-                     "directory: 'afile/models'\", which does not name --out"),
+              ["--out", "directory"]),
     _cli_case(["benchmark", "--algos", "ppo", "--envs", POINT, "--seeds", "1", "--timesteps", "-5",
-               "--eval-episodes", "2", "--out", "res", "--runs-dir", "runs"], ["--timesteps"],
-              reason="T's agents/benchmark.py: --timesteps -5 is not checked up front; the sweep "
-                     "starts `findpath train -n -5`, which fails, and the error is '1 training "
-                     "run(s) failed' (leaving res/models/ and runs/...log behind)"),
+               "--eval-episodes", "2", "--out", "res", "--runs-dir", "runs"], ["--timesteps"]),
+    _cli_case(["benchmark", "--algos", "ppo", "--envs", POINT, "--jobs", "0", "--out", "res"],
+              ["--jobs must be >= 1", "0"]),
+    _cli_case(["train", "--env", POINT, "-n", "64", "--eval-freq", "0", "--out", "run"],
+              ["--eval-freq must be >= 1"]),
     _cli_case(["expert-map", "--env", POINT, "--grid", "1", "5"], ["--grid", "at least 2 x 2"]),
     _cli_case(["expert-map", "--env", ARM, "--scenario", "random", "--grid", "2", "2"],
               ["'random' is a distribution, not a fixed scenario", "example3"]),
     _cli_case(["expert-map", "--env", POINT, "--scenario", "short.yaml", "--grid", "2", "2",
                "--x-range", "nan", "5"],
-              ["--x-range"],
-              reason="T's agents/expert_map.py: a non-finite --x-range is not checked; the map is "
-                     "simulated and then matplotlib fails with 'x and y arguments to pcolormesh "
-                     "cannot have non-finite values'"),
+              ["--x-range"]),
     _cli_case(["expert-map", "--env", POINT, "--scenario", "short.yaml", "--grid", "2", "2",
                "--out", "afile"],
-              ["--out", "directory"],
-              reason="T's agents/expert_map.py: --out naming a file is found only after the whole "
-                     "map is simulated, as \"[Errno 17] File exists: 'afile'\" (no --out, no "
-                     "'directory')"),
+              ["--out", "directory"]),
 ]
 
 
@@ -478,9 +465,6 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(workdir, argv, fragments):
     assert files_under(workdir) == before, "the failed command left files behind"
 
 
-@pytest.mark.xfail(strict=True, reason="T's agents/train.py: a bad --scenario is found only after "
-                   "--out was created and config.yml written into it (build_config checks the "
-                   "env id, not the scenario), so the failed run leaves a half-made run directory")
 def test_cli_train_bad_scenario_leaves_no_run_directory(workdir):
     proc = findpath(workdir, "train", "--env", POINT, "-n", "64", "--scenario", "example3",
                     "--out", "run")
