@@ -26,7 +26,6 @@ Nothing is tuned on the held-out episodes: hyperparameters live in ``configs/hyp
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import os
 import shlex
@@ -282,6 +281,8 @@ def plot_curves(curves: dict, out: Path, envs: list[str], header: dict) -> list[
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from findpath_env.render import figure_png
+
     from findpath_env.records import atomic_write_bytes
 
     names = []
@@ -298,14 +299,8 @@ def plot_curves(curves: dict, out: Path, envs: list[str], header: dict) -> list[
         ax.set_ylabel(f"EvalCallback {quantity}")
         ax.set_title(env, fontsize=10)
         ax.legend(fontsize=8)
-        fig.text(0.01, 0.005, f"{header['command']} · {header['commit']} · {header['machine']}",
-                 fontsize=5)
-        fig.tight_layout(rect=(0, 0.03, 1, 1))
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        plt.close(fig)
         name = f"learning_curves_{env}.png"
-        atomic_write_bytes(out / name, buf.getvalue())
+        atomic_write_bytes(out / name, figure_png(fig, header, dpi=110))
         names.append(name)
     return names
 

@@ -17,7 +17,6 @@ outcome is classified by :mod:`agents.metrics` (success, violation, trap, timeou
 from __future__ import annotations
 
 import argparse
-import io
 import json
 import shlex
 import sys
@@ -118,6 +117,8 @@ def plot(result: dict, header: dict) -> bytes:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from findpath_env.render import figure_png
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
@@ -140,13 +141,7 @@ def plot(result: dict, header: dict) -> bytes:
     ax.legend(handles=[Patch(facecolor=COLOURS[n], edgecolor="0.6", label=n) for n in names] +
               [plt.Line2D([], [], marker="*", color="k", linestyle="none", label="paper's start")],
               fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    fig.text(0.01, 0.005, f"{header['command']} · {header['commit']} · {header['machine']}",
-             fontsize=5)
-    fig.tight_layout(rect=(0, 0.03, 1, 1))
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=120)
-    plt.close(fig)
-    return buf.getvalue()
+    return figure_png(fig, header)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -14,6 +14,7 @@ antitargets of one object are the other's things: its target (filled disk), its 
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -323,3 +324,18 @@ def scene_figure(system_name: str, params: np.ndarray, states: np.ndarray, times
                frameon=False)
     fig.get_layout_engine().set(rect=(0, 0.055, 1, 0.945))
     return fig
+
+
+def figure_png(fig, header: dict[str, str], dpi: int = 120) -> bytes:
+    """``fig`` (a pyplot figure) stamped with a provenance footer (``header``: the ``command``,
+    ``commit`` and ``machine`` of :func:`findpath_env.records.provenance`) as PNG bytes; the
+    figure is closed."""
+    import matplotlib.pyplot as plt
+
+    fig.text(0.01, 0.005, f"{header['command']} · {header['commit']} · {header['machine']}",
+             fontsize=5)
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    plt.close(fig)
+    return buf.getvalue()
