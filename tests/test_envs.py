@@ -179,3 +179,29 @@ def test_rgb_array_render():
     frame = env.render()
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
     assert frame.std() > 0  # something is drawn
+
+
+def test_record_video_writes_an_mp4(tmp_path):
+    pytest.importorskip("moviepy")
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(gym.make("FindPath2Arm-v0", scenario="example3", render_mode="rgb_array"),
+                      video_folder=str(tmp_path / "videos"), episode_trigger=lambda k: True, video_length=12,
+                      disable_logger=True)
+    env.reset(seed=0)
+    for _ in range(12):
+        env.step(np.zeros(4, dtype=np.float32))
+    env.close()
+    videos = list((tmp_path / "videos").glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
+
+
+def test_human_render_opens_a_window(monkeypatch):
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # a pygame window without a screen
+    env = gym.make("FindPath2Point-v0", scenario="example1", render_mode="human")
+    env.reset(seed=0)
+    assert env.render() is None
+    env.step(np.zeros(4, dtype=np.float32))
+    assert env.unwrapped._window is not None
+    env.close()
+    assert env.unwrapped._window is None
