@@ -198,3 +198,18 @@ def test_batched_functions_accept_any_leading_shape():
                                   system.expert_control(states, scenario.params))
     with pytest.raises(ValueError, match="states must have shape"):
         system.liapunov(np.zeros((3, 7)), scenario.params)
+
+
+@pytest.mark.parametrize("name", ["example1", "example4"])
+def test_shared_and_per_row_parameters_step_alike(name):
+    """One parameter vector for the batch (the fast path) or one per row: the same bits."""
+    scenario = EXAMPLES[name]
+    stepper = get_stepper(scenario.system)
+    states = _admissible_samples(scenario, 32, np.random.default_rng(5))
+    bound = np.asarray(scenario.control_bound)
+    residual = np.array([0.1, -0.2, 0.3, -0.4]) * bound
+    shared = stepper.step(states, scenario.params, residual, 1.0, -bound, bound, scenario.dt)
+    rows = stepper.step(states, np.tile(scenario.params, (32, 1)), np.tile(residual, (32, 1)), 1.0,
+                        np.tile(-bound, (32, 1)), np.tile(bound, (32, 1)), scenario.dt)
+    for a, b in zip(shared, rows):
+        np.testing.assert_array_equal(a, b)
