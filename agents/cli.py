@@ -56,7 +56,10 @@ def _available() -> dict[str, tuple[str, str]]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="findpath", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="findpath",
+        description="Liapunov findpath benchmark: reproduce the paper, train, evaluate and "
+                    "benchmark agents against the Liapunov expert.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (module, help_) in _available().items():
         p = sub.add_parser(name, help=help_, description=help_)
