@@ -150,7 +150,8 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
                 out[i, 4 + j] = b[j]
                 out[i, 4 + nb + j] = m[j]
 
-    return SimpleNamespace(rk4=rk4, rk4_batch=rk4_batch, rk4_batch_shared=rk4_batch_shared,
+    return SimpleNamespace(stage_control=stage_control, rk4=rk4, rk4_batch=rk4_batch,
+                           rk4_batch_shared=rk4_batch_shared,
                            rk4_single=rk4_single,
                            simulate=simulate, evaluate=evaluate)
 
@@ -248,8 +249,8 @@ _KERNELS: dict[str, SimpleNamespace] = {name: _compile(s.module) for name, s in 
 
 
 def kernels(system: System | str) -> SimpleNamespace:
-    """The compiled pieces of a system: ``rk4`` (the jitable one-step function on state tuples,
-    for other kernels to inline), ``rk4_batch``, ``rk4_single``, ``simulate``, ``evaluate``."""
+    """The compiled pieces of a system: ``stage_control`` and ``rk4`` (the jitable control rule
+    and one-step function on state tuples, for other kernels to inline), ``rk4_batch``, ``rk4_single``, ``simulate``, ``evaluate``."""
     return _KERNELS[system if isinstance(system, str) else system.name]
 
 

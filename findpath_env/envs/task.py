@@ -292,19 +292,19 @@ def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray
 # ---------------------------------------------------------------------------- kernels
 def _compile(name: str) -> SimpleNamespace:
     mod, observation, speeds, swept_collision = _PIECES[name]
-    rk4 = integrate.kernels(name).rk4
-    expert_control, dynamics, gradient = mod.expert_control, mod.dynamics, mod.gradient
+    rk4, stage_control = integrate.kernels(name).rk4, integrate.kernels(name).stage_control
+    dynamics, gradient = mod.dynamics, mod.gradient
     liapunov, barriers, target_distance = mod.liapunov, mod.barriers, mod.target_distance
     clearances = CLEARANCES[name][1]
 
     @integrate.jitable_as(name)
-    def potential(s, p, cap):
-        """``-log(1 + min(L, cap))``; the floor ``-log(1 + cap)`` outside the domain."""
+    def potential(s, p, L, cap):
+        """``-log(1 + min(L, cap))`` for ``L = liapunov(s, p)``; the floor ``-log(1 + cap)``
+        outside the domain."""
         b = barriers(s, p)
         for j in range(len(b)):
             if not b[j] > 0.0:
                 return -np.log1p(cap)
-        L = liapunov(s, p)
         if not L < cap:  # also catches NaN
             return -np.log1p(cap)
         return -np.log1p(L)
@@ -312,20 +312,15 @@ def _compile(name: str) -> SimpleNamespace:
     @integrate.jitable_as(name)
     def describe(i, s, p, r, b, cfg, memory, obs, out):
         """Observation and the state-dependent columns of ``out`` for row ``i`` at state ``s``;
-        returns the violation code (-1: none). dL/dt is taken under the current control rule,
-        ``clip(w expert(s) + r, -b, b)`` (``r``: residual or held control, ``b``: bound)."""
+        returns the violation code (-1: none) and ``L(s)``. dL/dt is taken under the current
+        control rule of the RK4 stages, ``clip(w expert(s) + r, -b, b)`` (``r``: residual or
+        held control, ``b``: bound)."""
         o = observation(s, p)
         lim = cfg[C_OBS_LIMIT]
         for j in range(len(o)):
             obs[i, j] = min(max(o[j], -lim), lim)
-        w = cfg[C_EXPERT_WEIGHT]
-        if w != 0.0:
-            e = expert_control(s, p)
-            v = (e[0] + r[0], e[1] + r[1], e[2] + r[2], e[3] + r[3])
-        else:
-            v = (r[0], r[1], r[2], r[3])
-        u = (min(max(v[0], -b[0]), b[0]), min(max(v[1], -b[1]), b[1]),
-             min(max(v[2], -b[2]), b[2]), min(max(v[3], -b[3]), b[3]))
+        u = stage_control(s, p, r, cfg[C_EXPERT_WEIGHT], (-b[0], -b[1], -b[2], -b[3]),
+                          (b[0], b[1], b[2], b[3]))
         g = gradient(s, p)
         f = dynamics(s, u, p)
         rate = 0.0
@@ -352,7 +347,7 @@ def _compile(name: str) -> SimpleNamespace:
             out[i, OUT_BASE + j] = c[j]
             if code < 0 and c[j] < 0.0:
                 code = j
-        return code
+        return code, L
 
     @integrate.jitable_as(name)
     def reset_row(i, states, params, bound, cfg, memory, obs, out):
@@ -362,8 +357,8 @@ def _compile(name: str) -> SimpleNamespace:
         memory[i, M_STEP] = 0.0
         memory[i, M_ARRIVAL_1] = np.inf
         memory[i, M_ARRIVAL_2] = np.inf
-        memory[i, M_PHI] = potential(s, p, cfg[C_LIAPUNOV_CAP])
-        describe(i, s, p, (0.0, 0.0, 0.0, 0.0), bound[i], cfg, memory, obs, out)
+        code, L = describe(i, s, p, (0.0, 0.0, 0.0, 0.0), bound[i], cfg, memory, obs, out)
+        memory[i, M_PHI] = potential(s, p, L, cfg[C_LIAPUNOV_CAP])
         for j in range(VIOLATION):  # reward .. success: nothing happened yet
             out[i, j] = 0.0
         out[i, VIOLATION] = -1.0
@@ -397,7 +392,7 @@ def _compile(name: str) -> SimpleNamespace:
             for j in range(8):
                 states[i, j] = new[j]
         memory[i, M_STEP] += 1.0
-        code = describe(i, s, p, r, b, cfg, memory, obs, out)
+        code, L = describe(i, s, p, r, b, cfg, memory, obs, out)
         swept = swept_collision(s_old, s, cfg[C_RADIUS])
         if swept < out[i, OUT_BASE]:
             out[i, OUT_BASE] = swept
@@ -405,7 +400,7 @@ def _compile(name: str) -> SimpleNamespace:
                 code = 0
         if not finite:
             code = len(out[i]) - OUT_BASE  # "non_finite", after the clearances
-        phi = potential(s, p, cfg[C_LIAPUNOV_CAP])
+        phi = potential(s, p, L, cfg[C_LIAPUNOV_CAP])
         shaping = cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - memory[i, M_PHI])
         memory[i, M_PHI] = phi
         tol, vmax = cfg[C_SUCCESS_TOL], cfg[C_SUCCESS_SPEED]
