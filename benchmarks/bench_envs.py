@@ -4,7 +4,9 @@
 
 Measures, in one process: µs per wrapped ``step`` of single envs made by ``gymnasium.make``
 (Pendulum-v1, FindPath2Point-v0, FindPath2Arm-v0), and env-steps/s of native vector envs
-(CartPole-v1 at N=1024, FindPath2Point-v0 / FindPath2Arm-v0 at N=8192, autoreset included).
+(CartPole-v1 at N=1024, FindPath2Point-v0 / FindPath2Arm-v0 at N=8192, autoreset included), in
+alternating rounds; the vector ratio is the median of the per-round ratios, because on a shared
+2-core machine both sides' speeds drift by up to 1.5x from run to run.
 Writes ``results/bench_envs.json`` and ``results/bench_envs.md`` with command, commit, machine.
 """
 
@@ -18,6 +20,7 @@ from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+from tqdm import tqdm
 
 import findpath_env  # noqa: F401
 from findpath_env.records import atomic_write, provenance
@@ -44,52 +47,74 @@ def single_step_us(env_id: str, n: int, repeats: int = 5) -> float:
     return best * 1e6
 
 
-def vector_steps_per_s(env_id: str, num_envs: int, n: int, repeats: int = 3) -> float:
-    """Best-of-``repeats`` env-steps/s of ``gymnasium.make_vec`` (native vector entry point)."""
-    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
-    env.reset(seed=0)
-    actions = [env.action_space.sample() for _ in range(8)]
-    for a in actions:
-        env.step(a)  # warm-up (compilation, thread pool)
-    best = 0.0
-    for _ in range(repeats):
+class VectorTimer:
+    """Env-steps/s of one ``gymnasium.make_vec`` env (native vector entry point), one round at a
+    time, so that several envs can be timed in alternating rounds."""
+
+    def __init__(self, env_id: str, num_envs: int, n_steps: int):
+        self.num_envs, self.n_steps = num_envs, n_steps
+        self.env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+        self.env.reset(seed=0)
+        self.actions = [self.env.action_space.sample() for _ in range(8)]
+        for a in self.actions:
+            self.env.step(a)  # warm-up (compilation, thread pool)
+
+    def round(self) -> float:
+        step, actions = self.env.step, self.actions
         t0 = time.perf_counter()
-        for k in range(n):
-            env.step(actions[k % 8])
-        best = max(best, num_envs * n / (time.perf_counter() - t0))
-    return best
+        for k in range(self.n_steps):
+            step(actions[k % 8])
+        return self.num_envs * self.n_steps / (time.perf_counter() - t0)
+
+
+def vector_rounds(timers: dict[str, VectorTimer], rounds: int) -> dict[str, list[float]]:
+    """``rounds`` alternating rounds over all ``timers``: a slow spell of the machine then hits
+    every env of a round alike, and the per-round ratios are fair comparisons."""
+    rates: dict[str, list[float]] = {name: [] for name in timers}
+    for _ in tqdm(range(rounds), desc="vector rounds", leave=False):
+        for name, timer in timers.items():
+            rates[name].append(timer.round())
+    return rates
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke run)")
     args = parser.parse_args(argv)
-    n_single, n_vec = (2000, 20) if args.quick else (20000, 200)
+    n_single, n_vec, rounds = (2000, 20, 3) if args.quick else (20000, 200, 9)
     single = {env_id: single_step_us(env_id, n_single)
               for env_id in ("Pendulum-v1", "FindPath2Point-v0", "FindPath2Arm-v0")}
-    vector = {
-        "CartPole-v1 N=1024": vector_steps_per_s("CartPole-v1", 1024, n_vec * 4),
-        "FindPath2Point-v0 N=8192": vector_steps_per_s("FindPath2Point-v0", 8192, n_vec),
-        "FindPath2Arm-v0 N=8192": vector_steps_per_s("FindPath2Arm-v0", 8192, n_vec),
+    timers = {
+        "CartPole-v1 N=1024": VectorTimer("CartPole-v1", 1024, n_vec * 4),
+        "FindPath2Point-v0 N=8192": VectorTimer("FindPath2Point-v0", 8192, n_vec),
+        "FindPath2Arm-v0 N=8192": VectorTimer("FindPath2Arm-v0", 8192, n_vec),
     }
+    rates = vector_rounds(timers, rounds)
+    vector = {name: float(np.median(r)) for name, r in rates.items()}
+    round_ratios = np.array(rates["FindPath2Point-v0 N=8192"]) / np.array(rates["CartPole-v1 N=1024"])
     pend = single["Pendulum-v1"]
-    cart = vector["CartPole-v1 N=1024"]
     targets = {
         "FindPath2Point-v0 step / Pendulum-v1 step (target <= 0.75)": single["FindPath2Point-v0"] / pend,
         "FindPath2Arm-v0 step / Pendulum-v1 step (target <= 1.25)": single["FindPath2Arm-v0"] / pend,
-        "FindPath2Point-v0 N=8192 / CartPole-v1 N=1024 steps/s (target >= 0.5)":
-            vector["FindPath2Point-v0 N=8192"] / cart,
+        "FindPath2Point-v0 N=8192 / CartPole-v1 N=1024 steps/s, median over rounds (target >= 0.5)":
+            float(np.median(round_ratios)),
     }
     record = {**provenance("python benchmarks/bench_envs.py " + " ".join(argv or sys.argv[1:])),
-              "single_step_us": single, "vector_steps_per_s": vector, "ratios": targets}
+              "single_step_us": single, "vector_steps_per_s": vector,
+              "vector_rounds_steps_per_s": rates, "vector_round_ratios": round_ratios.tolist(),
+              "ratios": targets}
     RESULTS.mkdir(exist_ok=True)
     atomic_write(RESULTS / "bench_envs.json", json.dumps(record, indent=2) + "\n")
     lines = ["# Environment speed", ""]
     lines += [record["markdown"]]
     lines += ["", "| single env (gymnasium.make) | µs / step |", "|---|---|"]
     lines += [f"| {k} | {v:.2f} |" for k, v in single.items()]
-    lines += ["", "| native vector env | env-steps / s |", "|---|---|"]
-    lines += [f"| {k} | {v:.3g} |" for k, v in vector.items()]
+    lines += ["", f"| native vector env | env-steps / s, median of {rounds} rounds | min - max |",
+              "|---|---|---|"]
+    lines += [f"| {k} | {v:.3g} | {min(rates[k]):.3g} - {max(rates[k]):.3g} |"
+              for k, v in vector.items()]
+    lines += ["", "Point / CartPole ratio per round: "
+              + ", ".join(f"{r:.2f}" for r in round_ratios)]
     lines += ["", "| ratio | value |", "|---|---|"]
     lines += [f"| {k} | {v:.3f} |" for k, v in targets.items()]
     atomic_write(RESULTS / "bench_envs.md", "\n".join(lines) + "\n")

@@ -26,6 +26,17 @@ from findpath_env.systems import SYSTEMS, System, get_system
 
 
 @register_jitable
+def _clip4(u, lo, hi):
+    """``(min(max(u_j, lo_j), hi_j))_j``, NaN-propagating as NumPy."""
+    return (
+        np.minimum(np.maximum(u[0], lo[0]), hi[0]),
+        np.minimum(np.maximum(u[1], lo[1]), hi[1]),
+        np.minimum(np.maximum(u[2], lo[2]), hi[2]),
+        np.minimum(np.maximum(u[3], lo[3]), hi[3]),
+    )
+
+
+@register_jitable
 def _axpy(s, h, k):
     return (
         s[0] + h * k[0], s[1] + h * k[1], s[2] + h * k[2], s[3] + h * k[3],
@@ -57,28 +68,24 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
         """``clip(w * expert(s) + r, lo, hi)``; the expert is not evaluated when ``w == 0``."""
         if w != 0.0:
             e = expert_control(s, p)
-            u = (w * e[0] + r[0], w * e[1] + r[1], w * e[2] + r[2], w * e[3] + r[3])
-        else:
-            u = (r[0], r[1], r[2], r[3])
-        return (
-            np.minimum(np.maximum(u[0], lo[0]), hi[0]),
-            np.minimum(np.maximum(u[1], lo[1]), hi[1]),
-            np.minimum(np.maximum(u[2], lo[2]), hi[2]),
-            np.minimum(np.maximum(u[3], lo[3]), hi[3]),
-        )
+            return _clip4((w * e[0] + r[0], w * e[1] + r[1], w * e[2] + r[2], w * e[3] + r[3]),
+                          lo, hi)
+        return _clip4(r, lo, hi)
 
     @jitable_as(tag)
     def rk4(s, p, r, w, lo, hi, h):
         """One RK4 step from the state tuple ``s``; returns the new state and the control
-        applied in the first stage (the control 'at' the start of the step)."""
-        u1 = stage_control(s, p, r, w, lo, hi)
+        applied in the first stage (the control 'at' the start of the step). Under zero-order
+        hold (``w == 0``) the stage control is the same in all four stages and computed once."""
+        held = w == 0.0
+        u1 = _clip4(r, lo, hi) if held else stage_control(s, p, r, w, lo, hi)
         k1 = dynamics(s, u1, p)
         s2 = _axpy(s, 0.5 * h, k1)
-        k2 = dynamics(s2, stage_control(s2, p, r, w, lo, hi), p)
+        k2 = dynamics(s2, u1 if held else stage_control(s2, p, r, w, lo, hi), p)
         s3 = _axpy(s, 0.5 * h, k2)
-        k3 = dynamics(s3, stage_control(s3, p, r, w, lo, hi), p)
+        k3 = dynamics(s3, u1 if held else stage_control(s3, p, r, w, lo, hi), p)
         s4 = _axpy(s, h, k3)
-        k4 = dynamics(s4, stage_control(s4, p, r, w, lo, hi), p)
+        k4 = dynamics(s4, u1 if held else stage_control(s4, p, r, w, lo, hi), p)
         c = h / 6.0
         new = (
             s[0] + c * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),

@@ -32,12 +32,13 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
+from numba import njit
 
 from findpath_env.geometry import CLEARANCES
 from findpath_env.scenario import (
     Scenario, ScenarioError, _mapping, _numbers, _unknown, config_dir, load_scenario, load_yaml,
 )
-from findpath_env.systems import get_system
+from findpath_env.systems import SYSTEMS, arm, get_system, point
 
 #: sampled parameter field -> its positions in ``systems.<system>.PARAMS`` (same for both)
 SAMPLED_FIELDS = {"p1": (0, 1), "p2": (2, 3)}
@@ -97,21 +98,45 @@ class RandomScenario:
                             f"rounds; widen the sample boxes or move them away from the antitargets")
 
     def admissible(self, states: np.ndarray, params: np.ndarray) -> np.ndarray:
-        """Boolean ``(n,)``: inside the Liapunov domain, clear on real geometry, targets
-        disjoint and (arms) reachable."""
-        system = get_system(self.system)
-        ok = np.all(system.barriers(states, params) > 0, axis=-1)
-        _, fn, key = CLEARANCES[self.system]
-        s, p = states.T, params.T
-        ok &= np.all(np.stack(fn(s, p, self.base.safety[key])) > 0, axis=0)
-        gap = np.hypot(p[0] - p[2], p[1] - p[3]) - p[4] - p[5]
-        ok &= gap > 0
-        if self.system == "arm":
-            lo, hi = p[37], p[38]
-            for target, base in ((0, 6), (2, 8)):
-                reach = np.hypot(p[target] - p[base], p[target + 1] - p[base + 1])
-                ok &= (reach > lo) & (reach < hi)
+        """Boolean ``(n,)`` for states ``(n, 8)`` and parameters ``(n, P)``: inside the Liapunov
+        domain, clear on real geometry, targets disjoint and (arms) reachable."""
+        states = np.ascontiguousarray(states, dtype=np.float64)
+        params = np.ascontiguousarray(params, dtype=np.float64)
+        ok = np.empty(states.shape[0], dtype=np.bool_)
+        _, _, key = CLEARANCES[self.system]
+        _ADMISSIBLE[self.system](states, params, float(self.base.safety[key]), ok)
         return ok
+
+
+def _compile_admissible(name: str):
+    """The admissibility test of one system as a serial numba kernel: the autoreset of a vector
+    env tests a few dozen candidates per step, where NumPy's per-call overhead on tiny arrays
+    would cost more than the test itself. The maths are the systems' and geometry's own."""
+    barriers = {"point": point.barriers, "arm": arm.barriers}[name]
+    clearances = CLEARANCES[name][1]
+    reachable_only = name == "arm"
+
+    @njit(cache=True)
+    def admissible_rows(states, params, radius, ok):
+        for i in range(states.shape[0]):
+            s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
+                 states[i, 4], states[i, 5], states[i, 6], states[i, 7])
+            p = params[i]
+            good = np.hypot(p[0] - p[2], p[1] - p[3]) - p[4] - p[5] > 0.0  # disjoint targets
+            for b in barriers(s, p):
+                good = good and b > 0.0
+            for c in clearances(s, p, radius):
+                good = good and c > 0.0
+            if reachable_only:  # each target within its arm's extension limits p[37]..p[38]
+                for target, base in ((0, 6), (2, 8)):
+                    reach = np.hypot(p[target] - p[base], p[target + 1] - p[base + 1])
+                    good = good and p[37] < reach < p[38]
+            ok[i] = good
+
+    return admissible_rows
+
+
+_ADMISSIBLE = {name: _compile_admissible(name) for name in SYSTEMS}
 
 
 def _box(raw: Any, n: int, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:

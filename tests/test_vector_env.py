@@ -10,7 +10,9 @@ from gymnasium.vector import AutoresetMode
 
 import findpath_env  # noqa: F401
 from findpath_env.envs.vector import FindPath2PointVectorEnv
+from findpath_env.geometry import CLEARANCES, clearances
 from findpath_env.random_scenarios import load_random_scenario
+from findpath_env.systems import get_system
 
 IDS = ["FindPath2Point-v0", "FindPath2Arm-v0"]
 
@@ -84,6 +86,48 @@ def test_random_samples_are_admissible_and_rowwise_reproducible():
     for k in range(4):
         p, s = random.sample(np.random.default_rng(k), 1)
         assert np.array_equal(each[0][k], p[0]) and np.array_equal(each[1][k], s[0])
+
+
+@pytest.mark.parametrize("system", ["point", "arm"])
+def test_admissibility_kernel_equals_the_numpy_maths(system):
+    """The compiled admissibility test (used by every reset) against the same conditions written
+    with the NumPy interfaces of the systems and the geometry, on candidates that are often
+    inadmissible (states pushed out of the sampling box, targets moved onto each other)."""
+    random = load_random_scenario(system)
+    rng = np.random.default_rng(11)
+    params, states = random._candidates(rng.random((4000, random.param_low.size + 8)))
+    states = states + rng.normal(0.0, 1.0, states.shape) * (random.state_high - random.state_low + 0.1)
+    params[::7, 2:4] = params[::7, 0:2] + rng.normal(0.0, 0.5, (len(params[::7]), 2))
+    sys_ = get_system(system)
+    key = CLEARANCES[system][2]
+    expected = (np.all(sys_.barriers(states, params) > 0, axis=-1)
+                & np.all(clearances(system, states, params, random.base.safety[key]) > 0, axis=-1)
+                & (np.hypot(params[:, 0] - params[:, 2], params[:, 1] - params[:, 3])
+                   - params[:, 4] - params[:, 5] > 0))
+    if system == "arm":
+        for target, base in ((0, 6), (2, 8)):
+            reach = np.hypot(params[:, target] - params[:, base],
+                             params[:, target + 1] - params[:, base + 1])
+            expected &= (reach > params[:, 37]) & (reach < params[:, 38])
+    got = random.admissible(states, params)
+    assert 0.05 < expected.mean() < 0.95  # both outcomes are exercised
+    assert np.array_equal(got, expected)
+
+
+def test_returned_arrays_are_not_overwritten_by_later_steps():
+    """Observations, rewards and info arrays are views of per-step buffers: a later step or reset
+    must not change what an earlier call returned."""
+    env = gym.make_vec("FindPath2Point-v0", num_envs=6, vectorization_mode="vector_entry_point")
+    obs0, info0 = env.reset(seed=3)
+    kept = [(obs0, obs0.copy()), (info0["time"], info0["time"].copy())]
+    a = np.ones((6, 4), dtype=np.float32)
+    for _ in range(3):
+        obs, rew, term, trunc, info = env.step(a)
+        kept += [(obs, obs.copy()), (rew, rew.copy()), (info["liapunov"], info["liapunov"].copy()),
+                 (info["clearance"]["collision"], info["clearance"]["collision"].copy())]
+    env.reset(seed=4, options={"reset_mask": np.array([True, False] * 3)})
+    env.step(-a)
+    assert all(np.array_equal(x, y) for x, y in kept)
 
 
 def test_reset_mask_restarts_only_the_masked_rows():

@@ -310,17 +310,14 @@ def _compile(name: str) -> SimpleNamespace:
         return -np.log1p(L)
 
     @integrate.jitable_as(name)
-    def describe(i, s, p, r, b, cfg, memory, obs, out):
+    def describe(i, s, p, u, cfg, memory, obs, out):
         """Observation and the state-dependent columns of ``out`` for row ``i`` at state ``s``;
-        returns the violation code (-1: none) and ``L(s)``. dL/dt is taken under the current
-        control rule of the RK4 stages, ``clip(w expert(s) + r, -b, b)`` (``r``: residual or
-        held control, ``b``: bound)."""
+        returns the violation code (-1: none) and ``L(s)``. dL/dt is taken under ``u``, the
+        control the RK4 stages' rule ``clip(w expert(s) + r, -b, b)`` gives at ``s``."""
         o = observation(s, p)
         lim = cfg[C_OBS_LIMIT]
         for j in range(len(o)):
             obs[i, j] = min(max(o[j], -lim), lim)
-        u = stage_control(s, p, r, cfg[C_EXPERT_WEIGHT], (-b[0], -b[1], -b[2], -b[3]),
-                          (b[0], b[1], b[2], b[3]))
         g = gradient(s, p)
         f = dynamics(s, u, p)
         rate = 0.0
@@ -357,7 +354,10 @@ def _compile(name: str) -> SimpleNamespace:
         memory[i, M_STEP] = 0.0
         memory[i, M_ARRIVAL_1] = np.inf
         memory[i, M_ARRIVAL_2] = np.inf
-        code, L = describe(i, s, p, (0.0, 0.0, 0.0, 0.0), bound[i], cfg, memory, obs, out)
+        b = bound[i]
+        u = stage_control(s, p, (0.0, 0.0, 0.0, 0.0), cfg[C_EXPERT_WEIGHT],
+                          (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3]))
+        code, L = describe(i, s, p, u, cfg, memory, obs, out)
         memory[i, M_PHI] = potential(s, p, L, cfg[C_LIAPUNOV_CAP])
         for j in range(VIOLATION):  # reward .. success: nothing happened yet
             out[i, j] = 0.0
@@ -381,8 +381,8 @@ def _compile(name: str) -> SimpleNamespace:
         p = params[i]
         s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
              states[i, 4], states[i, 5], states[i, 6], states[i, 7])
-        new, u = rk4(s, p, r, cfg[C_EXPERT_WEIGHT], (-b[0], -b[1], -b[2], -b[3]),
-                     (b[0], b[1], b[2], b[3]), cfg[C_DT])
+        w, lo, hi = cfg[C_EXPERT_WEIGHT], (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3])
+        new, u = rk4(s, p, r, w, lo, hi, cfg[C_DT])
         s_old = s
         finite = True
         for j in range(8):
@@ -392,7 +392,9 @@ def _compile(name: str) -> SimpleNamespace:
             for j in range(8):
                 states[i, j] = new[j]
         memory[i, M_STEP] += 1.0
-        code, L = describe(i, s, p, r, b, cfg, memory, obs, out)
+        if w != 0.0:  # the control rule at the new state (held controls stay as they are)
+            u = stage_control(s, p, r, w, lo, hi)
+        code, L = describe(i, s, p, u, cfg, memory, obs, out)
         swept = swept_collision(s_old, s, cfg[C_RADIUS])
         if swept < out[i, OUT_BASE]:
             out[i, OUT_BASE] = swept

@@ -106,7 +106,8 @@ class FindPathVectorEnv(VectorEnv):
     # ------------------------------------------------------------------ episodes
     def _new_episodes(self, rows: np.ndarray, states: np.ndarray | None = None) -> None:
         """Draw (random scenario) or copy (fixed) the rows' targets and initial states, then let
-        the kernel start the episodes; ``states`` (len(rows), 8) overrides the initial states."""
+        the kernel start the episodes (writing the rows of ``obs`` and ``out``); ``states``
+        (len(rows), 8) overrides the initial states."""
         b = self._b
         if self.random_scenario is not None:
             b.params[rows], b.states[rows] = self.random_scenario.sample_each(
@@ -156,10 +157,13 @@ class FindPathVectorEnv(VectorEnv):
                 raise ValueError(f"options['state'] must have shape (8,) or ({self.num_envs}, 8), "
                                  f"got {s.shape}")
             states = np.broadcast_to(s, (self.num_envs, 8))[rows]
+        # fresh output arrays, so that what earlier calls returned is never overwritten
+        b = self._b
+        b.obs, b.out = b.obs.copy(), b.out.copy()
         if rows.size:
             self._new_episodes(rows, states)
         self._autoreset[rows] = False
-        return self._b.obs.copy(), self._infos()
+        return b.obs, self._infos()
 
     def step(self, actions):
         b = self._b
@@ -172,9 +176,12 @@ class FindPathVectorEnv(VectorEnv):
             b.actions[:] = a
         except (TypeError, ValueError):
             raise ValueError(f"actions must be numbers, got dtype {a.dtype}") from None
-        bad = ~np.isfinite(b.actions).all(axis=1)
-        if bad.any():
+        if not np.isfinite(b.actions).all():
+            bad = ~np.isfinite(b.actions).all(axis=1)
             raise ValueError(f"actions must be finite; rows {np.flatnonzero(bad).tolist()} are not")
+        # every row is written by this step (stepped or reset), so fresh uninitialised arrays do:
+        # the returned observation and info arrays are then views, never overwritten later
+        b.obs, b.out = np.empty_like(b.obs), np.empty_like(b.out)
         resets = np.flatnonzero(self._autoreset)
         if resets.size:
             self._new_episodes(resets)
@@ -187,10 +194,11 @@ class FindPathVectorEnv(VectorEnv):
         terminated = out[:, TERMINATED] > 0.0
         truncated = out[:, TRUNCATED] > 0.0
         self._autoreset = terminated | truncated
-        return b.obs.copy(), out[:, REWARD].copy(), terminated, truncated, self._infos()
+        return b.obs, out[:, REWARD], terminated, truncated, self._infos()
 
     def _infos(self) -> dict[str, Any]:
-        """The rows' info in Gymnasium's vector layout (every row has every key)."""
+        """The rows' info in Gymnasium's vector layout (every row has every key); the arrays
+        are views of this call's ``out``, which no later call writes."""
         out, n = self._b.out, self.num_envs
         o1, o2 = self.template._objects
 
@@ -199,18 +207,18 @@ class FindPathVectorEnv(VectorEnv):
 
         clearance: dict[str, np.ndarray] = {}
         for j, name in enumerate(self.template._clearance_names):
-            clearance[name], clearance[f"_{name}"] = out[:, OUT_BASE + j].copy(), mask()
+            clearance[name], clearance[f"_{name}"] = out[:, OUT_BASE + j], mask()
         return {
             "is_success": out[:, SUCCESS] > 0.0, "_is_success": mask(),
-            "time": out[:, TIME].copy(), "_time": mask(),
-            "arrival_time": {o1: out[:, ARRIVAL_1].copy(), f"_{o1}": mask(),
-                             o2: out[:, ARRIVAL_2].copy(), f"_{o2}": mask()},
+            "time": out[:, TIME], "_time": mask(),
+            "arrival_time": {o1: out[:, ARRIVAL_1], f"_{o1}": mask(),
+                             o2: out[:, ARRIVAL_2], f"_{o2}": mask()},
             "_arrival_time": mask(),
             "clearance": clearance, "_clearance": mask(),
             "violation": self._violation_names[out[:, VIOLATION].astype(np.intp) + 1],
             "_violation": mask(),
-            "liapunov": out[:, LIAPUNOV].copy(), "_liapunov": mask(),
-            "liapunov_rate": out[:, LIAPUNOV_RATE].copy(), "_liapunov_rate": mask(),
+            "liapunov": out[:, LIAPUNOV], "_liapunov": mask(),
+            "liapunov_rate": out[:, LIAPUNOV_RATE], "_liapunov_rate": mask(),
         }
 
     def close_extras(self, **kwargs: Any) -> None:
