@@ -179,7 +179,8 @@ def load_table(path: Path) -> tuple[dict, EpisodeTable]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", default="expert",
                         help="expert, expert-zoh, or a model .zip written by 'findpath train'")
-    parser.add_argument("--env", default="FindPath2Arm-v0", help="env id")
+    parser.add_argument("--env", default=None,
+                        help="env id (default: a model's own env; FindPath2Arm-v0 for the expert)")
     parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0, help="first reset seed")
@@ -191,6 +192,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from agents.vec_adapter import check_env_id
 
+    if args.env is None:  # a model knows its env; the expert defaults to the arms
+        if args.policy.endswith(".zip") or Path(args.policy).exists():
+            from agents.model_io import read_meta
+
+            args.env = read_meta(args.policy)["env"]
+        else:
+            args.env = "FindPath2Arm-v0"
     check_env_id(args.env)
     summary, _ = evaluate(args.policy, args.env, args.scenario, args.episodes, args.seed,
                           args.n_envs, args.device)

@@ -123,9 +123,11 @@ def test_benchmark_end_to_end_and_resume(tmp_path, capsys):
     row = rows["residual-ppo"]
     assert row["seeds"] == [0] and row["episodes"] == 4 and 0 <= row["success_rate"] <= 1
     capsys.readouterr()
-    assert main(["eval", "--policy", row["model"], "--env", "FindPath2Point-v0", "--episodes", "4",
+    # without --env the model's own env is used
+    assert main(["eval", "--policy", row["model"], "--episodes", "4",
                  "--seed", str(report["budget"]["heldout_seed"]), "--json"]) == 0
     again = json.loads(capsys.readouterr().out)
+    assert again["env"] == "FindPath2Point-v0"
     for key, value in row["model_metrics"].items():
         assert again[key] == value, key
     assert main(argv) == 0
