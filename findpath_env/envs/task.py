@@ -60,6 +60,7 @@ from numba import njit, prange
 from numba.extending import register_jitable
 
 from findpath_env import integrate
+from findpath_env._borrow import borrowed
 from findpath_env.geometry import CLEARANCES, point_segment_distance
 from findpath_env.systems import SYSTEMS, arm, get_system, point
 
@@ -348,6 +349,8 @@ def _compile(name: str) -> SimpleNamespace:
 
     @integrate.jitable_as(name)
     def reset_row(i, states, params, bound, cfg, memory, obs, out):
+        states, params, bound, cfg = borrowed(states), borrowed(params), borrowed(bound), borrowed(cfg)
+        memory, obs, out = borrowed(memory), borrowed(obs), borrowed(out)
         s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
              states[i, 4], states[i, 5], states[i, 6], states[i, 7])
         p = params[i]
@@ -366,6 +369,9 @@ def _compile(name: str) -> SimpleNamespace:
 
     @integrate.jitable_as(name)
     def step_row(i, states, params, actions, bound, cfg, memory, obs, out):
+        # borrowed: the row views and the calls below skip reference counting (_borrow.py)
+        states, params, actions, bound = borrowed(states), borrowed(params), borrowed(actions), borrowed(bound)
+        cfg, memory, obs, out = borrowed(cfg), borrowed(memory), borrowed(obs), borrowed(out)
         a = actions[i]
         if not (np.isfinite(a[0]) and np.isfinite(a[1]) and np.isfinite(a[2]) and np.isfinite(a[3])):
             out[i, BAD_ACTION] = 1.0
