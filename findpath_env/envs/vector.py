@@ -202,11 +202,14 @@ class FindPathVectorEnv(VectorEnv):
         out, n = self._b.out, self.num_envs
         o1, o2 = self.template._objects
 
+        names = self.template._clearance_names
+        rows = iter(np.ones((9 + len(names), n), dtype=np.bool_))  # one allocation, 9 + k masks
+
         def mask() -> np.ndarray:
-            return np.ones(n, dtype=np.bool_)
+            return next(rows)
 
         clearance: dict[str, np.ndarray] = {}
-        for j, name in enumerate(self.template._clearance_names):
+        for j, name in enumerate(names):
             clearance[name], clearance[f"_{name}"] = out[:, OUT_BASE + j], mask()
         return {
             "is_success": out[:, SUCCESS] > 0.0, "_is_success": mask(),
