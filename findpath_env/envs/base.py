@@ -176,11 +176,17 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             self._action[0] = a
         except (TypeError, ValueError):
             raise ValueError(f"action must be 4 numbers, got {action!r}") from None
+        return self._advance()
+
+    def _advance(self):
+        """``step`` on the action already in the action buffer ``_action`` (the PettingZoo env
+        writes its agents' validated actions there and steps through here); the step's task
+        output, as a list, is kept in ``_last_out``."""
         self._task.step_one(self._states, self._params, self._action, self._bound, self._cfg,
                             self._memory, self._obs, self._out)
-        out = self._out[0].tolist()
+        out = self._last_out = self._out[0].tolist()
         if out[BAD_ACTION]:
-            raise ValueError(f"action must be finite, got {a.tolist()}")
+            raise ValueError(f"action must be finite, got {self._action[0].tolist()}")
         terminated, truncated = out[TERMINATED] > 0.0, out[TRUNCATED] > 0.0
         if self.render_mode is not None:
             self._trail.append(self._states[0].copy())

@@ -154,7 +154,9 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         # terms, distances, speeds) and the current centralised observation
         self._out = self.centralised.task_output
         self._central_obs = self.centralised.observation_buffer
-        self._action = np.zeros(4)
+        # the centralised env's action buffer: _set_actions validates and writes the agents'
+        # actions there, and step() advances the env without validating them a second time
+        self._action = self.centralised._action[0]
         self._index = {a: k for k, a in enumerate(self.possible_agents)}
         self._column = {a: 2 * k for k, a in enumerate(self.possible_agents)}  # in the 4 controls
         self._experts = [AgentExpert(self, a) for a in self.possible_agents]
@@ -198,9 +200,9 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         if not self.agents:
             raise RuntimeError("the episode is over (no live agents); call reset()")
         self._set_actions(actions)
-        obs, _, _, _, info = self.centralised.step(self._action)
+        obs, _, _, _, info = self.centralised._advance()
         self._steps += 1
-        out = self._out.tolist()
+        out = self.centralised._last_out
         violation = out[VIOLATION] >= 0.0
         team_done = out[TERMINATED] > 0.0
         truncate = self._steps >= self.max_cycles
