@@ -79,8 +79,14 @@ class RandomScenario:
         ``k`` equals ``sample(rngs[k], 1)`` (the same draws in the same order), but admissibility
         is checked for all rows at once (the vector env's autoreset)."""
         width = self.param_low.size + 8
-        return self._until_admissible(
-            len(rngs), lambda todo: self._candidates(np.array([rngs[k].random(width) for k in todo])))
+
+        def draw(todo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            u = np.empty((todo.size, width))
+            for j, k in enumerate(todo.tolist()):
+                rngs[k].random(out=u[j])  # the same draws as rngs[k].random(width)
+            return self._candidates(u)
+
+        return self._until_admissible(len(rngs), draw)
 
     def _until_admissible(self, n: int, draw) -> tuple[np.ndarray, np.ndarray]:
         """Rejection sampling: ``draw(todo)`` gives candidates for the pending rows ``todo``."""

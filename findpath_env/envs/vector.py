@@ -92,6 +92,7 @@ class FindPathVectorEnv(VectorEnv):
         self._autoreset = np.zeros(num_envs, dtype=np.bool_)
         self._all = np.ones(num_envs, dtype=np.bool_)
         self._violation_names = np.array(t._violation_names, dtype=object)
+        self._no_violation = np.full(num_envs, t._violation_names[0], dtype=object)
 
     @property
     def state(self) -> np.ndarray:
@@ -218,11 +219,20 @@ class FindPathVectorEnv(VectorEnv):
                              o2: out[:, ARRIVAL_2], f"_{o2}": mask()},
             "_arrival_time": mask(),
             "clearance": clearance, "_clearance": mask(),
-            "violation": self._violation_names[out[:, VIOLATION].astype(np.intp) + 1],
+            "violation": self._violations(out[:, VIOLATION]),
             "_violation": mask(),
             "liapunov": out[:, LIAPUNOV], "_liapunov": mask(),
             "liapunov_rate": out[:, LIAPUNOV_RATE], "_liapunov_rate": mask(),
         }
+
+    def _violations(self, codes: np.ndarray) -> np.ndarray:
+        """Violation names ``(N,)`` (object array of str, ``""`` for none) from the codes; only
+        the violated rows are looked up (object arrays cost a reference count per element)."""
+        names = self._no_violation.copy()
+        hit = np.flatnonzero(codes >= 0.0)
+        if hit.size:
+            names[hit] = self._violation_names[codes[hit].astype(np.intp) + 1]
+        return names
 
     def close_extras(self, **kwargs: Any) -> None:
         self.template.close()
