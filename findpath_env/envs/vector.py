@@ -15,6 +15,12 @@ the reset observation with reward 0, ``terminated = truncated = False`` and the 
 
 Info is a dict of arrays with the single env's keys, in Gymnasium's vector layout (each key
 ``k`` with a boolean mask ``_k``; nested dicts for ``arrival_time`` and ``clearance``).
+
+**Speed.** One ``step`` is one parallel numba call over the rows (:mod:`findpath_env.envs.task`)
+plus the autoreset of the rows that finished (their draws, one compiled admissibility test).
+Every step writes fresh output arrays, and the observation, reward and info arrays it returns are
+views of them: nothing is copied, and nothing a step returned is overwritten by a later one.
+``benchmarks/bench_envs.py`` measures it against Gymnasium's CartPole-v1 vector env.
 """
 
 from __future__ import annotations
