@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit, prange
 from numba.extending import register_jitable
 
+from findpath_env._numba import MATHS_STAMP
 from findpath_env.systems import SYSTEMS, System, get_system
 
 
@@ -45,12 +46,15 @@ def _axpy(s, h, k):
 
 
 def jitable_as(system: str):
-    """``register_jitable`` under a per-system name. Kernels built by one factory for both systems
+    """``register_jitable`` under a per-system name that also carries the maths' source stamp
+    (:data:`findpath_env._numba.MATHS_STAMP`). Kernels built by one factory for both systems
     would otherwise share their helpers' names, which numba uses to tell inlined helpers (and
-    on-disk cache entries) apart."""
+    on-disk cache entries) apart; the stamp makes an edit of the maths invalidate the cache."""
+    prefix = f"{system}_{MATHS_STAMP}"
+
     def decorate(fn):
-        fn.__name__ = f"{system}_{fn.__name__}"
-        fn.__qualname__ = f"{system}_{fn.__qualname__}"
+        fn.__name__ = f"{prefix}_{fn.__name__}"
+        fn.__qualname__ = f"{prefix}_{fn.__qualname__}"
         return register_jitable(fn)
     return decorate
 
@@ -62,6 +66,7 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
     liapunov, gradient, barriers = mod.liapunov, mod.gradient, mod.barriers
     margins, target_distance = mod.margins, mod.target_distance
     tag = mod.NAME
+    stamp = f"{tag}_{MATHS_STAMP}"  # the other kernels carry it in their helpers' names
 
     @jitable_as(tag)
     def stage_control(s, p, r, w, lo, hi):
@@ -136,6 +141,8 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
     @njit(cache=True, parallel=True)
     def evaluate(states, params, controls, out):
         """Columns: L, dL/dt (under ``controls``), 2 target distances, nb barriers, nb margins."""
+        if len(stamp) == 0:  # in the closure: keys the cache on the maths (findpath_env._numba)
+            return
         for i in prange(states.shape[0]):
             s = _row(states, i)
             p = params[i]

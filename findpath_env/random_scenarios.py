@@ -34,6 +34,7 @@ from typing import Any, Mapping
 import numpy as np
 from numba import njit
 
+from findpath_env._numba import MATHS_STAMP
 from findpath_env.geometry import CLEARANCES
 from findpath_env.scenario import (
     Scenario, ScenarioError, _mapping, _numbers, _unknown, config_dir, load_scenario, load_yaml,
@@ -121,9 +122,12 @@ def _compile_admissible(name: str):
     barriers = {"point": point.barriers, "arm": arm.barriers}[name]
     clearances = CLEARANCES[name][1]
     reachable_only = name == "arm"
+    tag = f"{name}_{MATHS_STAMP}"  # in the closure: keys the numba cache on the maths (_numba.py)
 
     @njit(cache=True)
     def admissible_rows(states, params, radius, ok):
+        if len(tag) == 0:
+            return
         for i in range(states.shape[0]):
             s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
                  states[i, 4], states[i, 5], states[i, 6], states[i, 7])

@@ -60,7 +60,7 @@ from numba import njit, prange
 from numba.extending import register_jitable
 
 from findpath_env import integrate
-from findpath_env._borrow import borrowed
+from findpath_env._numba import MATHS_STAMP, borrowed
 from findpath_env.geometry import CLEARANCES, point_segment_distance
 from findpath_env.systems import SYSTEMS, arm, get_system, point
 
@@ -369,7 +369,7 @@ def _compile(name: str) -> SimpleNamespace:
 
     @integrate.jitable_as(name)
     def step_row(i, states, params, actions, bound, cfg, memory, obs, out):
-        # borrowed: the row views and the calls below skip reference counting (_borrow.py)
+        # borrowed: the row views and the calls below skip reference counting (findpath_env._numba)
         states, params, actions, bound = borrowed(states), borrowed(params), borrowed(actions), borrowed(bound)
         cfg, memory, obs, out = borrowed(cfg), borrowed(memory), borrowed(obs), borrowed(out)
         a = actions[i]
@@ -433,8 +433,9 @@ def _compile(name: str) -> SimpleNamespace:
     # non-finite guards above) instead of raising ZeroDivisionError
     # numba's on-disk cache keys a closure by its qualname and the pickled closure cells; the
     # local helpers pickle by name (the same for both systems), so every kernel also closes over
-    # the system name, which keeps the point and arm kernels apart in the cache
-    tag = name
+    # the system name, which keeps the point and arm kernels apart in the cache, and the maths'
+    # source stamp, which recompiles them when the maths change (findpath_env._numba)
+    tag = f"{name}_{MATHS_STAMP}"
 
     @njit(cache=True, error_model="numpy")
     def step_one(states, params, actions, bound, cfg, memory, obs, out):

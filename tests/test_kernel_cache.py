@@ -1,0 +1,73 @@
+"""The numba kernels' on-disk cache is keyed on the maths they inline (findpath_env._numba)."""
+
+from __future__ import annotations
+
+from numba.core.dispatcher import Dispatcher
+from numba.core.serialize import dumps
+
+from findpath_env import integrate, random_scenarios
+from findpath_env._numba import KERNEL_SOURCES, MATHS_STAMP, sources_stamp
+from findpath_env.envs import task
+
+PACKAGE = __import__("findpath_env").__file__.rsplit("/", 1)[0]
+
+
+def _cached_kernels() -> dict[str, Dispatcher]:
+    kernels = {}
+    for name in ("point", "arm"):
+        for source, namespace in (("integrate", integrate._KERNELS[name]),
+                                  ("task", task._KERNELS[name])):
+            for attr, value in vars(namespace).items():
+                if isinstance(value, Dispatcher):
+                    kernels[f"{source}.{name}.{attr}"] = value
+        kernels[f"random_scenarios.{name}.admissible_rows"] = random_scenarios._ADMISSIBLE[name]
+    return kernels
+
+
+def test_every_cached_kernel_carries_the_maths_stamp_in_its_cache_key():
+    """numba keys a cache entry on the pickled closure cells of the kernel; the stamp must be in
+    them, or an edit of e.g. systems/point.py would keep running the old compiled maths."""
+    kernels = _cached_kernels()
+    assert len(kernels) >= 18  # 5 RK4, 3 task and 1 admissibility kernel per system
+    for label, kernel in kernels.items():
+        assert kernel._cache.__class__.__name__ == "FunctionCache", label  # cache=True
+        cells = tuple(c.cell_contents for c in kernel.py_func.__closure__ or ())
+        assert MATHS_STAMP.encode() in dumps(cells), label
+
+
+def test_the_stamp_follows_the_sources(tmp_path):
+    from pathlib import Path
+
+    root = Path(PACKAGE)
+    assert sources_stamp(root) == MATHS_STAMP
+    for name in KERNEL_SOURCES:  # every listed file exists in a source install
+        assert (root / name).is_file(), name
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_bytes((root / name).read_bytes())
+    assert sources_stamp(tmp_path) == MATHS_STAMP
+    edited = tmp_path / "systems" / "point.py"
+    edited.write_text(edited.read_text() + "\n# an edit\n")
+    assert sources_stamp(tmp_path) != MATHS_STAMP
+
+
+def _closure_hashes() -> dict[str, str]:
+    import hashlib
+
+    return {label: hashlib.sha256(dumps(tuple(c.cell_contents for c in k.py_func.__closure__ or ())))
+            .hexdigest() for label, k in _cached_kernels().items()}
+
+
+def test_cache_keys_are_the_same_in_every_process():
+    """A closure that pickles differently per process (an object with a per-process id, such as
+    a numba intrinsic reached from a local helper) makes every new process compile the kernels
+    again and add entries to the on-disk cache."""
+    import json
+    import subprocess
+    import sys
+
+    code = ("import json, sys; sys.path.insert(0, 'tests'); "
+            "from test_kernel_cache import _closure_hashes; print(json.dumps(_closure_hashes()))")
+    root = PACKAGE.rsplit("/", 1)[0]
+    runs = [json.loads(subprocess.run([sys.executable, "-c", code], cwd=root, check=True,
+                                      capture_output=True, text=True).stdout) for _ in range(2)]
+    assert runs[0] == runs[1] == _closure_hashes()
