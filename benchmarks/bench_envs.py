@@ -4,9 +4,9 @@
 
 Measures, in one process: µs per wrapped ``step`` of single envs made by ``gymnasium.make``
 (Pendulum-v1, FindPath2Point-v0, FindPath2Arm-v0), and env-steps/s of native vector envs
-(CartPole-v1 at N=1024, FindPath2Point-v0 / FindPath2Arm-v0 at N=8192, autoreset included), in
-alternating rounds; the vector ratio is the median of the per-round ratios, because on a shared
-2-core machine both sides' speeds drift by up to 1.5x from run to run.
+(CartPole-v1 at N=1024, FindPath2Point-v0 / FindPath2Arm-v0 at N=8192, autoreset included). Each
+group is timed in alternating rounds and every ratio is the median of the per-round ratios,
+because on this shared 2-core machine speeds drift by up to 1.5x within a run.
 Writes ``results/bench_envs.json`` and ``results/bench_envs.md`` with command, commit, machine.
 """
 
@@ -28,23 +28,26 @@ from findpath_env.records import atomic_write, provenance
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 
 
-def single_step_us(env_id: str, n: int, repeats: int = 5) -> float:
-    """Best-of-``repeats`` mean µs per ``step`` of a ``gymnasium.make`` env (resets excluded)."""
-    env = gym.make(env_id)
-    env.reset(seed=0)
-    actions = [env.action_space.sample() for _ in range(256)]
-    best = np.inf
-    for _ in range(repeats):
-        total = 0.0
-        for k in range(n):
+class SingleTimer:
+    """µs per wrapped ``step`` of one ``gymnasium.make`` env (resets excluded), one round at a
+    time."""
+
+    def __init__(self, env_id: str, n_steps: int):
+        self.n_steps = n_steps
+        self.env = gym.make(env_id)
+        self.env.reset(seed=0)
+        self.actions = [self.env.action_space.sample() for _ in range(256)]
+
+    def round(self) -> float:
+        env, actions, total = self.env, self.actions, 0.0
+        for k in range(self.n_steps):
             a = actions[k % 256]
             t0 = time.perf_counter()
             _, _, te, tr, _ = env.step(a)
             total += time.perf_counter() - t0
             if te or tr:
                 env.reset()
-        best = min(best, total / n)
-    return best * 1e6
+        return total / self.n_steps * 1e6
 
 
 class VectorTimer:
@@ -67,14 +70,15 @@ class VectorTimer:
         return self.num_envs * self.n_steps / (time.perf_counter() - t0)
 
 
-def vector_rounds(timers: dict[str, VectorTimer], rounds: int) -> dict[str, list[float]]:
+def alternate_rounds(timers: dict[str, SingleTimer | VectorTimer], rounds: int,
+                     desc: str) -> dict[str, list[float]]:
     """``rounds`` alternating rounds over all ``timers``: a slow spell of the machine then hits
     every env of a round alike, and the per-round ratios are fair comparisons."""
-    rates: dict[str, list[float]] = {name: [] for name in timers}
-    for _ in tqdm(range(rounds), desc="vector rounds", leave=False):
+    values: dict[str, list[float]] = {name: [] for name in timers}
+    for _ in tqdm(range(rounds), desc=desc, leave=False):
         for name, timer in timers.items():
-            rates[name].append(timer.round())
-    return rates
+            values[name].append(timer.round())
+    return values
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -82,33 +86,39 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke run)")
     args = parser.parse_args(argv)
     n_single, n_vec, rounds = (2000, 20, 3) if args.quick else (20000, 200, 9)
-    single = {env_id: single_step_us(env_id, n_single)
-              for env_id in ("Pendulum-v1", "FindPath2Point-v0", "FindPath2Arm-v0")}
+    single_us = alternate_rounds({env_id: SingleTimer(env_id, n_single) for env_id in
+                                  ("Pendulum-v1", "FindPath2Point-v0", "FindPath2Arm-v0")},
+                                 rounds, "single-env rounds")
+    single = {name: float(np.median(v)) for name, v in single_us.items()}
+    pend_rounds = np.array(single_us["Pendulum-v1"])
     timers = {
         "CartPole-v1 N=1024": VectorTimer("CartPole-v1", 1024, n_vec * 4),
         "FindPath2Point-v0 N=8192": VectorTimer("FindPath2Point-v0", 8192, n_vec),
         "FindPath2Arm-v0 N=8192": VectorTimer("FindPath2Arm-v0", 8192, n_vec),
     }
-    rates = vector_rounds(timers, rounds)
+    rates = alternate_rounds(timers, rounds, "vector rounds")
     vector = {name: float(np.median(r)) for name, r in rates.items()}
     round_ratios = np.array(rates["FindPath2Point-v0 N=8192"]) / np.array(rates["CartPole-v1 N=1024"])
-    pend = single["Pendulum-v1"]
     targets = {
-        "FindPath2Point-v0 step / Pendulum-v1 step (target <= 0.75)": single["FindPath2Point-v0"] / pend,
-        "FindPath2Arm-v0 step / Pendulum-v1 step (target <= 1.25)": single["FindPath2Arm-v0"] / pend,
+        "FindPath2Point-v0 step / Pendulum-v1 step, median over rounds (target <= 0.75)":
+            float(np.median(np.array(single_us["FindPath2Point-v0"]) / pend_rounds)),
+        "FindPath2Arm-v0 step / Pendulum-v1 step, median over rounds (target <= 1.25)":
+            float(np.median(np.array(single_us["FindPath2Arm-v0"]) / pend_rounds)),
         "FindPath2Point-v0 N=8192 / CartPole-v1 N=1024 steps/s, median over rounds (target >= 0.5)":
             float(np.median(round_ratios)),
     }
     record = {**provenance("python benchmarks/bench_envs.py " + " ".join(argv or sys.argv[1:])),
-              "single_step_us": single, "vector_steps_per_s": vector,
+              "single_step_us": single, "single_rounds_us": single_us, "vector_steps_per_s": vector,
               "vector_rounds_steps_per_s": rates, "vector_round_ratios": round_ratios.tolist(),
               "ratios": targets}
     RESULTS.mkdir(exist_ok=True)
     atomic_write(RESULTS / "bench_envs.json", json.dumps(record, indent=2) + "\n")
     lines = ["# Environment speed", ""]
     lines += [record["markdown"]]
-    lines += ["", "| single env (gymnasium.make) | µs / step |", "|---|---|"]
-    lines += [f"| {k} | {v:.2f} |" for k, v in single.items()]
+    lines += ["", f"| single env (gymnasium.make) | µs / step, median of {rounds} rounds | min - max |",
+              "|---|---|---|"]
+    lines += [f"| {k} | {v:.2f} | {min(single_us[k]):.2f} - {max(single_us[k]):.2f} |"
+              for k, v in single.items()]
     lines += ["", f"| native vector env | env-steps / s, median of {rounds} rounds | min - max |",
               "|---|---|---|"]
     lines += [f"| {k} | {v:.3g} | {min(rates[k]):.3g} - {max(rates[k]):.3g} |"
