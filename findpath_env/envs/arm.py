@@ -47,7 +47,9 @@ Liapunov potential shaping plus success bonus, violation penalty and control cos
 ``scenario="random"`` (default): targets and initial state drawn from
 ``configs/scenarios/arm_random.yaml`` (around Example 3, every sample admissible);
 ``"example3"``/``"example4"`` or a YAML path: the scenario's fixed initial state.
-``reset(options={"state": s})`` starts from the paper-ordered state ``s`` (validated).
+``reset(options={"state": s})`` starts from the paper-ordered state ``s``; on the random scenario
+the targets are still drawn (seeded) and ``s`` replaces only the drawn initial state, validated
+against those targets.
 
 ## Episode end
 
