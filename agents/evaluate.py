@@ -36,6 +36,11 @@ EXPERT_POLICIES = ("expert", "expert-zoh")
 
 
 # ---------------------------------------------------------------------- policies
+def is_model_path(policy: str) -> bool:
+    """Whether ``--policy`` names a model file rather than one of :data:`EXPERT_POLICIES`."""
+    return policy.endswith(".zip") or Path(policy).exists()
+
+
 def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "cpu"
                 ) -> tuple[dict[str, Any], Callable[[Any], Callable[[np.ndarray], np.ndarray]]]:
     """``(env options, make_act)``: the env options the policy needs and a factory that, given
@@ -53,7 +58,7 @@ def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "c
             expert = LiapunovExpert(venv)
             return lambda obs: expert.predict(obs, deterministic=True)[0]
         return base, make
-    if not policy.endswith(".zip") and not Path(policy).exists():
+    if not is_model_path(policy):
         raise UserError(f"--policy must be one of {list(EXPERT_POLICIES)} or a model .zip, "
                         f"got {policy!r}")
     from agents.model_io import check_spaces, load_model, normalize_obs
@@ -193,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
     from agents.vec_adapter import check_env_id
 
     if args.env is None:  # a model knows its env; the expert defaults to the arms
-        if args.policy.endswith(".zip") or Path(args.policy).exists():
+        if is_model_path(args.policy):
             from agents.model_io import read_meta
 
             args.env = read_meta(args.policy)["env"]

@@ -4,21 +4,22 @@ maths the kernels inline.
 **The stamp.** numba caches compiled kernels on disk and reuses them while the *kernel's own*
 source file is unchanged; it does not notice edits to the functions the kernel inlines from other
 files (the systems' maths, the geometry, the RK4 stages). Editing ``systems/point.py`` would then
-silently keep running the old compiled maths. :data:`MATHS_STAMP` is a hash of every source file
-whose code the kernels compile; each kernel carries it in its closure (the per-system names of
+silently keep running the old compiled maths. :data:`MATHS_STAMP` is a hash of the package's
+source files; each kernel carries it in its closure (the per-system names of
 :func:`findpath_env.integrate.jitable_as` and the kernels' ``tag``), and numba keys a cache entry
 on the pickled closure, so any edit to those files compiles afresh.
 
 **Borrowed arrays.** numba reference-counts arrays: creating a view (``params[i]``) or passing
-an array to a function that LLVM does not inline (the RK4 stages, the control law, the task's ``describe``) increments and
-later decrements the counter of the array's memory block, an atomic operation on a counter that
-every row of the batch shares. :func:`borrowed` returns the same array without the counter (a NULL
-``meminfo``, as for memory numba does not own), so views and calls made from it skip the counting.
+an array to a function that LLVM does not inline (the RK4 stages, the control law, the task's
+``describe``) increments and later decrements the counter of the array's memory block, an atomic
+operation on a counter that every row of the batch shares. :func:`borrowed` returns the same
+array without the counter (a NULL ``meminfo``, as for memory numba does not own), so views and
+calls made from it skip the counting.
 
 In an A/B run of the points' task kernel alone (``step_batch``, N = 8192, random actions,
 alternating rounds; an ad-hoc measurement on this project's 2-core machine, not a committed
-benchmark) borrowing saved 8-12 % per row: median 142 -> 134 ns on one thread, 84 -> 76 ns and
-109 -> 96 ns on two. The same change in :mod:`findpath_env.integrate`'s batch kernels showed no
+benchmark) borrowing in the per-row step saved 8-12 % per row: median 142 -> 134 ns on one
+thread, 84 -> 76 ns and 109 -> 96 ns on two. The same change in :mod:`findpath_env.integrate`'s batch kernels showed no
 difference above the machine's noise, so it is not used there.
 
 Safe exactly where it is used: the caller's arrays outlive the kernel call, and a borrowed array
@@ -33,27 +34,19 @@ from pathlib import Path
 from numba import types
 from numba.extending import intrinsic, register_jitable
 
-#: the package's source files whose code the numba kernels compile (relative to the package)
-KERNEL_SOURCES = (
-    "_numba.py", "geometry.py", "integrate.py", "random_scenarios.py", "envs/task.py",
-    "systems/__init__.py", "systems/point.py", "systems/arm.py",
-)
 
-
-def sources_stamp(root: Path, files: tuple[str, ...] = KERNEL_SOURCES) -> str:
-    """A 12-hex-digit hash of the contents of ``files`` under ``root`` (a missing file, as in a
-    zipped install, hashes as its name only)."""
+def sources_stamp(root: Path) -> str:
+    """A 12-hex-digit hash of every ``*.py`` file under ``root`` (names and contents). All of the
+    package rather than a list of the files the kernels compile: a list would silently go stale
+    when the maths moves or grows; the price is a recompile after editing any module."""
     digest = hashlib.sha256()
-    for name in files:
-        digest.update(name.encode())
-        try:
-            digest.update((root / name).read_bytes())
-        except OSError:
-            pass
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()[:12]
 
 
-#: hash of :data:`KERNEL_SOURCES`: part of every kernel's closure, hence of its cache key
+#: hash of the package's sources: part of every kernel's closure, hence of its cache key
 MATHS_STAMP = sources_stamp(Path(__file__).resolve().parent)
 
 

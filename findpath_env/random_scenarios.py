@@ -39,7 +39,7 @@ from findpath_env.geometry import CLEARANCES
 from findpath_env.scenario import (
     Scenario, ScenarioError, _mapping, _numbers, _unknown, config_dir, load_scenario, load_yaml,
 )
-from findpath_env.systems import SYSTEMS, arm, get_system, point
+from findpath_env.systems import SYSTEMS, get_system
 
 #: sampled parameter field -> its positions in ``systems.<system>.PARAMS`` (same for both)
 SAMPLED_FIELDS = {"p1": (0, 1), "p2": (2, 3)}
@@ -119,7 +119,7 @@ def _compile_admissible(name: str):
     """The admissibility test of one system as a serial numba kernel: the autoreset of a vector
     env tests a few dozen candidates per step, where NumPy's per-call overhead on tiny arrays
     would cost more than the test itself. The maths are the systems' and geometry's own."""
-    barriers = {"point": point.barriers, "arm": arm.barriers}[name]
+    barriers = SYSTEMS[name].module.barriers
     clearances = CLEARANCES[name][1]
     reachable_only = name == "arm"
     tag = f"{name}_{MATHS_STAMP}"  # in the closure: keys the numba cache on the maths (_numba.py)

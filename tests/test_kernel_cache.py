@@ -6,7 +6,7 @@ from numba.core.dispatcher import Dispatcher
 from numba.core.serialize import dumps
 
 from findpath_env import integrate, random_scenarios
-from findpath_env._numba import KERNEL_SOURCES, MATHS_STAMP, sources_stamp
+from findpath_env._numba import MATHS_STAMP, sources_stamp
 from findpath_env.envs import task
 
 PACKAGE = __import__("findpath_env").__file__.rsplit("/", 1)[0]
@@ -36,18 +36,15 @@ def test_every_cached_kernel_carries_the_maths_stamp_in_its_cache_key():
 
 
 def test_the_stamp_follows_the_sources(tmp_path):
+    import shutil
     from pathlib import Path
 
-    root = Path(PACKAGE)
-    assert sources_stamp(root) == MATHS_STAMP
-    for name in KERNEL_SOURCES:  # every listed file exists in a source install
-        assert (root / name).is_file(), name
-        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
-        (tmp_path / name).write_bytes((root / name).read_bytes())
-    assert sources_stamp(tmp_path) == MATHS_STAMP
-    edited = tmp_path / "systems" / "point.py"
+    copy = tmp_path / "pkg"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert sources_stamp(Path(PACKAGE)) == MATHS_STAMP == sources_stamp(copy)
+    edited = copy / "systems" / "point.py"
     edited.write_text(edited.read_text() + "\n# an edit\n")
-    assert sources_stamp(tmp_path) != MATHS_STAMP
+    assert sources_stamp(copy) != MATHS_STAMP
 
 
 def _closure_hashes() -> dict[str, str]:

@@ -349,8 +349,6 @@ def _compile(name: str) -> SimpleNamespace:
 
     @integrate.jitable_as(name)
     def reset_row(i, states, params, bound, cfg, memory, obs, out):
-        states, params, bound, cfg = borrowed(states), borrowed(params), borrowed(bound), borrowed(cfg)
-        memory, obs, out = borrowed(memory), borrowed(obs), borrowed(out)
         s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
              states[i, 4], states[i, 5], states[i, 6], states[i, 7])
         p = params[i]
