@@ -56,7 +56,7 @@ SUCCESS, VIOLATION, TRAP, TIMEOUT = range(4)
 #: dL/dt above this counts as an increase of L (absorbs round-off when the expert is at rest)
 LIAPUNOV_RATE_TOL = 1e-9
 #: violation names that are limits of the robot itself, not collisions
-LIMIT_WORDS = ("limit", "speed", "extension", "joint")
+LIMIT_WORDS = ("limit", "speed", "extension", "joint", "bounds")
 
 
 @dataclass(frozen=True)

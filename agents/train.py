@@ -54,8 +54,6 @@ ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
 SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "noise_type", "noise_std", "env_kwargs",
                 "residual_scale", "critic_warmup", "residual")
 DEFAULT_RESIDUAL_SCALE = 0.3
-#: SB3's default discount (every algorithm here)
-DEFAULT_GAMMA = 0.99
 #: seeds: training sub-envs use seed + i; the EvalCallback's env uses this offset + seed
 EVAL_CALLBACK_SEED_OFFSET = 1_000_000
 
@@ -197,14 +195,12 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
 # ---------------------------------------------------------------------- environments
 def env_options(config: dict[str, Any]) -> dict[str, Any]:
     """Keyword arguments of ``gymnasium.make_vec`` for a resolved config: ``env_kwargs``, the
-    scenario, the residual mode, and the env's shaping discount set to the agent's ``gamma``."""
+    scenario and the residual mode. The env's shaping is an undiscounted potential difference by
+    default, whatever the agent's ``gamma`` (:mod:`findpath_env.envs.task`, "Why it cannot be
+    gamed"), so nothing of the agent's discount is passed to the env."""
     from agents.residual import residual_env_kwargs
 
     kwargs = dict(config["hyperparams"].get("env_kwargs") or {})
-    # potential-based shaping preserves optimal policies only for the agent's own discount
-    reward = dict(kwargs.get("reward") or {})
-    reward.setdefault("gamma", float(config["hyperparams"].get("gamma", DEFAULT_GAMMA)))
-    kwargs["reward"] = reward
     if config.get("scenario"):
         kwargs["scenario"] = config["scenario"]
     if config["residual"]:

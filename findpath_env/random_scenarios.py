@@ -14,6 +14,9 @@ YAML layout (``configs/scenarios/point_random.yaml`` is a complete, commented ex
     system: point
     base: example1                 # paper example name or path of a scenario YAML
     t_final: 40.0                  # optional override of the base's final time
+    control_bound: [4 numbers]     # optional override of the base's action scaling
+    frame_skip: 10                 # optional override of the base's decision interval
+    parameters: {rap1: 16.0}       # optional overrides of the base's fixed parameters
     sample:
       parameters: {p1: {low: [..], high: [..]}, p2: {...}}   # only target centres
       initial_state: {low: [8 numbers], high: [8 numbers]}
@@ -43,7 +46,8 @@ from findpath_env.systems import SYSTEMS, get_system
 
 #: sampled parameter field -> its positions in ``systems.<system>.PARAMS`` (same for both)
 SAMPLED_FIELDS = {"p1": (0, 1), "p2": (2, 3)}
-TOP_LEVEL = {"name", "system", "base", "description", "t_final", "sample", "max_tries"}
+TOP_LEVEL = {"name", "system", "base", "description", "t_final", "control_bound", "frame_skip",
+             "parameters", "sample", "max_tries"}
 
 
 @dataclass(frozen=True)
@@ -179,6 +183,13 @@ def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random sce
                             f"{data['system']!r}")
     if "t_final" in data:
         base = base.replace(t_final=_numbers(data["t_final"], 1, "t_final", "pos")[0])
+    if "control_bound" in data:
+        base = base.replace(control_bound=list(_numbers(data["control_bound"], 4, "control_bound",
+                                                        "pos")))
+    if "frame_skip" in data:
+        base = base.replace(frame_skip=data["frame_skip"])  # validated by Scenario.from_dict
+    if "parameters" in data:  # fixed (not sampled) parameters of the base, validated by it
+        base = base.replace(parameters=dict(_mapping(data["parameters"], "parameters")))
     sample = _mapping(data["sample"], "sample")
     _unknown(sample, {"parameters", "initial_state"}, "sample")
     if "initial_state" not in sample:
@@ -206,10 +217,23 @@ def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random sce
     )
 
 
-def load_random_scenario(name_or_path: str | os.PathLike) -> RandomScenario:
-    """``"point"``/``"arm"`` (the packaged ``configs/scenarios/<system>_random.yaml``) or a path."""
-    if name_or_path in ("point", "arm"):
-        path = config_dir() / "scenarios" / f"{name_or_path}_random.yaml"
+def tiers(system: str) -> tuple[str, ...]:
+    """The packaged difficulty tiers of ``system``: ``"random"`` (the default distribution) and
+    ``"random-hard"`` (where the expert gets trapped), one ``configs/scenarios/<system>_<tier>.yaml``
+    each."""
+    get_system(system)  # validates the name
+    prefix = f"{system}_"
+    return tuple(sorted(p.stem[len(prefix):] for p in (config_dir() / "scenarios").glob(f"{prefix}*.yaml")))
+
+
+def load_random_scenario(name_or_path: str | os.PathLike, tier: str = "random") -> RandomScenario:
+    """``"point"``/``"arm"`` with a ``tier`` (the packaged
+    ``configs/scenarios/<system>_<tier>.yaml``, see :func:`tiers`) or a path."""
+    if name_or_path in SYSTEMS:
+        if tier not in tiers(name_or_path):
+            raise ScenarioError(f"unknown tier {tier!r} for the {name_or_path!r} system; valid: "
+                                f"{list(tiers(name_or_path))}")
+        path = config_dir() / "scenarios" / f"{name_or_path}_{tier}.yaml"
     else:
         path = Path(name_or_path)
     return random_scenario_from_dict(load_yaml(path, "random scenario file"), source=str(path))
@@ -224,13 +248,15 @@ def is_random_scenario_file(data: Any) -> bool:
 
 def resolve_scenario(scenario: str | os.PathLike | Scenario | RandomScenario,
                      system: str) -> Scenario | RandomScenario:
-    """What an environment's ``scenario=`` argument names: ``"random"`` (the packaged
-    distribution of ``system``), a paper example name, a scenario or distribution YAML path, or
+    """What an environment's ``scenario=`` argument names: a tier (``"random"``, the packaged
+    default distribution of ``system``, or ``"random-hard"``, see :func:`tiers`), a paper example
+    name, a scenario or distribution YAML path, or
     a ready :class:`Scenario` / :class:`RandomScenario`. Checks that it is a ``system`` scenario."""
     if isinstance(scenario, (Scenario, RandomScenario)):
         resolved = scenario
-    elif scenario == "random":
-        resolved = load_random_scenario(system)
+    elif isinstance(scenario, str) and scenario.startswith("random") and \
+            not scenario.endswith((".yaml", ".yml")):
+        resolved = load_random_scenario(system, tier=scenario)  # a tier name
     elif isinstance(scenario, (str, os.PathLike)):
         path = Path(scenario)
         if path.suffix in (".yaml", ".yml") and path.is_file() and \

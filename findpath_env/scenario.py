@@ -16,6 +16,7 @@ YAML layout (``configs/paper/example3.yaml`` is a complete example)::
     initial_state: [x1, x2, x3, x4, y1, y2, y3, y4]
     parameters: {...}               # the system's parameters, see POINT_FIELDS / ARM_FIELDS
     control_bound: [u1, u2, v1, v2] # |control| bounds of the environments' action scaling
+    frame_skip: 1                   # optional: the envs' default RK4 steps per decision
     safety: {...}                   # physical geometry for the real-geometry checks
     paper: {arrival_time: [t1, t2]} # optional: what the paper reports
 """
@@ -67,14 +68,16 @@ ARM_DEFAULTS: dict[str, Any] = {
 LINK_CENTRES = {"paper": -1.0, "link": 1.0}
 #: physical geometry for the environments' real-geometry checks (SPEC §6)
 SAFETY_FIELDS = {
-    # point masses are discs of this radius: a collision is centre distance < 2 * object_radius
-    "point": {"object_radius": 0.5},
+    # point masses are discs of this radius: a collision is centre distance < 2 * object_radius;
+    # the arena: an object farther than arena_radius from the targets' midpoint is out of bounds
+    # (the expert goes at most 29 from it on the paper examples and the random distribution)
+    "point": {"object_radius": 0.5, "arena_radius": 45.0},
     # arm links are capsules of this radius around the base-gripper segment
     "arm": {"link_radius": 0.01},
 }
 TOP_LEVEL = {
     "name", "system", "description", "t_final", "dt", "arrival_tolerance", "initial_state",
-    "parameters", "control_bound", "safety", "paper",
+    "parameters", "control_bound", "frame_skip", "safety", "paper",
 }
 REQUIRED = {"name", "system", "t_final", "dt", "arrival_tolerance", "initial_state", "parameters",
             "control_bound"}
@@ -179,6 +182,10 @@ class Scenario:
     control_bound: tuple[float, float, float, float]
     safety: Mapping[str, float]
     description: str = ""
+    #: the environments' default decision interval (RK4 steps per decision): 1 on the paper
+    #: examples, whose bound lets the expert command controls that holding would overshoot;
+    #: set by the random tiers by measurement (configs/scenarios/*.yaml)
+    frame_skip: int = 1
     paper: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
     params: np.ndarray = field(init=False, repr=False, compare=False)
 
@@ -207,6 +214,12 @@ class Scenario:
         tol = _numbers(data["arrival_tolerance"], 1, "arrival_tolerance", "pos")[0]
         prm = _parameters(system, _mapping(data["parameters"], "parameters"))
         bound = _numbers(data["control_bound"], 4, "control_bound", "pos")
+        frame_skip = data.get("frame_skip", 1)
+        n_steps = int(math.floor(t_final / dt + 1e-9))
+        if isinstance(frame_skip, bool) or not isinstance(frame_skip, int) or \
+                not 1 <= frame_skip <= n_steps:
+            raise ScenarioError(f"frame_skip must be an integer in [1, {n_steps}] (RK4 steps per "
+                                f"decision, at most the episode's), got {frame_skip!r}")
         safety_raw = _mapping(data.get("safety", {}), "safety")
         _unknown(safety_raw, SAFETY_FIELDS[system], "safety")
         safety = dict(SAFETY_FIELDS[system])
@@ -221,7 +234,7 @@ class Scenario:
             name=name, system=system, t_final=t_final, dt=dt, arrival_tolerance=tol,
             initial_state=state, parameters=MappingProxyType(prm), control_bound=bound,
             safety=MappingProxyType(safety), description=description,
-            paper=MappingProxyType(paper),
+            paper=MappingProxyType(paper), frame_skip=frame_skip,
         )
         scenario.check_state(state, "initial_state")
         return scenario
@@ -242,7 +255,8 @@ class Scenario:
             "t_final": self.t_final, "dt": self.dt, "arrival_tolerance": self.arrival_tolerance,
             "initial_state": list(self.initial_state),
             "parameters": {k: plain(v) for k, v in self.parameters.items()},
-            "control_bound": list(self.control_bound), "safety": dict(self.safety),
+            "control_bound": list(self.control_bound), "frame_skip": self.frame_skip,
+            "safety": dict(self.safety),
             "paper": dict(self.paper),
         }
 

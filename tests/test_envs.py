@@ -70,11 +70,16 @@ def test_zero_residual_reproduces_closed_loop_bit_for_bit(env_id, example):
     sc = load_scenario(example)
     env = gym.make(env_id, scenario=example, expert_in_the_loop=True, success_tolerance=0.0)
     env.reset()
-    steps = 300
-    ref, _ = get_stepper(sc.system).simulate(np.array(sc.initial_state), sc.params, sc.dt, steps)
-    for k in range(steps):
-        env.step(np.zeros(4, dtype=np.float32))
-    assert np.array_equal(env.unwrapped.state, ref[steps])
+    decisions = 60
+    k = env.unwrapped.frame_skip
+    assert k > 1  # the default decision interval holds the residual over several RK4 steps
+    ref, _ = get_stepper(sc.system).simulate(np.array(sc.initial_state), sc.params, sc.dt,
+                                             decisions * k)
+    for d in range(decisions):
+        info = env.step(np.zeros(4, dtype=np.float32))[-1]
+        assert info["substeps"] == k
+        # the expert acts in every RK4 stage of every sub-step: the paper's closed loop, exactly
+        assert np.array_equal(env.unwrapped.state, ref[(d + 1) * k])
 
 
 def test_paper_arrival_times_through_env():

@@ -13,8 +13,10 @@ from agents.vec_adapter import make_vector
 
 
 def test_expert_json_has_the_headline_rates(capsys):
+    # example1: its bound never clips the expert, so the closed loop keeps dL/dt <= 0 (the random
+    # tiers' measured bound clips it, docs: "Saturation breaks dL/dt <= 0")
     assert main(["eval", "--policy", "expert", "--env", "FindPath2Point-v0", "--episodes", "6",
-                 "--seed", "3", "--json"]) == 0
+                 "--scenario", "example1", "--seed", "3", "--json"]) == 0
     out = capsys.readouterr().out
     assert out.count("\n") == 1  # one JSON object
     result = json.loads(out)

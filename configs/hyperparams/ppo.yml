@@ -1,24 +1,18 @@
-# Discount 0.999, not 0.99: an episode is 700-3000 env steps (one RK4 step each), so with 0.99 the
-# success bonus is worth 0.99^700 ~ 1e-3 of its value and the shaping term (1 - gamma) log(1 + L)
-# pays ~0.04 per step for *staying* at high L, more than descending L earns (PPO with 0.99 learnt
-# to dawdle: undiscounted return 170 vs the expert's 48, no success in 300k steps). findpath train
-# sets the env's shaping discount (reward.gamma) to this gamma.
 # PPO on the findpath envs (rl-baselines3-zoo layout: one block per env id; a `residual:` block
 # overrides keys under `findpath train --residual`). Sized for a 2-core CPU with one torch thread:
 # [64, 64] networks, 8 sub-envs of the native vector env, 2048-step rollouts (256 per sub-env),
-# 5 epochs of 256-sample minibatches: ~5500-9000 env steps/s measured here (the env and its SB3
-# adapter ~10 % of that, benchmarks/rl_env_overhead.py), 500k steps ~ 90 s per run including
-# EvalCallback. Episodes are long (one RK4 step per env step: 1333 steps for
-# the points, 3000 for the arms), so 500k steps are only ~170 arm or ~400 point episodes per run: see
-# results/benchmark.md for what that achieves. 
+# 5 epochs of 256-sample minibatches. One env step is one decision (frame_skip RK4 steps: 134
+# decisions per point episode, 600 per arm episode), so gamma 0.99 (points) / 0.995 (arms) spans
+# the episode; the env's shaping is an undiscounted potential difference whatever gamma is
+# (findpath_env/envs/task.py), so nothing is passed to the env.
 FindPath2Point-v0: &point
-  n_timesteps: 500000
+  n_timesteps: 1500000
   policy: MlpPolicy
   n_envs: 8
   n_steps: 256
   batch_size: 256
   n_epochs: 5
-  gamma: 0.999             # see the note at the top
+  gamma: 0.99
   gae_lambda: 0.95
   learning_rate: 3.0e-4
   clip_range: 0.2
@@ -31,3 +25,4 @@ FindPath2Point-v0: &point
     policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0)"   # exploration std 0.14 of 0.3 B
 FindPath2Arm-v0:
   <<: *point
+  gamma: 0.995

@@ -12,6 +12,14 @@ description: >
   in Example 3, with jittered targets between the bases, angles, extensions and speeds; the arms
   must swing round and pass each other's links to swap sides.
 t_final: 30.0
+# The action bound, chosen by measurement: the smallest at which the clipped expert, held over the
+# env's decision interval (frame_skip 5), keeps its success rate within one point of the paper's
+# 15 N m / 3 N (98.4 % at 0.3 of it, 99.0 % at 1.0, 87 % at 0.2; results/expert_bound_FindPath2Arm-v0.md).
+control_bound: [4.5, 0.9, 4.5, 0.9]
+# The decision interval, chosen by measurement: the largest at which the held expert keeps its
+# success within one point of one RK4 step per decision (99.0 % at 5, 66.7 % at 8, 37 % at 10;
+# results/expert_frame_skip_FindPath2Arm-v0.md): 600 decisions per episode.
+frame_skip: 5
 sample:
   # only target centres can be sampled: the observation carries them. Keep the jitter small: the
   # expert's Liapunov flow has trapping equilibria (one arm parks behind the other's link); with

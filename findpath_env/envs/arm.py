@@ -10,14 +10,19 @@ grippers to their targets without touching each other (paper Section 4, SPEC §2
     x3' = x4,  x4' = (u2 + m2 x2^2 x3) / m2                          (robot 2: y, v, m3, m4, r2)
 
 integrated with classical RK4 at the scenario's ``dt``. Gripper 1 is ``P = b1 + x3 (cos x1,
-sin x1)``, gripper 2 ``Q = b2 + y3 (cos y1, sin y1)``.
+sin x1)``, gripper 2 ``Q = b2 + y3 (cos y1, sin y1)``. One ``step`` is one *decision*: the
+action is held for ``frame_skip`` RK4 steps (default: the scenario's; 5 on the random tiers, a
+decision every 0.05 s: 600 decisions in 30 s; 1 on the paper examples; the held expert keeps 99 % success up to 5 and drops to 67 % at 8 and 37 % at 10,
+``results/expert_frame_skip_FindPath2Arm-v0.md``, so the arms get twice the points' 300-decision
+budget); safety and success are checked after every RK4 step (``info["substeps"]``).
 
 ## Action space
 
 ``Box(-1, 1, (4,), float32)``: normalised ``(u1, u2, v1, v2) / B``, torque and linear force of
 each robot, ``B = scenario.control_bound`` (15 N m and 3 N on the paper examples: with the
 paper's acceleration saturation the expert needs at most ``m1 r1^2 + m2 x3^2 + 2 m2 |x2 x3 x4|
-<= 15`` and ``m2 (1 + x2^2 x3) <= 3`` inside the joint and speed limits, so it is never clipped).
+<= 15`` and ``m2 (1 + x2^2 x3) <= 3`` inside the joint and speed limits, so it is never clipped
+there); 4.5 N m and 0.9 N on the random distributions, chosen as for the points (``results/expert_bound_*``).
 Actions outside ``[-1, 1]`` are clipped. With ``expert_in_the_loop=True`` the action is a
 residual: ``clip(expert(s) + residual_scale * B * a, -B, B)`` in every RK4 stage; a zero action
 reproduces the paper's closed loop exactly.
@@ -60,20 +65,22 @@ against those targets.
   ``success_speed`` (default 0.05 m/s) — or on a violation of the real geometry (SPEC §6), links
   being capsules of ``safety.link_radius`` from base centre to gripper: ``base`` (gripper in the
   other's base disk), ``segment`` (gripper on the other's link), ``links`` (the links touch),
-  ``extension``, ``angular_speed``, ``linear_speed`` (joint and speed limits), ``non_finite``;
+  ``extension``, ``angular_speed``, ``linear_speed`` (joint and speed limits: they bound the arms'
+  workspace, so the arms need no separate arena), ``non_finite``;
 * ``truncated`` at the scenario's ``t_final`` (``scenario.n_steps`` steps; internal counter).
 
 ## Info
 
-``is_success``, ``time``, ``arrival_time`` (``{"robot_1", "robot_2"}``: first time within the
+``is_success``, ``time``, ``substeps``, ``arrival_time`` (``{"robot_1", "robot_2"}``: first time within the
 scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (one per violation type above except
 ``non_finite``; metres, rad/s, m/s), ``violation`` (name or ``""``), ``liapunov``,
 ``liapunov_rate``.
 
 ## Arguments
 
-As ``FindPath2Point-v0``: ``scenario``, ``expert_in_the_loop``, ``residual_scale``,
-``success_tolerance``, ``success_speed``, ``reward``, ``render_mode``.
+As ``FindPath2Point-v0``: ``scenario`` (tier ``"random"``/``"random-hard"``, example or path),
+``frame_skip`` (default: the scenario's), ``expert_in_the_loop``, ``residual_scale``, ``success_tolerance``,
+``success_speed``, ``reward``, ``render_mode``.
 """
 
 from __future__ import annotations

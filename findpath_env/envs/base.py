@@ -14,7 +14,8 @@ from gymnasium import spaces
 
 from findpath_env.envs.task import (
     ARRIVAL_1, ARRIVAL_2, BAD_ACTION, LIAPUNOV, LIAPUNOV_RATE, OBJECT_NAMES, OBSERVATION_LIMITS,
-    OUT_BASE, REWARD, SUCCESS, TERMINATED, TIME, TRUNCATED, VIOLATION, RewardConfig, TaskConfig,
+    OUT_BASE, REWARD, SUBSTEPS, SUCCESS, TERMINATED, TIME, TRUNCATED, VIOLATION, RewardConfig,
+    TaskConfig,
     get_task,
 )
 from findpath_env.geometry import CLEARANCES
@@ -25,7 +26,8 @@ from findpath_env.systems import get_system
 
 def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residual_scale: float,
                 success_tolerance: float | str | None, success_speed: float | None,
-                reward: RewardConfig | dict | None, defaults: tuple[float, float]) -> TaskConfig:
+                reward: RewardConfig | dict | None, defaults: tuple[float, float],
+                frame_skip: int) -> TaskConfig:
     """The validated :class:`TaskConfig` of an env; ``defaults`` = (success tolerance, speed) of
     the system, ``success_tolerance="scenario"`` takes the scenario's arrival tolerance."""
     # a bool, not anything truthy: bool("no") would silently switch the expert on
@@ -41,7 +43,8 @@ def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residu
         success_tolerance=success_tolerance,
         success_speed=defaults[1] if success_speed is None else success_speed,
         expert_in_the_loop=bool(expert_in_the_loop), residual_scale=residual_scale,
-        reward=RewardConfig.from_kwargs(reward),
+        reward=RewardConfig.from_kwargs(reward), frame_skip=frame_skip,
+        arena_radius=float(base.safety.get("arena_radius", np.inf)),
     )
 
 
@@ -61,8 +64,8 @@ def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.
 
 
 #: the keyword arguments of :class:`FindPathEnv` (and of the vector env besides ``num_envs``)
-CONSTRUCTOR_KWARGS = ("scenario", "expert_in_the_loop", "residual_scale", "success_tolerance",
-                      "success_speed", "reward", "render_mode")
+CONSTRUCTOR_KWARGS = ("scenario", "frame_skip", "expert_in_the_loop", "residual_scale",
+                      "success_tolerance", "success_speed", "reward", "render_mode")
 
 
 class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -75,6 +78,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
     default_success: tuple[float, float] = (0.0, 0.0)
 
     def __init__(self, scenario: str | os.PathLike | Scenario | RandomScenario = "random", *,
+                 frame_skip: int | None = None,
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
                  reward: RewardConfig | dict | None = None, render_mode: str | None = None,
@@ -95,7 +99,9 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         self.config = task_config(
             self.system_name, self.scenario, expert_in_the_loop=expert_in_the_loop,
             residual_scale=residual_scale, success_tolerance=success_tolerance,
-            success_speed=success_speed, reward=reward, defaults=self.default_success)
+            success_speed=success_speed, reward=reward, defaults=self.default_success,
+            frame_skip=self.scenario.frame_skip if frame_skip is None else frame_skip)
+        self.frame_skip = self.config.frame_skip
         self.expert_in_the_loop = self.config.expert_in_the_loop
         self.control_bound = np.array(self.scenario.control_bound, dtype=np.float64)
         self._task = get_task(self.system_name)
@@ -205,6 +211,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             "violation": self._violation_names[int(out[VIOLATION]) + 1],
             "liapunov": out[LIAPUNOV],
             "liapunov_rate": out[LIAPUNOV_RATE],
+            "substeps": int(out[SUBSTEPS]),
         }
 
     # ------------------------------------------------------------------ rendering

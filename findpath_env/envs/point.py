@@ -9,13 +9,19 @@ while avoiding the other's target and the other object. This is the paper's Sect
     x1' = x2, x2' = u1, x3' = x4, x4' = u2         object 1 at (x1, x3)
     y1' = y2, y2' = v1, y3' = y4, y4' = v2         object 2 at (y1, y3)
 
-integrated with classical RK4 at the scenario's ``dt``.
+integrated with classical RK4 at the scenario's ``dt``. One ``step`` is one *decision*: the
+action is held for ``frame_skip`` RK4 steps (default: the scenario's; 10 on the random tiers,
+a decision every 0.3 time units, 134 decisions in their 40 time units; 1 on the paper examples,
+whose bound of 150 lets the expert command accelerations that a held action overshoots:
+the held expert fails Example 1 at 10). Safety and success are checked after every RK4 step, and the first that ends the
+episode ends the decision there (``info["substeps"]``).
 
 ## Action space
 
 ``Box(-1, 1, (4,), float32)``: the normalised accelerations ``(u1, u2, v1, v2) / B`` with
-``B = scenario.control_bound`` (150 on every paper example, where the expert peaks at 100, so it
-is never clipped there). Actions outside ``[-1, 1]`` are clipped to it; so the applied control
+``B = scenario.control_bound``: 150 on every paper example, where the expert peaks at 100, so it
+is never clipped there; 3 on the random distributions, the smallest bound at which the
+clipped, held expert keeps its success rate within one point (``results/expert_bound_*``). Actions outside ``[-1, 1]`` are clipped to it; so the applied control
 never exceeds ``B``. With ``expert_in_the_loop=True`` the action is a *residual*: the control
 applied in every RK4 stage is ``clip(expert(s) + residual_scale * B * a, -B, B)``; a zero action
 reproduces the paper's closed loop exactly.
@@ -56,21 +62,25 @@ against those targets.
   (default 1.4, the paper examples' arrival tolerance; ``"scenario"`` takes the scenario's) and
   slower than ``success_speed`` (default 1.0) — or on a violation of the *real* geometry (SPEC §6):
   ``collision`` (objects are discs of ``safety.object_radius``: centre distance < 2 radius) or
-  ``target`` (an object's centre inside the other's target disk), or ``non_finite`` (the RK4 step
-  left the floats; the last finite state is kept);
+  ``target`` (an object's centre inside the other's target disk), ``out_of_bounds`` (the arena:
+  an object farther than ``safety.arena_radius``, default 45, from the targets' midpoint; the
+  expert goes at most 29 from it) or ``non_finite`` (the RK4 step left the floats; the last
+  finite state is kept);
 * ``truncated`` at the scenario's ``t_final`` (``scenario.n_steps`` steps; internal counter).
 
 ## Info
 
-``is_success``, ``time``, ``arrival_time`` (``{"object_1", "object_2"}``: first time within the
-scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (``{"collision", "target"}``, length
-units, < 0 is a violation), ``violation`` (its name or ``""``), ``liapunov`` (L), ``liapunov_rate``
+``is_success``, ``time``, ``substeps`` (RK4 steps this decision ran), ``arrival_time`` (``{"object_1", "object_2"}``: first time within the
+scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (``{"collision", "target",
+"out_of_bounds"}``, length units, < 0 is a violation), ``violation`` (its name or ``""``), ``liapunov`` (L), ``liapunov_rate``
 (dL/dt under the current control rule).
 
 ## Arguments
 
-``gymnasium.make("FindPath2Point-v0", scenario="random", expert_in_the_loop=False,
-residual_scale=1.0, success_tolerance=None, success_speed=None, reward=None, render_mode=None)``.
+``gymnasium.make("FindPath2Point-v0", scenario="random", frame_skip=None, expert_in_the_loop=False,
+residual_scale=1.0, success_tolerance=None, success_speed=None, reward=None, render_mode=None)``;
+``scenario`` is a tier (``"random"``, ``"random-hard"``), a paper example or a YAML path;
+``frame_skip=None`` takes the scenario's (an integer in ``[1, n_steps]`` otherwise).
 """
 
 from __future__ import annotations

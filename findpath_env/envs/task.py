@@ -7,41 +7,62 @@ vector env (:mod:`~findpath_env.envs.vector`) and the PettingZoo envs all call t
 :class:`TaskKernels` on ``(N, ...)`` arrays (``N = 1`` for a single env, serial; a batch runs in
 parallel), so one transition is computed by exactly the same code everywhere.
 
-**One step** of row ``i`` (``step``):
+**One step** of row ``i`` (``step``) is one *decision*: the action is held for ``frame_skip``
+RK4 steps (the decision interval ``frame_skip * dt``), and after every one of them:
 
 1. the action ``a`` (4 numbers) must be finite, else the row is flagged ``BAD_ACTION`` and left
-   untouched; it is clipped to ``[-1, 1]`` and scaled by the scenario's ``control_bound`` ``B``;
+   untouched (checked once, before the first RK4 step); it is clipped to ``[-1, 1]`` and scaled
+   by the scenario's ``control_bound`` ``B``;
 2. one RK4 step (:mod:`findpath_env.integrate`): plain mode holds ``u = B a`` over the step
    (zero-order hold); expert-in-the-loop mode applies ``clip(expert(s) + residual_scale B a,
-   -B, B)`` in every RK4 stage. A non-finite result keeps the last state and is a ``non_finite``
-   violation;
-3. clearances (:mod:`findpath_env.geometry`); the first negative one (in clearance order) is the
-   violation;
+   -B, B)`` in every RK4 stage (only the residual is held; the expert is recomputed in every
+   stage, as the paper integrates). A non-finite result keeps the last state and is a
+   ``non_finite`` violation;
+3. clearances: the real geometry's (:mod:`findpath_env.geometry`) and, for the point masses, the
+   arena's ``out_of_bounds`` (:data:`TASK_CLEARANCES`); the first negative one (in that order)
+   is the violation;
 4. success: both objects within ``success_tolerance`` of their target centres, each moving slower
    than ``success_speed`` (point: ``|velocity|``; arm: gripper speed ``sqrt((x3 x2)^2 + x4^2)``),
    and no violation;
 5. ``arrival_time`` of each object: the first time within the scenario's ``arrival_tolerance``
-   (the paper's criterion, SPEC §3), ``inf`` until then (a first-passage time that has not
+   (the paper's criterion, docs/models.md), ``inf`` until then (a first-passage time that has not
    happened; unlike NaN it compares equal to itself, which Gymnasium's determinism checks need);
-6. reward (below); ``terminated = success or violation``; ``truncated`` when the step count
-   reaches the scenario's ``n_steps`` (``t = t_final``) without termination.
+6. the RK4 step's reward (below) is added to the decision's; ``terminated = success or
+   violation``; ``truncated`` when the step count reaches the scenario's ``n_steps``
+   (``t = t_final``) without termination. Either ends the decision interval there: the
+   ``SUBSTEPS`` column (``info["substeps"]``) says how many RK4 steps ran.
 
-**Reward** (all weights in :class:`RewardConfig`)::
+**Reward** (all weights in :class:`RewardConfig`), summed over the RK4 steps of a decision::
 
-    r = w_shape (gamma Phi(s') - Phi(s)) + bonus [success] - penalty [violation] - c |a|^2 / 4
+    r = w (gamma Phi(s') - Phi(s)) + bonus [success] - penalty [violation] - c |a|^2 / 4
     Phi(s) = -log(1 + min(L(s), L_cap)),   Phi = -log(1 + L_cap) outside the Liapunov domain
+                                           and at a violation
 
-Potential-based shaping with ``Phi = -L`` preserves optimal policies (Ng, Harada & Russell 1999)
-for the discount ``gamma`` used in the shaping term: set ``RewardConfig.gamma`` to the agent's
-discount. L spans orders of magnitude (about 1.5e3 at the start of Example 1, 1e-5 at the end of
-Example 3, unbounded near antitargets), so the raw ``-L`` would drown every other term and blow up
-near the barriers; ``-log(1 + L)`` is monotone in L (the same ordering of states, so still a
-potential that points downhill along the expert's flow), bounded by the cap and of order one per
-episode. Outside the domain (a state inside a Liapunov antitarget, reachable in plain mode where
-the real geometry is still clear) L is meaningless and Phi takes its floor value. The potential of
-a terminal state is *not* zeroed: Phi <= 0 would turn every termination into a bonus
-``log(1 + L)``; at success Phi is about 0 anyway. ``c |a|^2 / 4`` is the mean square of the
-*normalised* action (in expert-in-the-loop mode: of the residual, so the pure expert pays none).
+*Why it cannot be gamed.* With the default ``gamma = 1`` the shaping terms of an episode
+telescope: whatever the horizon, truncation or termination, their sum is ``Phi(s_T) - Phi(s_0)``,
+and the return is that plus the bonus, minus the penalty and the control cost. Standing still
+earns 0, fleeing or dithering earns ``Phi(s_T) - Phi(s_0) <= 0`` (L grows away from the targets)
+minus the control cost, a violation ends at the floor ``-log(1 + L_cap)`` (so it loses at least
+``log(1 + L_cap) - log(1 + L(s_0))`` plus the penalty, less than idling from any state), and only
+reaching the targets (``Phi`` near 0, its maximum) collects the bonus. The policy-invariance of
+potential shaping (Ng, Harada & Russell 1999) needs the shaping discount to equal the agent's
+only in the infinite-horizon discounted setting; on a truncated episode with a negative
+potential, ``gamma < 1`` pays ``(1 - gamma) log(1 + L)`` per step for staying far from the
+targets (measured: hovering out-earned the expert), so the default does not follow the agent's
+discount. The agent may still discount: its discounted sum of ``Phi(s_{t+1}) - Phi(s_t)`` is
+``-Phi(s_0) + (1 - g) sum_t g^(t-1) Phi(s_t) + ...``, which, with ``Phi <= 0``, prefers getting to
+low L sooner. *Terminal and truncated states:* the potential of the last state is the state's
+own (about 0 at a success), the floor at a violation; nothing is added at truncation (agents
+bootstrap from the truncated state's value). ``RewardConfig.gamma < 1`` is kept for experiments
+with Ng's discounted form, with the caveat above.
+
+L spans orders of magnitude (about 1.5e3 at the start of Example 1, 1e-5 at the end of Example 3,
+unbounded near antitargets), so the raw ``-L`` would drown every other term and blow up near the
+barriers; ``-log(1 + L)`` is monotone in L (the same ordering of states, so still a potential that
+points downhill along the expert's flow) and bounded by the cap. Outside the domain (a state
+inside a Liapunov antitarget, reachable in plain mode where the real geometry is still clear) L is
+meaningless and Phi takes its floor value. ``c |a|^2 / 4`` is the mean square of the *normalised*
+action per RK4 step (in expert-in-the-loop mode: of the residual, so the pure expert pays none).
 
 **Per-agent use** (PettingZoo): :data:`AGENT_VIEWS` reorders an observation so that agent ``k``'s
 own block comes first (:func:`agent_observation`); the step output carries the shared shaping
@@ -61,21 +82,23 @@ from numba.extending import register_jitable
 
 from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP, borrowed
-from findpath_env.geometry import CLEARANCES, point_segment_distance
+from findpath_env.geometry import CLEARANCES, arm_clearances, point_clearances, point_segment_distance
 from findpath_env.systems import SYSTEMS, arm, get_system, point
 
 # ---------------------------------------------------------------------------- layouts
 #: columns of the per-row step output ``out`` (N, OUT_BASE + n_clearances)
 REWARD, SHAPING, COST_1, COST_2, TERMINATED, TRUNCATED, SUCCESS, VIOLATION, TIME, LIAPUNOV, \
-    LIAPUNOV_RATE, DIST_1, DIST_2, SPEED_1, SPEED_2, ARRIVAL_1, ARRIVAL_2, BAD_ACTION = range(18)
-OUT_BASE = 18
+    LIAPUNOV_RATE, DIST_1, DIST_2, SPEED_1, SPEED_2, ARRIVAL_1, ARRIVAL_2, BAD_ACTION, \
+    SUBSTEPS = range(19)
+OUT_BASE = 19
 #: columns of the per-row memory (N, MEMORY): step count, arrival times, current potential
 M_STEP, M_ARRIVAL_1, M_ARRIVAL_2, M_PHI = range(4)
 MEMORY = 4
 #: entries of the config vector built by :meth:`TaskConfig.vector`
 (C_DT, C_EXPERT_WEIGHT, C_RESIDUAL_SCALE, C_SUCCESS_TOL, C_SUCCESS_SPEED, C_ARRIVAL_TOL,
  C_RADIUS, C_SHAPING_WEIGHT, C_GAMMA, C_LIAPUNOV_CAP, C_SUCCESS_BONUS, C_VIOLATION_PENALTY,
- C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT) = range(15)
+ C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT, C_FRAME_SKIP, C_ARENA_RADIUS) = range(17)
+N_CONFIG = 17
 
 #: observation layout of each system (documented in the env classes)
 POINT_OBSERVATION = (
@@ -127,7 +150,7 @@ class RewardConfig:
     """Weights of the reward (see the module docstring for the formula)."""
 
     shaping_weight: float = 1.0
-    gamma: float = 0.99
+    gamma: float = 1.0
     liapunov_cap: float = 1.0e6
     success_bonus: float = 10.0
     violation_penalty: float = 10.0
@@ -171,17 +194,25 @@ class TaskConfig:
     expert_in_the_loop: bool = False
     residual_scale: float = 1.0
     reward: RewardConfig = RewardConfig()
+    frame_skip: int = 1
+    arena_radius: float = math.inf
 
     def __post_init__(self):
         for name in ("success_tolerance", "success_speed", "residual_scale"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        k = self.frame_skip
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= self.max_steps:
+            raise ValueError(f"frame_skip must be an integer in [1, {self.max_steps}] (RK4 steps per "
+                             f"decision; at most the episode's {self.max_steps} steps), got {k!r}")
+        if not self.arena_radius > 0:
+            raise ValueError(f"arena_radius must be > 0, got {self.arena_radius!r}")
 
     def vector(self) -> np.ndarray:
         """The float64 config vector indexed by the ``C_*`` constants."""
         r = self.reward
-        v = np.empty(15)
+        v = np.empty(N_CONFIG)
         v[C_DT], v[C_MAX_STEPS] = self.dt, self.max_steps
         v[C_EXPERT_WEIGHT] = 1.0 if self.expert_in_the_loop else 0.0
         v[C_RESIDUAL_SCALE] = self.residual_scale if self.expert_in_the_loop else 1.0
@@ -191,12 +222,22 @@ class TaskConfig:
         v[C_SUCCESS_BONUS], v[C_VIOLATION_PENALTY] = r.success_bonus, r.violation_penalty
         v[C_CONTROL_COST] = r.control_cost
         v[C_OBS_LIMIT] = OBSERVATION_LIMITS[self.system]
+        v[C_FRAME_SKIP], v[C_ARENA_RADIUS] = self.frame_skip, self.arena_radius
         return v
 
 
+#: the task's clearances per system: the real geometry's (:mod:`findpath_env.geometry`), and for
+#: the point masses the arena (``out_of_bounds``: how far inside ``safety.arena_radius`` of the
+#: targets' midpoint the farther object is). The arms need no arena: their joint and speed limits
+#: (``extension``, ``angular_speed``, ``linear_speed``) already bound the workspace.
+TASK_CLEARANCES = {"point": CLEARANCES["point"][0] + ("out_of_bounds",),
+                   "arm": CLEARANCES["arm"][0]}
+
+
 def violation_names(system: str) -> tuple[str, ...]:
-    """Violation names by code (``out[:, VIOLATION]``): the clearances, then ``non_finite``."""
-    return CLEARANCES[system][0] + ("non_finite",)
+    """Violation names by code (``out[:, VIOLATION]``): the task's clearances, then
+    ``non_finite``."""
+    return TASK_CLEARANCES[system] + ("non_finite",)
 
 
 # ---------------------------------------------------------------------------- system pieces
@@ -242,9 +283,27 @@ def _arm_swept_collision(s0, s1, radius):
     return np.inf
 
 
-#: per system: maths module, observation, speeds, swept check of clearance 0
-_PIECES = {"point": (point, _point_observation, _point_speeds, _point_swept_collision),
-           "arm": (arm, _arm_observation, _arm_speeds, _arm_swept_collision)}
+@register_jitable
+def _point_task_clearances(s, p, radius, arena_radius):
+    """The real geometry's ``(collision, target)`` and the arena's ``out_of_bounds`` margin:
+    ``arena_radius`` minus the farther object's distance from the targets' midpoint (a frame
+    the observation carries, so the arena keeps the task Markov and translation invariant)."""
+    c = point_clearances(s, p, radius)
+    mx, my = 0.5 * (p[0] + p[2]), 0.5 * (p[1] + p[3])
+    far = max(((s[0] - mx) ** 2 + (s[2] - my) ** 2) ** 0.5, ((s[4] - mx) ** 2 + (s[6] - my) ** 2) ** 0.5)
+    return (c[0], c[1], arena_radius - far)
+
+
+@register_jitable
+def _arm_task_clearances(s, p, radius, arena_radius):
+    """The real geometry and joint/speed limits (no arena: the limits bound the workspace)."""
+    return arm_clearances(s, p, radius)
+
+
+#: per system: maths module, observation, speeds, swept check of clearance 0, task clearances
+_PIECES = {"point": (point, _point_observation, _point_speeds, _point_swept_collision,
+                     _point_task_clearances),
+           "arm": (arm, _arm_observation, _arm_speeds, _arm_swept_collision, _arm_task_clearances)}
 
 
 def decode_observation(system: str, obs: np.ndarray, base_params: np.ndarray
@@ -292,11 +351,10 @@ def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray
 
 # ---------------------------------------------------------------------------- kernels
 def _compile(name: str) -> SimpleNamespace:
-    mod, observation, speeds, swept_collision = _PIECES[name]
+    mod, observation, speeds, swept_collision, clearances = _PIECES[name]
     rk4, stage_control = integrate.kernels(name).rk4, integrate.kernels(name).stage_control
     dynamics, gradient = mod.dynamics, mod.gradient
     liapunov, barriers, target_distance = mod.liapunov, mod.barriers, mod.target_distance
-    clearances = CLEARANCES[name][1]
 
     @integrate.jitable_as(name)
     def potential(s, p, L, cap):
@@ -339,7 +397,7 @@ def _compile(name: str) -> SimpleNamespace:
         if memory[i, M_ARRIVAL_2] == np.inf and d[1] < tol:
             memory[i, M_ARRIVAL_2] = t
         out[i, ARRIVAL_1], out[i, ARRIVAL_2] = memory[i, M_ARRIVAL_1], memory[i, M_ARRIVAL_2]
-        c = clearances(s, p, cfg[C_RADIUS])
+        c = clearances(s, p, cfg[C_RADIUS], cfg[C_ARENA_RADIUS])
         code = -1
         for j in range(len(c)):
             out[i, OUT_BASE + j] = c[j]
@@ -364,6 +422,7 @@ def _compile(name: str) -> SimpleNamespace:
             out[i, j] = 0.0
         out[i, VIOLATION] = -1.0
         out[i, BAD_ACTION] = 0.0
+        out[i, SUBSTEPS] = 0.0
 
     @integrate.jitable_as(name)
     def step_row(i, states, params, actions, bound, cfg, memory, obs, out):
@@ -383,49 +442,67 @@ def _compile(name: str) -> SimpleNamespace:
         k = cfg[C_RESIDUAL_SCALE]
         r = (k * a0 * b[0], k * a1 * b[1], k * a2 * b[2], k * a3 * b[3])
         p = params[i]
-        s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
-             states[i, 4], states[i, 5], states[i, 6], states[i, 7])
         w, lo, hi = cfg[C_EXPERT_WEIGHT], (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3])
-        new, u = rk4(s, p, r, w, lo, hi, cfg[C_DT])
-        s_old = s
-        finite = True
-        for j in range(8):
-            finite = finite and np.isfinite(new[j])
-        if finite:
-            s = new
-            for j in range(8):
-                states[i, j] = new[j]
-        memory[i, M_STEP] += 1.0
-        if w != 0.0:  # the control rule at the new state (held controls stay as they are)
-            u = stage_control(s, p, r, w, lo, hi)
-        code, L = describe(i, s, p, u, cfg, memory, obs, out)
-        swept = swept_collision(s_old, s, cfg[C_RADIUS])
-        if swept < out[i, OUT_BASE]:
-            out[i, OUT_BASE] = swept
-            if swept < 0.0:
-                code = 0
-        if not finite:
-            code = len(out[i]) - OUT_BASE  # "non_finite", after the clearances
-        phi = potential(s, p, L, cfg[C_LIAPUNOV_CAP])
-        shaping = cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - memory[i, M_PHI])
-        memory[i, M_PHI] = phi
-        tol, vmax = cfg[C_SUCCESS_TOL], cfg[C_SUCCESS_SPEED]
-        success = (code < 0 and out[i, DIST_1] < tol and out[i, DIST_2] < tol
-                   and out[i, SPEED_1] < vmax and out[i, SPEED_2] < vmax)
         c = 0.25 * cfg[C_CONTROL_COST]
-        cost1 = c * (a0 * a0 + a1 * a1)
+        cost1 = c * (a0 * a0 + a1 * a1)  # per RK4 step: the held action costs k times over k steps
         cost2 = c * (a2 * a2 + a3 * a3)
-        reward = shaping - cost1 - cost2
-        if success:
-            reward += cfg[C_SUCCESS_BONUS]
-        if code >= 0:
-            reward -= cfg[C_VIOLATION_PENALTY]
-        terminated = success or code >= 0
-        out[i, REWARD], out[i, SHAPING], out[i, COST_1], out[i, COST_2] = reward, shaping, cost1, cost2
+        floor = -np.log1p(cfg[C_LIAPUNOV_CAP])
+        tol, vmax = cfg[C_SUCCESS_TOL], cfg[C_SUCCESS_SPEED]
+        reward = shaping_sum = 0.0
+        success = terminated = truncated = False
+        code = -1
+        n_sub = 0
+        # the decision interval: the action (plain mode) or the residual (expert in the loop, the
+        # expert still recomputed in every RK4 stage) is held for frame_skip RK4 steps; safety and
+        # success are checked after every one, and the first that ends the episode ends the loop
+        for _ in range(int(cfg[C_FRAME_SKIP])):
+            s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
+                 states[i, 4], states[i, 5], states[i, 6], states[i, 7])
+            new, u = rk4(s, p, r, w, lo, hi, cfg[C_DT])
+            s_old = s
+            finite = True
+            for j in range(8):
+                finite = finite and np.isfinite(new[j])
+            if finite:
+                s = new
+                for j in range(8):
+                    states[i, j] = new[j]
+            memory[i, M_STEP] += 1.0
+            n_sub += 1
+            if w != 0.0:  # the control rule at the new state (held controls stay as they are)
+                u = stage_control(s, p, r, w, lo, hi)
+            code, L = describe(i, s, p, u, cfg, memory, obs, out)
+            swept = swept_collision(s_old, s, cfg[C_RADIUS])
+            if swept < out[i, OUT_BASE]:
+                out[i, OUT_BASE] = swept
+                if swept < 0.0:
+                    code = 0
+            if not finite:
+                code = len(out[i]) - OUT_BASE  # "non_finite", after the clearances
+            # a violation ends the episode at the potential's floor: whatever state it ends in,
+            # a violation can never be worth more than staying put (see the module docstring)
+            phi = floor if code >= 0 else potential(s, p, L, cfg[C_LIAPUNOV_CAP])
+            shaping = cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - memory[i, M_PHI])
+            memory[i, M_PHI] = phi
+            shaping_sum += shaping
+            success = (code < 0 and out[i, DIST_1] < tol and out[i, DIST_2] < tol
+                       and out[i, SPEED_1] < vmax and out[i, SPEED_2] < vmax)
+            reward += shaping - cost1 - cost2
+            if success:
+                reward += cfg[C_SUCCESS_BONUS]
+            if code >= 0:
+                reward -= cfg[C_VIOLATION_PENALTY]
+            terminated = success or code >= 0
+            truncated = not terminated and memory[i, M_STEP] >= cfg[C_MAX_STEPS]
+            if terminated or truncated:
+                break
+        out[i, REWARD], out[i, SHAPING] = reward, shaping_sum
+        out[i, COST_1], out[i, COST_2] = n_sub * cost1, n_sub * cost2
         out[i, TERMINATED] = 1.0 if terminated else 0.0
-        out[i, TRUNCATED] = 1.0 if (not terminated and memory[i, M_STEP] >= cfg[C_MAX_STEPS]) else 0.0
+        out[i, TRUNCATED] = 1.0 if truncated else 0.0
         out[i, SUCCESS] = 1.0 if success else 0.0
         out[i, VIOLATION] = code
+        out[i, SUBSTEPS] = n_sub
 
     # error_model="numpy": a division by zero near an antitarget gives inf/NaN (caught by the
     # non-finite guards above) instead of raising ZeroDivisionError
@@ -475,7 +552,7 @@ class TaskKernels:
     def __init__(self, system: str):
         self.system = get_system(system).name
         self.n_obs = len(OBSERVATIONS[self.system])
-        self.clearance_names = CLEARANCES[self.system][0]
+        self.clearance_names = TASK_CLEARANCES[self.system]
         self.violation_names = violation_names(self.system)
         self.n_out = OUT_BASE + len(self.clearance_names)
         k = _KERNELS[self.system]

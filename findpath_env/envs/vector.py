@@ -37,8 +37,8 @@ from findpath_env.envs.arm import FindPath2ArmEnv
 from findpath_env.envs.base import FindPathEnv, scenario_state
 from findpath_env.envs.point import FindPath2PointEnv
 from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, REWARD, SUCCESS, TERMINATED, TIME,
-    TRUNCATED, VIOLATION,
+    ARRIVAL_1, ARRIVAL_2, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, REWARD, SUBSTEPS, SUCCESS, TERMINATED,
+    TIME, TRUNCATED, VIOLATION,
 )
 from findpath_env.random_scenarios import RandomScenario
 from findpath_env.scenario import Scenario
@@ -83,6 +83,7 @@ class FindPathVectorEnv(VectorEnv):
         self.render_mode = None
         self.scenario, self.random_scenario, self.system = t.scenario, t.random_scenario, t.system
         self.config, self.expert_in_the_loop = t.config, t.expert_in_the_loop
+        self.frame_skip = t.frame_skip
         self.control_bound = t.control_bound
         self.single_observation_space = t.observation_space
         self.single_action_space = t.action_space
@@ -210,7 +211,7 @@ class FindPathVectorEnv(VectorEnv):
         o1, o2 = self.template._objects
 
         names = self.template._clearance_names
-        rows = iter(np.ones((9 + len(names), n), dtype=np.bool_))  # one allocation, 9 + k masks
+        rows = iter(np.ones((10 + len(names), n), dtype=np.bool_))  # one allocation, 10 + k masks
 
         def mask() -> np.ndarray:
             return next(rows)
@@ -229,6 +230,7 @@ class FindPathVectorEnv(VectorEnv):
             "_violation": mask(),
             "liapunov": out[:, LIAPUNOV], "_liapunov": mask(),
             "liapunov_rate": out[:, LIAPUNOV_RATE], "_liapunov_rate": mask(),
+            "substeps": out[:, SUBSTEPS].astype(np.int64), "_substeps": mask(),
         }
 
     def _violations(self, codes: np.ndarray) -> np.ndarray:

@@ -52,8 +52,8 @@ Gymnasium env's success criterion applied to one agent; the bonus is paid once.
     (both arrived at once, a violation, or truncation). No agent ever leaves early, as
     SuperSuit's ``pettingzoo_env_to_vec_env_v1`` (parameter sharing) requires;
 
-* every live agent is truncated after ``max_cycles`` steps (default: the scenario's
-  ``t_final / dt``, the Gymnasium env's truncation).
+* every live agent is truncated after ``max_cycles`` steps (default: the Gymnasium env's
+  truncation, ``t_final / dt`` RK4 steps in decisions of ``frame_skip`` RK4 steps).
 
 **Info** (per agent): the Gymnasium env's info (``time``, ``arrival_time``, ``clearance``,
 ``violation``, ``liapunov``, ``liapunov_rate``) with ``is_success`` = this agent has arrived and
@@ -112,12 +112,14 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
 
     def __init__(self, scenario: str | os.PathLike | Any = "random", *, local_ratio: float = 0.5,
                  arrived_agents: str = "expert", max_cycles: int | None = None,
-                 expert_in_the_loop: bool = False, residual_scale: float = 1.0,
+                 frame_skip: int | None = None, expert_in_the_loop: bool = False,
+                 residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
                  reward: Any = None, render_mode: str | None = None):
         EzPickle.__init__(self, scenario=scenario, local_ratio=local_ratio,
                           arrived_agents=arrived_agents, max_cycles=max_cycles,
-                          expert_in_the_loop=expert_in_the_loop, residual_scale=residual_scale,
+                          frame_skip=frame_skip, expert_in_the_loop=expert_in_the_loop,
+                          residual_scale=residual_scale,
                           success_tolerance=success_tolerance, success_speed=success_speed,
                           reward=reward, render_mode=render_mode)
         if isinstance(local_ratio, bool) or not isinstance(local_ratio, (int, float)) \
@@ -130,15 +132,18 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
                                        or not isinstance(max_cycles, int) or max_cycles < 1):
             raise ValueError(f"max_cycles must be a positive integer or None, got {max_cycles!r}")
         self.centralised = self.single_env_class(
-            scenario, expert_in_the_loop=expert_in_the_loop, residual_scale=residual_scale,
+            scenario, frame_skip=frame_skip, expert_in_the_loop=expert_in_the_loop,
+            residual_scale=residual_scale,
             success_tolerance=success_tolerance, success_speed=success_speed, reward=reward,
             render_mode=render_mode)
         self.render_mode = render_mode
         self.local_ratio = float(local_ratio)
         self.arrived_agents = arrived_agents
         config = self.centralised.config
-        #: truncation after this many steps (PettingZoo's ``parallel_api_test`` sets it)
-        self.max_cycles = config.max_steps if max_cycles is None else max_cycles
+        #: truncation after this many steps (PettingZoo's ``parallel_api_test`` sets it); the
+        #: default is the centralised env's episode: ``n_steps`` RK4 steps in decisions
+        self.max_cycles = (-(-config.max_steps // config.frame_skip) if max_cycles is None
+                           else max_cycles)
         self.possible_agents = [f"{self.agent_prefix}_0", f"{self.agent_prefix}_1"]
         self.agents: list[str] = []
         box = self.centralised.observation_space
