@@ -1,8 +1,6 @@
-# Discount 0.999, not 0.99: an episode is 700-3000 env steps (one RK4 step each), so with 0.99 the
-# success bonus is worth 0.99^700 ~ 1e-3 of its value and the shaping term (1 - gamma) log(1 + L)
-# pays ~0.04 per step for *staying* at high L, more than descending L earns (PPO with 0.99 learnt
-# to dawdle: undiscounted return 170 vs the expert's 48, no success in 300k steps). findpath train
-# sets the env's shaping discount (reward.gamma) to this gamma.
+# One env step is one decision (frame_skip RK4 steps: 134 decisions per point episode, 600 per
+# arm episode), so gamma 0.99 spans a point episode; the env's shaping is an undiscounted potential
+# difference whatever gamma is (findpath_env/envs/task.py), so nothing is passed to the env.
 # A2C (not part of the benchmark sweep; kept for `findpath train --algo a2c`). [64, 64], 8 sub-envs
 # of the native vector env, 16-step rollouts, RMSprop as in SB3's defaults.
 FindPath2Point-v0: &point
@@ -10,7 +8,7 @@ FindPath2Point-v0: &point
   policy: MlpPolicy
   n_envs: 8
   n_steps: 16
-  gamma: 0.999             # see the note at the top
+  gamma: 0.99
   gae_lambda: 0.95
   learning_rate: 7.0e-4
   ent_coef: 0.0

@@ -1,8 +1,6 @@
-# Discount 0.999, not 0.99: an episode is 700-3000 env steps (one RK4 step each), so with 0.99 the
-# success bonus is worth 0.99^700 ~ 1e-3 of its value and the shaping term (1 - gamma) log(1 + L)
-# pays ~0.04 per step for *staying* at high L, more than descending L earns (PPO with 0.99 learnt
-# to dawdle: undiscounted return 170 vs the expert's 48, no success in 300k steps). findpath train
-# sets the env's shaping discount (reward.gamma) to this gamma.
+# One env step is one decision (frame_skip RK4 steps: 134 decisions per point episode, 600 per
+# arm episode), so gamma 0.99 spans a point episode; the env's shaping is an undiscounted potential
+# difference whatever gamma is (findpath_env/envs/task.py), so nothing is passed to the env.
 # TD3 sized like sac.yml: [64, 64], 4 sub-envs, 4 gradient steps per 32 transitions, Gaussian
 # action noise 0.1 (residual: 0.05 of the residual range), policy delay 2. Measured ~1700-2800 env
 # steps/s here: 200k steps ~ 110 s per run including EvalCallback.
@@ -16,7 +14,7 @@ FindPath2Point-v0: &point
   train_freq: 8
   gradient_steps: 4
   learning_rate: 1.0e-3
-  gamma: 0.999             # see the note at the top
+  gamma: 0.99
   tau: 0.01
   policy_delay: 2
   noise_type: normal
