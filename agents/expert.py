@@ -9,8 +9,9 @@ action ``clip(u / control_bound, -1, 1)``.
 **Zero-order hold is not the paper's closed loop.** In plain mode the env holds the action over
 a whole RK4 step, so this policy applies the expert's control at the start of the step in all four
 RK4 stages; the paper recomputes the control in every stage. That shifts Example 1's arrival by
-about 0.2 time units and the arms' by up to 0.03 (SPEC §3), and near an antitarget, where the
-control changes fast, it can even fail where the closed loop succeeds. The observation is float32,
+about 0.2 time units and the arms' by up to 0.03 (docs/corrections.md#per-stage-control), and near
+an antitarget, where the control changes fast, it can even fail where the closed loop succeeds.
+The observation is float32,
 which adds a rounding error of the same kind. The paper's loop itself is the env's
 ``expert_in_the_loop=True`` mode: there the expert is evaluated inside every RK4 stage by the
 env's integrator, the action is a residual on top of it, and this policy returns the zero

@@ -1,11 +1,13 @@
 """``findpath reproduce``: the paper's four examples with the closed-loop RK4 (the control
-recomputed in every RK4 stage), checked against the paper and against the findings of SPEC §4.
+recomputed in every RK4 stage), checked against the paper and against the findings in
+docs/findings.md.
 
 Writes to ``--out`` (default ``results/paper/``), each file atomically:
 
 * ``reproduction.json`` — per example ``arrival_time``, ``paper_arrival_time``,
   ``final_distance``, ``min_margin`` (per antitarget), ``max_dLdt``, ``steps_L_increased`` and
-  more (real-geometry clearances, zero-order-hold arrivals); the SPEC findings under ``findings``;
+  more (real-geometry clearances, zero-order-hold arrivals); the findings (docs/findings.md) under
+  ``findings``;
 * ``reproduction.md`` — the paper's numbers beside ours and each finding confirmed or refuted;
 * PNG figures in the paper's spirit (Figs 3, 4, 5, 6, 10, 11) and ``README_SNIPPET.md``.
 """
@@ -35,7 +37,7 @@ from findpath_env.systems import get_system
 DEFAULT_OUT = "results/paper/"
 #: initial upward speeds x4(0) of object 1 tried for the Example 2 sensitivity (paper: 5)
 EX2_UPWARD_SPEEDS = (5.0, 3.0, 2.0, 1.5, 1.2, 1.0, 0.5, 0.0)
-#: what SPEC §4 / §3 state, compared with our numbers in the findings
+#: the claims of docs/findings.md, compared with our numbers in the findings
 SPEC_EX4_GAP = 0.07
 SPEC_EX3_MAX_DLDT = 58.0
 SPEC_EX3_VIOLATION_UNTIL = 1.6
@@ -126,9 +128,10 @@ def warm_up() -> float:
 
 # ============================================================================ real geometry
 def clearances(traj: Trajectory) -> dict[str, float]:
-    """Smallest real-geometry clearance of each kind along the trajectory (SPEC §6, from
-    :mod:`findpath_env.geometry`; below 0 is a violation). Points: ``collision`` (centre
-    distance minus twice the object radius), ``target`` (outside the other's target disk);
+    """Smallest real-geometry clearance of each kind along the trajectory
+    (docs/corrections.md#real-geometry, from :mod:`findpath_env.geometry`; below 0 is a
+    violation). Points: ``collision`` (centre distance minus twice the object radius),
+    ``target`` (outside the other's target disk);
     arms: ``base`` (gripper vs the other base disk), ``segment`` (gripper vs the other arm's
     base-to-gripper segment), ``links`` (segment vs segment), joint and speed limits."""
     sc = traj.scenario
@@ -192,8 +195,8 @@ def _close(a: float | None, b: float, tol: float) -> bool:
 
 
 def finding_zoh(runs: dict[str, Trajectory], zoh: dict[str, Trajectory]) -> dict[str, Any]:
-    """SPEC §3: holding the expert's control over a step shifts Ex1 by ~0.2, the arms by
-    <= 0.03."""
+    """docs/findings.md#zero-order-hold: holding the expert's control over a step shifts Ex1 by
+    ~0.2, the arms by <= 0.03."""
     per = {}
     for name, traj in runs.items():
         ours, held = _times(traj.arrival_times()), _times(zoh[name].arrival_times())
@@ -244,8 +247,9 @@ def upward_speed_sweep(traj: Trajectory) -> list[Trajectory]:
 
 
 def finding_ex2(traj: Trajectory, sweep_runs: list[Trajectory]) -> dict[str, Any]:
-    """SPEC §4: the paper's 'below' is not reproduced; object 1 passes above T2 unless its
-    initial upward speed x4(0) is <= 1 (``sweep_runs`` from :func:`upward_speed_sweep`)."""
+    """docs/findings.md#example-2-above: the paper's 'below' is not reproduced; object 1 passes
+    above T2 unless its initial upward speed x4(0) is <= 1 (``sweep_runs`` from
+    :func:`upward_speed_sweep`)."""
     sweep = [_ex2_record(r) for r in sweep_runs]
     paper_run = _ex2_record(traj)
     below_iff_slow = all((r["object1_passes_T2"] == "below") == (r["x4_0"] <= SPEC_EX2_BELOW_SPEED)
@@ -257,8 +261,8 @@ def finding_ex2(traj: Trajectory, sweep_runs: list[Trajectory]) -> dict[str, Any
 
 
 def finding_ex3_saturation(traj: Trajectory) -> dict[str, Any]:
-    """SPEC §4: with saturation, dL/dt > 0 for t < 1.6, up to ~+58 at t = 0 (demanded x4' of
-    14 clipped to 1). Also the same example without saturation."""
+    """docs/findings.md#example-3-saturation: with saturation, dL/dt > 0 for t < 1.6, up to ~+58
+    at t = 0 (demanded x4' of 14 clipped to 1). Also the same example without saturation."""
     sc, rate, t = traj.scenario, traj.evaluation["liapunov_rate"], traj.times
     positive = rate > 0
     demanded = arm_module.demanded_acceleration(tuple(sc.initial_state), sc.params)
@@ -301,7 +305,7 @@ def finding_link_centre(runs: dict[str, Trajectory]) -> dict[str, Any]:
 
 
 def finding_ex4_gap(traj: Trajectory) -> dict[str, Any]:
-    """SPEC §4: Example 4's robot 2 arrives 0.07 before the paper's 46.9."""
+    """docs/findings.md#example-4-gap: Example 4's robot 2 arrives 0.07 before the paper's 46.9."""
     ours = traj.arrival_times()[1]
     paper = traj.scenario.paper["arrival_time"][1]
     gap = None if ours is None else round(paper - ours, 4)
@@ -313,7 +317,7 @@ def finding_ex4_gap(traj: Trajectory) -> dict[str, Any]:
 
 
 def finding_domain(summaries: dict[str, dict[str, Any]]) -> dict[str, Any]:
-    """SPEC §4: no V_k or W_k reaches 0 in any example."""
+    """docs/findings.md#no-antitarget-reached: no V_k or W_k reaches 0 in any example."""
     smallest = {n: min(s["min_barrier"].values()) for n, s in summaries.items()}
     return {"spec": "no V_k or W_k reaches 0 in any example (no collision)",
             "min_barrier": smallest, "confirmed": all(v > 0 for v in smallest.values())}
@@ -493,7 +497,8 @@ def _findings_md(f: dict[str, Any]) -> list[str]:
                     for n, v in zoh["examples"].items()) + ".",
         f"5. *{f['domain']['spec']}* — {_verdict(f['domain'])}: smallest barrier value per example "
         + ", ".join(f"{n} {_fmt(v)}" for n, v in f["domain"]["min_barrier"].items()) + ".",
-        "6. *Link-disk centre* (not a SPEC claim; `paper` (x3 − r)/2 vs `link` (x3 + r)/2): "
+        "6. *Link-disk centre* (an interpretation choice, docs/corrections.md#link-disk-centre; "
+        "`paper` (x3 − r)/2 vs `link` (x3 + r)/2): "
         + "; ".join(f"{n}: paper {_fmt(v['paper'])}, link {_fmt(v['link'])}"
                     + (f" (shift {_fmt(v['link_minus_paper'])}, smallest margin "
                        f"{_fmt(v['link_min_margin'])})" if v.get("link") else f" ({v.get('error')})")
@@ -521,18 +526,19 @@ def markdown(data: dict[str, Any]) -> str:
         f"- wall time of the four closed-loop simulations: {tm['simulations_s']:.3f} s "
         f"(plus {tm['jit_load_s']:.3f} s loading the numba kernels; analyses "
         f"{tm['analysis_s']:.3f} s; figures {tm['figures_s']:.3f} s)", "",
-        "Closed-loop RK4 with the control recomputed in every stage (SPEC §3). Arrival = first "
+        "Closed-loop RK4 with the control recomputed in every stage "
+        "(docs/corrections.md#per-stage-control). Arrival = first "
         "sample within the scenario's `arrival_tolerance` of the target centre (1.4 for the "
         "points, 0.001 m for the arms). dL/dt is grad L · f(s, u) with the applied control. "
         "Margins are signed distances outside each Liapunov antitarget (`System.margins`).", "",
         "## Paper vs ours", "", comparison_table(data), "",
-        "## Real-geometry clearance (SPEC §6)", "",
+        "## Real-geometry clearance (docs/corrections.md#real-geometry)", "",
         "From `findpath_env.geometry` (smallest over the trajectory; < 0 is a violation). Points: "
         "`collision` = centre distance − 2 · object radius, `target` = outside the other's target "
         "disk. Arms (capsules of the link radius around base→gripper): `base` gripper vs the other "
         "base disk, `segment` gripper vs the other arm's segment, `links` segment vs segment, then "
         "the extension (m), angular (rad/s) and linear (m/s) speed limits.", "", _clearance_table(data), "",
-        "## Findings of SPEC §4 / §3", "", *_findings_md(data["findings"]), "",
+        "## Findings (docs/findings.md)", "", *_findings_md(data["findings"]), "",
         "## Figures", "", figures, "",
     ])
 
@@ -575,7 +581,7 @@ def _progress_bar(total: int, enabled: bool):
 
 
 def analyse(runs: dict[str, Trajectory], step: Callable[[str], None]) -> Reproduction:
-    """Summaries, zero-order-hold twins, the Example 2 sweep and the SPEC findings."""
+    """Summaries, zero-order-hold twins, the Example 2 sweep and the findings (docs/findings.md)."""
     summaries = {name: summarise(traj) for name, traj in runs.items()}
     step("summaries")
     zoh = {}

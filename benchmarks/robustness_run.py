@@ -115,7 +115,7 @@ def markdown(record: dict) -> str:
                      f"| {r['successes']:,} | {v} | {r['non_finite_total']} | {r['steps_per_s']:,} |")
     lines += ["", "Episodes still running when the run stops are not counted as finished; a success "
               "is a terminating step with `is_success`; a violation is the `violation` of a "
-              "terminating step (real geometry, SPEC §6)."]
+              "terminating step (real geometry, docs/corrections.md#real-geometry)."]
     return "\n".join(lines) + "\n"
 
 

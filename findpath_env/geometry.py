@@ -1,4 +1,5 @@
-r"""Real-geometry clearances (SPEC §6): how far the physical objects are from touching.
+r"""Real-geometry clearances: how far the physical objects are from touching
+(docs/corrections.md#real-geometry).
 
 The Liapunov antitargets (:mod:`findpath_env.systems`) are the controller's *model* of the world;
 the environments also check the real thing:

@@ -65,7 +65,7 @@ ARM_DEFAULTS: dict[str, Any] = {
     "max_angular_speed": 1.0, "min_extension": 1.0, "max_extension": 2.0, "max_linear_speed": 1.0,
 }
 LINK_CENTRES = {"paper": -1.0, "link": 1.0}
-#: physical geometry for the environments' real-geometry checks (SPEC §6)
+#: physical geometry for the environments' real-geometry checks (docs/corrections.md#real-geometry)
 SAFETY_FIELDS = {
     # point masses are discs of this radius: a collision is centre distance < 2 * object_radius
     "point": {"object_radius": 0.5},

@@ -91,15 +91,15 @@ def test_liapunov_non_increasing_along_closed_loop(name):
 
 
 def test_example3_saturation_breaks_liapunov_decrease_early():
-    """SPEC §4: with saturation on, Example 3's dL/dt is positive for t < 1.6 (a finding)."""
+    """docs/findings.md: with saturation on, Example 3's dL/dt is positive for t < 1.6."""
     scenario = EXAMPLES["example3"]
     system = get_system("arm")
     states, controls = _trajectory(scenario)
     rate = system.liapunov_rate(states[:-1], controls, scenario.params)
     t = scenario.times[:-1]
-    assert rate[0] > 50.0  # SPEC: about +58 at t = 0
+    assert rate[0] > 50.0  # docs/findings.md: about +58 at t = 0
     increasing = t[rate > 0]
-    assert increasing.min() == 0.0 and increasing.max() < 1.7  # SPEC: for t < 1.6 (1.63 here)
+    assert increasing.min() == 0.0 and increasing.max() < 1.7  # docs/findings.md: t < 1.6 (1.63)
     # two spells here: t in [0, 0.09] and [1.25, 1.63]; then L decreases to the end
 
 
@@ -173,7 +173,7 @@ def test_arm_saturation_clips_demanded_accelerations():
     assert np.abs(accel).max() <= 1.0 + 1e-12
     off = scenario.replace(parameters={"saturation": False})
     accel_off = system.dynamics(states[:1], system.expert_control(states[:1], off.params), off.params)
-    assert np.abs(accel_off[0, [1, 3, 5, 7]]).max() > 10.0  # SPEC: x4' of about 14 demanded at t = 0
+    assert np.abs(accel_off[0, [1, 3, 5, 7]]).max() > 10.0  # docs/findings.md: x4' of ~14 at t = 0
 
 
 def test_link_centre_option_moves_the_link_disk():

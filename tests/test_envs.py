@@ -89,7 +89,8 @@ def test_paper_arrival_times_through_env():
     assert info["arrival_time"]["object_2"] == pytest.approx(24.6, abs=0.05)
 
 
-# crafted (state, action, dt factor) -> the violation it must trigger (found by search, SPEC §6)
+# crafted (state, action, dt factor) -> the violation it must trigger (found by search;
+# docs/corrections.md#real-geometry)
 VIOLATIONS = [
     ("FindPath2Point-v0", "example1", [0, 0, 10, 40, 0, 0, 17, -40], [0, 1, 0, -1], 1, "collision"),
     ("FindPath2Point-v0", "example1", [-8.0115, -4.6388, -14.1504, -22.5430, 6.8250, 8.8314, 3.4616,

@@ -11,7 +11,7 @@ import pytest
 from agents import reproduce
 from findpath_env.scenario import PAPER_EXAMPLES
 
-#: SPEC §4 reproduced arrival times and the issue's tolerance
+#: reproduced arrival times (docs/findings.md#arrival-times) and the issue's tolerance
 EXPECTED = {"example1": (22.61, 24.56), "example3": (29.40, 29.40), "example4": (36.31, 46.83)}
 TOLERANCE = 0.02
 KEYS = {"arrival_time", "paper_arrival_time", "final_distance", "min_margin", "max_dLdt",
@@ -66,7 +66,7 @@ def test_liapunov_decrease_without_saturation(data):
 
 def test_spec_findings_are_reported(data):
     f = data["findings"]
-    # SPEC §4: Ex3 with saturation has dL/dt > 0 early (not a bug: a finding)
+    # docs/findings.md: Ex3 with saturation has dL/dt > 0 early (not a bug: a finding)
     assert f["example3_saturation"]["max_dLdt"] > 0
     assert f["example3_saturation"]["without_saturation"]["max_dLdt"] <= 0
     assert f["example2_below"]["paper_initial_state"]["object1_passes_T2"] in ("above", "below")

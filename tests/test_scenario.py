@@ -40,7 +40,8 @@ def test_table_values_and_spec_corrections():
     assert ex2.parameters["convergence"] == (20.0, 20.0, 10.0, 10.0)
     assert ex3.initial_state[0] == pytest.approx(5 * math.pi / 4)
     assert ex3.parameters["beta1"] == (1.0, 0.001, 1.0, 1.0, 1.0, 1.0)
-    # SPEC §5: Table 4's target row is (p1c1, p1c2) and robot 2's row b21 = b22 = b23 = 2.0
+    # docs/corrections.md#typos: Table 4's target row is (p1c1, p1c2), robot 2's row
+    # b21 = b22 = b23 = 2.0
     assert ex4.parameters["p1"] == (0.0, 0.6)
     assert ex4.parameters["beta2"][:3] == (2.0, 2.0, 2.0)
     assert ex4.parameters["b1"] == (-1.0, 0.0) and ex4.parameters["b2"] == (1.0, 0.0)

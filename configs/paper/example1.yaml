@@ -1,4 +1,4 @@
-# Example 1 of Vanualailai, Ha & Nakagiri (1998), Table 1 (SPEC §4).
+# Example 1 of Vanualailai, Ha & Nakagiri (1998), Table 1 (the model: docs/models.md#point-masses).
 name: example1
 system: point
 description: >
@@ -7,7 +7,8 @@ description: >
 t_final: 30.0
 dt: 0.03
 # The paper never defines 'reaches its target'. Within 1.4 of the centre reproduces its 22.6 / 24.6
-# (rp = 6; the objects never come within 1 % of rp in [0, 30]), see SPEC §3.
+# (rp = 6; the objects never come within 1 % of rp in [0, 30]), see
+# docs/corrections.md#arrival-tolerance.
 arrival_tolerance: 1.4
 initial_state: [-25.0, 1.0, 0.0, 5.0, 25.0, 1.0, 0.0, 5.0]
 parameters:

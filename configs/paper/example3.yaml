@@ -1,4 +1,4 @@
-# Example 3 of Vanualailai, Ha & Nakagiri (1998), Table 3 (SPEC §4).
+# Example 3 of Vanualailai, Ha & Nakagiri (1998), Table 3 (the model: docs/models.md#arms).
 name: example3
 system: arm
 description: >
@@ -7,7 +7,8 @@ description: >
 t_final: 30.0
 dt: 0.01
 # 'Reaches its target' = gripper within 0.001 m (1 % of rp) of the centre; this reproduces the
-# paper's 29.4 (entering the 0.1 m disk happens near t = 12), see SPEC §3.
+# paper's 29.4 (entering the 0.1 m disk happens near t = 12), see
+# docs/corrections.md#arrival-tolerance.
 arrival_tolerance: 0.001
 initial_state: [3.9269908169872414, 0.1, 1.8, 0.1, 0.7853981633974483, 0.1, 1.8, 0.1]  # 5pi/4, pi/4
 parameters:

@@ -1,5 +1,5 @@
-# Example 4 of Vanualailai, Ha & Nakagiri (1998), Table 4 with SPEC §5's corrections (target row
-# (p1c1, p1c2); robot 2's row b21 = b22 = b23 = 2.0).
+# Example 4 of Vanualailai, Ha & Nakagiri (1998), Table 4 with the corrections of
+# docs/corrections.md#typos (target row (p1c1, p1c2); robot 2's row b21 = b22 = b23 = 2.0).
 name: example4
 system: arm
 description: >
@@ -8,7 +8,8 @@ description: >
 t_final: 50.0
 dt: 0.017
 # 'Reaches its target' = gripper within 0.001 m (1 % of rp) of the centre; this reproduces the
-# paper's 36.3 (robot 1; robot 2 lands at 46.83 against the paper's 46.9), see SPEC §3.
+# paper's 36.3 (robot 1; robot 2 lands at 46.83 against the paper's 46.9), see
+# docs/corrections.md#arrival-tolerance.
 arrival_tolerance: 0.001
 initial_state: [4.0, -0.2, 1.5, -0.1, 2.0, 0.1, 1.3, 0.1]
 parameters:

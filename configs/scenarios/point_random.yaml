@@ -1,8 +1,9 @@
-# Random two-point-mass scenarios around the paper's Example 1 (SPEC §4), for FindPath2Point-v0.
+# Random two-point-mass scenarios around the paper's Example 1 (paper Table 1), for FindPath2Point-v0.
 # Every parameter not sampled below (target radii, avoidance radii rap, beta, convergence), the
 # RK4 step, the control bound, the arrival tolerance and the safety geometry come from `base`.
 # Each sample is drawn uniformly from the boxes below and redrawn until it is admissible: outside
-# every Liapunov antitarget (all V_k, W_k > 0) and clear on real geometry (SPEC §6).
+# every Liapunov antitarget (all V_k, W_k > 0) and clear on real geometry
+# (docs/corrections.md#real-geometry).
 name: point_random
 system: point
 base: example1

@@ -3,8 +3,8 @@ r"""``FindPath2Arm-v0``: two revolute-prismatic arms swap sides around each othe
 ## Description
 
 Two planar arms, each a revolute joint at a fixed base and a prismatic joint, must bring their
-grippers to their targets without touching each other (paper Section 4, SPEC §2; the maths is
-:mod:`findpath_env.systems.arm`)::
+grippers to their targets without touching each other (paper §4, docs/models.md#arms; the maths
+is :mod:`findpath_env.systems.arm`)::
 
     x1' = x2,  x2' = (u1 - 2 m2 x2 x3 x4) / (m1 r1^2 + m2 x3^2)     angle x1, extension x3
     x3' = x4,  x4' = (u2 + m2 x2^2 x3) / m2                          (robot 2: y, v, m3, m4, r2)
@@ -57,8 +57,9 @@ against those targets.
   (default 0.05 m, half the paper's target radius: the paper's own 0.001 m criterion takes about
   29 s of simulated time, the 0.05 m disk about 15 s on Example 3; ``"scenario"`` selects the
   scenario's ``arrival_tolerance``) with gripper speeds ``sqrt((x3 x2)^2 + x4^2)`` below
-  ``success_speed`` (default 0.05 m/s) — or on a violation of the real geometry (SPEC §6), links
-  being capsules of ``safety.link_radius`` from base centre to gripper: ``base`` (gripper in the
+  ``success_speed`` (default 0.05 m/s) — or on a violation of the real geometry
+  (docs/corrections.md#real-geometry), links being capsules of ``safety.link_radius`` from base
+  centre to gripper: ``base`` (gripper in the
   other's base disk), ``segment`` (gripper on the other's link), ``links`` (the links touch),
   ``extension``, ``angular_speed``, ``linear_speed`` (joint and speed limits), ``non_finite``;
 * ``truncated`` at the scenario's ``t_final`` (``scenario.n_steps`` steps; internal counter).

@@ -4,7 +4,8 @@ r"""``FindPath2Point-v0``: two point masses find their targets around each other
 
 Two point masses move in the plane (double integrators). Each must reach its own target disk
 while avoiding the other's target and the other object. This is the paper's Section 3
-(Vanualailai, Ha & Nakagiri 1998), SPEC §1; the maths is :mod:`findpath_env.systems.point`::
+(Vanualailai, Ha & Nakagiri 1998), docs/models.md#point-masses; the maths is
+:mod:`findpath_env.systems.point`::
 
     x1' = x2, x2' = u1, x3' = x4, x4' = u2         object 1 at (x1, x3)
     y1' = y2, y2' = v1, y3' = y4, y4' = v2         object 2 at (y1, y3)
@@ -54,7 +55,8 @@ against those targets.
 
 * ``terminated`` on success — both objects within ``success_tolerance`` of their target centres
   (default 1.4, the paper examples' arrival tolerance; ``"scenario"`` takes the scenario's) and
-  slower than ``success_speed`` (default 1.0) — or on a violation of the *real* geometry (SPEC §6):
+  slower than ``success_speed`` (default 1.0) — or on a violation of the *real* geometry
+  (docs/corrections.md#real-geometry):
   ``collision`` (objects are discs of ``safety.object_radius``: centre distance < 2 radius) or
   ``target`` (an object's centre inside the other's target disk), or ``non_finite`` (the RK4 step
   left the floats; the last finite state is kept);

@@ -21,8 +21,9 @@ parallel), so one transition is computed by exactly the same code everywhere.
    than ``success_speed`` (point: ``|velocity|``; arm: gripper speed ``sqrt((x3 x2)^2 + x4^2)``),
    and no violation;
 5. ``arrival_time`` of each object: the first time within the scenario's ``arrival_tolerance``
-   (the paper's criterion, SPEC §3), ``inf`` until then (a first-passage time that has not
-   happened; unlike NaN it compares equal to itself, which Gymnasium's determinism checks need);
+   (the paper's criterion, docs/corrections.md#arrival-tolerance), ``inf`` until then (a
+   first-passage time that has not happened; unlike NaN it compares equal to itself, which
+   Gymnasium's determinism checks need);
 6. reward (below); ``terminated = success or violation``; ``truncated`` when the step count
    reaches the scenario's ``n_steps`` (``t = t_final``) without termination.
 

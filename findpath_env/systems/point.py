@@ -7,7 +7,7 @@ are accelerations (double integrators)::
 
     x1' = x2,  x2' = u1,  x3' = x4,  x4' = u2        (y likewise with v1, v2)
 
-Attraction and antitargets (SPEC §1)::
+Attraction and antitargets (paper §3.3, docs/models.md#point-masses)::
 
     F  = |X - p1|^2 / 2,  V0 = F + (x2^2 + x4^2)/2         X = (x1, x3), Y = (y1, y3)
     V1 = (|X - p2|^2 - rp2^2) / 2                           object 2's target T2
