@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 
 import numpy as np
 import pytest
 
 from agents import reproduce
-from findpath_env.scenario import PAPER_EXAMPLES
+from findpath_env.scenario import PAPER_EXAMPLES, load_scenario
 
 #: reproduced arrival times (docs/findings.md#arrival-times) and the issue's tolerance
 EXPECTED = {"example1": (22.61, 24.56), "example3": (29.40, 29.40), "example4": (36.31, 46.83)}
@@ -18,13 +19,28 @@ KEYS = {"arrival_time", "paper_arrival_time", "final_distance", "min_margin", "m
         "steps_L_increased"}
 
 
+#: what docs/findings.md states, as the tests check it
+EX2_BELOW_AT_MOST = 1.0  # object 1 passes below T2 iff its initial upward speed x4(0) <= this
+EX3_MAX_DLDT, EX3_LAST_POSITIVE, EX3_UNSATURATED_ARRIVAL = 58.0, 1.63, 29.53
+EX4_GAP = 0.065  # paper 46.9 minus our robot-2 arrival
+ZOH_SHIFT_EXAMPLE1, ZOH_SHIFT_ARMS_AT_MOST = 0.21, 0.03
+VERDICTS = ("zero_order_hold", "example2_below", "example3_saturation", "example4_gap", "domain")
+
+
 @pytest.fixture(scope="module")
-def out(tmp_path_factory):
+def run_output(tmp_path_factory):
+    """The output directory of one ``findpath reproduce`` and its wall time (seconds)."""
     directory = tmp_path_factory.mktemp("paper")
     parser = argparse.ArgumentParser()
     reproduce.add_arguments(parser)
+    start = time.perf_counter()
     assert reproduce.run(parser.parse_args(["--out", str(directory), "--no-progress"])) == 0
-    return directory
+    return directory, time.perf_counter() - start
+
+
+@pytest.fixture(scope="module")
+def out(run_output):
+    return run_output[0]
 
 
 @pytest.fixture(scope="module")
@@ -64,19 +80,59 @@ def test_liapunov_decrease_without_saturation(data):
         assert data["examples"][name]["steps_L_increased"] == 0
 
 
-def test_spec_findings_are_reported(data):
+def test_findings_hold_with_their_directions_and_numbers(data):
+    """Each finding of docs/findings.md, with its direction (above / below, who arrives first)
+    and its number, and every verdict "confirmed"."""
     f = data["findings"]
-    # docs/findings.md: Ex3 with saturation has dL/dt > 0 early (not a bug: a finding)
-    assert f["example3_saturation"]["max_dLdt"] > 0
-    assert f["example3_saturation"]["without_saturation"]["max_dLdt"] <= 0
-    assert f["example2_below"]["paper_initial_state"]["object1_passes_T2"] in ("above", "below")
-    assert len(f["example2_below"]["sweep_x4_0"]) == len(reproduce.EX2_UPWARD_SPEEDS)
-    for key in ("zero_order_hold", "example2_below", "example3_saturation", "example4_gap", "domain"):
-        assert isinstance(f[key]["confirmed"], bool), key
+    assert {key: f[key]["confirmed"] for key in VERDICTS} == {key: True for key in VERDICTS}
+    ex2 = f["example2_below"]
+    assert ex2["paper_initial_state"]["object1_passes_T2"] == "above"  # the paper says 'below'
+    assert ex2["paper_initial_state"]["first_to_arrive"] == "object 2"
+    assert [r["x4_0"] for r in ex2["sweep_x4_0"]] == list(reproduce.EX2_UPWARD_SPEEDS)
+    for record in ex2["sweep_x4_0"]:
+        expected = "below" if record["x4_0"] <= EX2_BELOW_AT_MOST else "above"
+        assert record["object1_passes_T2"] == expected, record
+    sat = f["example3_saturation"]
+    assert sat["max_dLdt"] == pytest.approx(EX3_MAX_DLDT, rel=0.01)  # a finding, not a bug
+    assert sat["last_time_dLdt_positive"] == pytest.approx(EX3_LAST_POSITIVE, abs=0.01)
+    assert sat["without_saturation"]["max_dLdt"] <= 0
+    assert sat["without_saturation"]["arrival_time"] == pytest.approx(
+        [EX3_UNSATURATED_ARRIVAL] * 2, abs=0.01)
+    assert f["example4_gap"]["paper_minus_ours"] == pytest.approx(EX4_GAP, abs=0.002)
+    zoh = f["zero_order_hold"]
+    assert zoh["max_shift_example1"] == pytest.approx(ZOH_SHIFT_EXAMPLE1, abs=0.01)
+    assert zoh["max_shift_arms"] <= ZOH_SHIFT_ARMS_AT_MOST
+    assert all(v > 0 for v in f["domain"]["min_barrier"].values())
 
 
-def test_simulations_are_timed(data):
-    assert data["timing"]["simulations_s"] > 0
+def test_report_states_the_verdicts_and_directions(out):
+    md = (out / "reproduction.md").read_text()
+    assert md.count("**confirmed**") == len(VERDICTS) and "**refuted**" not in md
+    assert "object 1 passes **above** T2" in md and "object 2 arrives first" in md
+
+
+def test_verdicts_follow_the_evidence():
+    """Fed counter-evidence, each finding comes out refuted: the verdicts are computed."""
+    runs = {name: reproduce.closed_loop(load_scenario(name)) for name in PAPER_EXAMPLES}
+    assert reproduce.finding_zoh(runs, runs)["confirmed"] is False  # no shift at all
+    slow = runs["example2"].scenario.replace(initial_state=[-25.0, 1, 0, 0.0, 25, 1, 0, 5])
+    slow_run = reproduce.closed_loop(slow)  # x4(0) = 0: object 1 passes below
+    ex2 = reproduce.finding_ex2(slow_run, [slow_run])
+    assert ex2["paper_initial_state"]["object1_passes_T2"] == "below" and not ex2["confirmed"]
+    unsaturated = runs["example3"].scenario.replace(parameters={"saturation": False})
+    assert not reproduce.finding_ex3_saturation(reproduce.closed_loop(unsaturated))["confirmed"]
+    link = runs["example4"].scenario.replace(parameters={"link_centre": "link"})
+    assert not reproduce.finding_ex4_gap(reproduce.closed_loop(link))["confirmed"]
+    touched = {"example1": {"min_barrier": {"V1": 0.0, "V2": 1.0}}}
+    assert not reproduce.finding_domain(touched)["confirmed"]
+
+
+def test_timings_are_parts_of_the_run(data, run_output):
+    """Each recorded stage took time, and together no longer than the whole run."""
+    timing = data["timing"]
+    assert set(timing) == {"simulations_s", "jit_load_s", "analysis_s", "figures_s"}
+    assert all(seconds > 0 for seconds in timing.values())
+    assert sum(timing.values()) <= run_output[1]
 
 
 def test_reports_and_figures_written(out, data):
