@@ -1,5 +1,6 @@
 """findpath train at smoke size: every algorithm trains, saves and evaluates; resume continues."""
 
+import argparse
 import json
 import os
 import signal
@@ -13,6 +14,8 @@ import pytest
 import yaml
 
 from agents.cli import main
+from agents.evaluate import evaluate
+from agents.metrics import OUTCOMES
 from agents.model_io import META_NAME, load_model
 
 #: per algorithm: overrides that make a run take about a second
@@ -51,7 +54,12 @@ def test_train_and_evaluate_every_algorithm(tmp_path, algo, capsys):
     assert main(["eval", "--policy", str(out / "final_model.zip"), "--env", "FindPath2Point-v0",
                  "--episodes", "2", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert result["episodes"] == 2 and 0 <= result["success_rate"] <= 1
+    summary, _ = evaluate(str(out / "final_model.zip"), "FindPath2Point-v0", None, 2, 0)
+    assert result == json.loads(json.dumps(summary))  # the CLI reports what the API computes
+    assert result["episodes"] == 2
+    assert sum(result[f"{outcome}_rate"] for outcome in OUTCOMES) == pytest.approx(1.0)
+    # 256 steps from scratch: no success (from-scratch agents do not solve the task, README)
+    assert result["success_rate"] == 0.0 and result["time_to_target"] is None
 
 
 def test_residual_training_records_its_mode(tmp_path, capsys):
@@ -66,6 +74,28 @@ def test_residual_training_records_its_mode(tmp_path, capsys):
     assert main(["eval", "--policy", str(out / "final_model.zip"), "--env", "FindPath2Arm-v0",
                  "--scenario", "example3", "--episodes", "1", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["scenario"] == "example3"
+
+
+def test_residual_training_starts_at_the_expert(tmp_path):
+    """Through ``train()``: the first actions residual TD3 takes (no exploration noise) are exactly
+    zero, i.e. the expert itself, because the actor starts zero-initialised."""
+    from agents.train import add_arguments, build_config
+    from agents.train import train as train_run
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    steps_per_env, n_envs = 8, 2  # one rollout of train_freq env steps before any gradient step
+    args = parser.parse_args([
+        "--algo", "td3", "--env", "FindPath2Point-v0", "--scenario", "example1", "--residual",
+        "-n", str(4 * steps_per_env * n_envs), "--n-envs", str(n_envs), "--eval-freq", "1000",
+        "--eval-episodes", "1", "--hyperparams", *SMOKE["td3"], f"train_freq={steps_per_env}",
+        "learning_starts=0", "noise_std=0.0", "critic_warmup=0"])  # act, then learn at once
+    model = train_run(build_config(args), tmp_path, progress_bar=False)
+    buffer = model.replay_buffer
+    first = buffer.actions[:steps_per_env]  # (steps, n_envs, 4), before the first update
+    assert first.shape == (steps_per_env, n_envs, 4) and np.all(first == 0.0)
+    # and the actor does learn: after the first updates it leaves the expert
+    assert buffer.pos == 4 * steps_per_env and np.any(buffer.actions[:buffer.pos] != 0.0)
 
 
 def test_models_carry_their_metadata_inside_the_zip(tmp_path):
