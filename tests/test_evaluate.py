@@ -10,6 +10,8 @@ from agents.evaluate import evaluate, load_table, run_episodes, save_table
 from agents.metrics import SUCCESS
 from agents.residual import residual_env_kwargs
 from agents.vec_adapter import make_vector
+from findpath_env.integrate import get_stepper
+from findpath_env.scenario import load_scenario
 
 
 def test_expert_json_has_the_headline_rates(capsys):
@@ -40,6 +42,21 @@ def test_expert_on_example1_matches_the_closed_loop_arrival():
     summary, table = evaluate("expert", "FindPath2Point-v0", "example1", 1, 0)
     assert table.outcome.tolist() == [SUCCESS]
     assert summary["time_to_target"] >= 24.5
+
+
+def test_control_effort_integrates_the_applied_expert_control():
+    """``--policy expert`` applies the expert's control (a zero residual on it): its effort is
+    ``sum_k |clip(u(s_k) / bound)|^2 dt`` along the paper's closed loop, step for step."""
+    summary, table = evaluate("expert", "FindPath2Point-v0", "example1", 1, 0)
+    scenario = load_scenario("example1")
+    n_steps = int(table.steps[0])
+    _, controls = get_stepper("point").simulate(scenario.initial_state, scenario.params,
+                                                scenario.dt, n_steps)  # (n_steps, 4) first-stage
+    applied = np.clip(controls / np.asarray(scenario.control_bound), -1.0, 1.0)
+    expected = float(np.sum(applied ** 2) * scenario.dt)
+    assert expected > 0.02  # (about 0.0225 in action units: bound 150, peaks near 35)
+    assert table.control_effort[0] == pytest.approx(expected, rel=1e-9)
+    assert summary["control_effort"] == pytest.approx(expected, rel=1e-9)
 
 
 def test_expert_zoh_runs_through_the_plain_env():
