@@ -243,6 +243,36 @@ def test_local_ratio_mixes_own_and_shared_terms():
         assert r1["object_0"] != r1["object_1"]  # own progress differs
 
 
+def _target_distances(env) -> tuple[float, float]:
+    """Each object's / gripper's distance to its own target centre, from the centralised state."""
+    central = env.centralised
+    p = dict(zip(central.system.param_names, central.params))
+    P0, P1, Q0, Q1 = central.system.gripper(central.state, central.params)
+    return (math.hypot(P0 - p["p1c1"], P1 - p["p1c2"]), math.hypot(Q0 - p["p2c1"], Q1 - p["p2c2"]))
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_own_reward_is_the_documented_potential_difference(name):
+    """With ``local_ratio = 1``: ``r_k = w (gamma phi_k(s') - phi_k(s)) - c |a_k|^2 / 4`` with
+    ``phi_k = -log(1 + d_k^2 / 2)`` (the module docstring), recomputed here from the state."""
+    env = MODULES[name].parallel_env(scenario=EXAMPLES[name][0], local_ratio=1.0)
+    env.reset()
+    weights = env.centralised.config.reward
+    w, gamma, c = weights.shaping_weight, weights.gamma, weights.control_cost
+    phi = [-math.log1p(d * d / 2) for d in _target_distances(env)]
+    actions = np.random.default_rng(1).uniform(-0.5, 0.5, size=(20, 4)).astype(np.float32)
+    for a in actions:
+        per_agent = dict(zip(env.possible_agents, (a[:2], a[2:])))
+        _, rewards, terms, _, _ = env.step(per_agent)
+        assert not any(terms.values())  # no arrival bonus, no violation in these 20 steps
+        new_phi = [-math.log1p(d * d / 2) for d in _target_distances(env)]
+        for k, agent in enumerate(env.possible_agents):
+            own = float(np.sum(per_agent[agent].astype(float) ** 2))
+            expected = w * (gamma * new_phi[k] - phi[k]) - c * own / 4
+            assert math.isclose(rewards[agent], expected, rel_tol=1e-9, abs_tol=1e-12), agent
+        phi = new_phi
+
+
 def _arrived_state(name: str) -> tuple[str, np.ndarray]:
     """A paper example's state where agent 0 sits still on its target (from the expert run)."""
     scenario = FIRST_ARRIVAL[name]
