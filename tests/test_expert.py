@@ -16,18 +16,22 @@ PAPER = [("FindPath2Point-v0", "example1"), ("FindPath2Point-v0", "example2"),
          ("FindPath2Arm-v0", "example3"), ("FindPath2Arm-v0", "example4")]
 
 
-def _success_rate(env_id, n, **kwargs):
+def _outcomes(env_id, n, **kwargs) -> tuple[float, list[str]]:
+    """Success rate of the expert's first episode on each of ``n`` random scenarios, and the
+    violations that ended any of them."""
     env = gym.make_vec(env_id, num_envs=n, **kwargs)
     policy = LiapunovExpert(env)
     obs, _ = env.reset(seed=123)
     ended = np.zeros(n, dtype=bool)
     success = np.zeros(n, dtype=bool)
+    violations: list[str] = []
     while not ended.all():
         obs, _, term, trunc, info = env.step(policy.predict(obs)[0])
         new = (term | trunc) & ~ended
         success |= new & info["is_success"]
+        violations += [str(v) for v in np.asarray(info["violation"])[new] if v]
         ended |= term | trunc
-    return success.mean()
+    return float(success.mean()), violations
 
 
 @pytest.mark.parametrize("env_id,example", PAPER)
@@ -46,12 +50,18 @@ def test_expert_succeeds_on_paper_examples(env_id, example, loop):
     assert lengths[0] < env.unwrapped.scenario.n_steps
 
 
-@pytest.mark.parametrize("env_id,minimum", [("FindPath2Point-v0", 0.9), ("FindPath2Arm-v0", 0.9)])
+#: the expert's success rate on random scenarios: 100 % (points) and 99 % (arms, the rest traps
+#: and timeouts) over 1000 episodes (README); these are floors for 48 episodes
+MIN_SUCCESS = {"FindPath2Point-v0": 1.0, "FindPath2Arm-v0": 0.95}
+
+
+@pytest.mark.parametrize("env_id", sorted(MIN_SUCCESS))
 @pytest.mark.parametrize("loop", [True, False])
-def test_expert_succeeds_on_most_random_scenarios(env_id, minimum, loop):
-    rate = _success_rate(env_id, 48, expert_in_the_loop=loop)
-    print(f"{env_id} expert_in_the_loop={loop}: success rate {rate:.3f} on 48 random scenarios")
-    assert rate >= minimum
+def test_expert_succeeds_on_most_random_scenarios(env_id, loop):
+    rate, violations = _outcomes(env_id, 48, expert_in_the_loop=loop)
+    assert rate >= MIN_SUCCESS[env_id], f"success rate {rate:.3f} on 48 random scenarios"
+    if loop:  # the paper's closed loop never touches: failures are traps or timeouts
+        assert violations == []
 
 
 def test_predict_single_batch_and_sb3_vecenv():
