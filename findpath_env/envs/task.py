@@ -25,8 +25,9 @@ RK4 steps (the decision interval ``frame_skip * dt``), and after every one of th
    than ``success_speed`` (point: ``|velocity|``; arm: gripper speed ``sqrt((x3 x2)^2 + x4^2)``),
    and no violation;
 5. ``arrival_time`` of each object: the first time within the scenario's ``arrival_tolerance``
-   (the paper's criterion, docs/models.md), ``inf`` until then (a first-passage time that has not
-   happened; unlike NaN it compares equal to itself, which Gymnasium's determinism checks need);
+   (the paper's criterion, docs/corrections.md#arrival-tolerance), ``inf`` until then (a
+   first-passage time that has not happened; unlike NaN it compares equal to itself, which
+   Gymnasium's determinism checks need);
 6. the RK4 step's reward (below) is added to the decision's; ``terminated = success or
    violation``; ``truncated`` when the step count reaches the scenario's ``n_steps``
    (``t = t_final``) without termination. Either ends the decision interval there: the
