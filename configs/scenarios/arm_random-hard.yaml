@@ -5,12 +5,13 @@
 # +0.2). A longer horizon does not help (t_final 60: the same rate).
 # The expert's measured rates: README ("Difficulty tiers") and results/expert_tiers.md.
 #
-# Random two-arm scenarios around the paper's Example 3 (SPEC §4), for FindPath2Arm-v0.
+# Random two-arm scenarios around the paper's Example 3 (docs/models.md#arms), for FindPath2Arm-v0.
 # Everything not sampled below (bases, radii, masses, beta, convergence, saturation, joint and
 # speed limits, RK4 step, control bound, arrival tolerance, link radius) comes from `base`.
 # Each sample is drawn uniformly from the boxes below and redrawn until it is admissible: outside
-# every Liapunov antitarget and limit (all V_k, W_k > 0), clear on real geometry (SPEC §6), and
-# with both targets reachable (min_extension < |p_i - b_i| < max_extension).
+# every Liapunov antitarget and limit (all V_k, W_k > 0), clear on real geometry
+# (docs/corrections.md#real-geometry), and with both targets reachable
+# (min_extension < |p_i - b_i| < max_extension).
 name: arm_random-hard
 system: arm
 base: example3
