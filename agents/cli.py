@@ -22,6 +22,7 @@ COMMANDS = {
     "eval": ("agents.evaluate", "evaluate the expert or a saved model"),
     "benchmark": ("agents.benchmark", "train and evaluate every baseline; write results/benchmark.*"),
     "expert-map": ("agents.expert_map", "map where the expert succeeds, collides or is trapped"),
+    "demos": ("agents.demos", "write expert demonstrations as a Minari dataset"),
 }
 
 

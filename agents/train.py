@@ -50,6 +50,8 @@ from agents.cli import UserError, at_least, output_dir
 from agents.model_io import atomic_path, save_model
 
 ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
+#: learning from the expert (agents/imitation.py); their models are PPO zips
+IMITATION_ALGOS = ("bc", "dagger", "bc-ppo")
 #: keys of a hyperparameter block that are not arguments of the algorithm's constructor
 SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "noise_type", "noise_std", "env_kwargs",
                 "residual_scale", "critic_warmup", "residual")
@@ -242,9 +244,12 @@ def make_sb3_env(config: dict[str, Any], n_envs: int, seed: int, training: bool 
 
 # ---------------------------------------------------------------------- callbacks
 def _model_meta(config: dict[str, Any]) -> dict[str, Any]:
-    return {"algo": config["algo"], "env": config["env"], "scenario": config.get("scenario"),
+    meta = {"algo": config["algo"], "env": config["env"], "scenario": config.get("scenario"),
             "residual": config["residual"], "env_options": env_options(config),
             "seed": config["seed"]}
+    if config.get("warm_start"):  # bc-ppo: the BC model PPO started from
+        meta["warm_start"] = config["warm_start"]
+    return meta
 
 
 def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env):
@@ -290,7 +295,7 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env):
     _restore_eval_log(evaluator, out)
     callbacks = [evaluator, Checkpoint(config["save_freq"])]
     warmup = int(config["hyperparams"].get("critic_warmup", 0) or 0)
-    if config["residual"] and warmup > 0:
+    if (config["residual"] or config.get("warm_start")) and warmup > 0:
         callbacks.append(CriticWarmup(warmup))
     return callbacks
 
@@ -333,14 +338,15 @@ def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
 
 
 # ---------------------------------------------------------------------- training
-def build_config(args: argparse.Namespace) -> dict[str, Any]:
-    """The resolved configuration of a fresh run from the command line."""
+def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The resolved configuration of a fresh run from the command line (``overrides``: the
+    hyperparameter overrides, default parsed from ``args.hyperparams``)."""
     from agents.vec_adapter import check_env_id, check_scenario
 
     algo_class(args.algo)
     check_env_id(args.env)
     block = resolve_config(args.algo, args.env, args.residual, args.conf_file,
-                           parse_overrides(args.hyperparams))
+                           parse_overrides(args.hyperparams) if overrides is None else overrides)
     check_values(block)
     check_scenario(args.env, args.scenario)
     for flag, value in (("--eval-freq", args.eval_freq), ("--eval-episodes", args.eval_episodes)):
@@ -402,6 +408,10 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
             raise UserError(f"bad hyperparameters for {algo}: {exc}".splitlines()[0]) from None
         if config["residual"]:
             zero_init_actor(model)
+        if config.get("warm_start"):
+            from agents.imitation import warm_start
+
+            warm_start(model, env, config["warm_start"])
     vecnorm = env if isinstance(env, VecNormalize) else None
     remaining = config["n_timesteps"] - model.num_timesteps
     if remaining > 0:
@@ -441,7 +451,12 @@ def read_config(out: Path) -> dict[str, Any]:
 
 # ---------------------------------------------------------------------- CLI
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--algo", default="ppo", help=f"one of {', '.join(ALGO_NAMES)}")
+    parser.add_argument("--algo", default="ppo",
+                        help=f"one of {', '.join(ALGO_NAMES + IMITATION_ALGOS)} (the last three "
+                             "learn from the expert: agents/imitation.py)")
+    parser.add_argument("--demos", default=None,
+                        help="bc/dagger/bc-ppo: Minari dataset of 'findpath demos' (default: "
+                             "collect demo_episodes expert episodes into OUT/demos)")
     parser.add_argument("--env", default="FindPath2Arm-v0", help="env id")
     parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
     parser.add_argument("-n", "--timesteps", type=int, default=None, help="overrides n_timesteps")
@@ -461,6 +476,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.algo in IMITATION_ALGOS and not args.resume:
+        from agents.imitation import run as run_imitation
+
+        return run_imitation(args)
+    if args.demos is not None:
+        raise UserError(f"--demos is for --algo {'/'.join(IMITATION_ALGOS)}, not {args.algo}")
     if args.resume:
         if not args.out:
             raise UserError("--resume needs --out DIR of the run to continue")

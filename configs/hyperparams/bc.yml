@@ -1,0 +1,22 @@
+# Behaviour cloning, DAgger and BC + PPO (findpath train --algo bc | dagger | bc-ppo;
+# agents/imitation.py), rl-baselines3-zoo layout: one block per env id.
+# The learner is PPO's policy: architecture, log_std_init and observation normalisation come from
+# configs/hyperparams/ppo.yml's block for the env, overridden by the `ppo:` block below (and by
+# `--hyperparams ppo.<key>=v`), so a BC model is a PPO zip and bc-ppo continues it with PPO.
+FindPath2Point-v0: &point
+  demo_episodes: 50        # expert episodes collected into OUT/demos when --demos is not given
+  loss: nll                # nll: -log pi(a_expert | s) of PPO's Gaussian; mse: on its mean action
+  n_epochs: 10             # passes over the data (DAgger: per round, over all the data so far)
+  batch_size: 256
+  learning_rate: 1.0e-3    # Adam
+  weight_decay: 0.0
+  n_envs: 8                # sub-envs of DAgger's rollouts (native vector env)
+  dagger_rounds: 4
+  dagger_episodes: 10      # episodes per DAgger round, labelled by the expert
+  dagger_beta: 0.5         # round r acts with the expert w.p. beta * beta_decay^r at each step:
+  dagger_beta_decay: 0.0   # 0.5 in round 0, the learner alone afterwards
+  warm_start_log_std: null # bc-ppo: PPO's exploration log-std after BC (null: BC's fitted one)
+  ppo:                     # bc-ppo: overrides of ppo.yml's block
+    critic_warmup: 16384   # value function only for the first 8 rollouts: the actor stays BC's
+FindPath2Arm-v0:
+  <<: *point
