@@ -233,7 +233,7 @@ def make_demos(env_id: str, scenario: str | None, episodes: int, out: str | os.P
 
 # ---------------------------------------------------------------------- CLI
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--env", default="FindPath2Point-v0", help="env id")
+    parser.add_argument("--env", default="FindPath2Arm-v0", help="env id")
     parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
     parser.add_argument("--episodes", type=int, required=True, help="number of expert episodes")
     parser.add_argument("--out", required=True,

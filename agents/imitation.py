@@ -140,7 +140,7 @@ def build_configs(args: argparse.Namespace) -> tuple[dict[str, Any], dict[str, A
         block["n_envs"] = int(args.n_envs)
     config = {"algo": args.algo, "env": args.env, "scenario": args.scenario,
               "seed": int(args.seed), "demos": args.demos, "hyperparams": block,
-              "command": ppo_config["command"].replace("--algo ppo", f"--algo {args.algo}")}
+              "command": ppo_config["command"]}
     return config, ppo_config
 
 
@@ -149,10 +149,13 @@ def demonstrations(config: dict[str, Any], out: Path, progress: bool = True
                    ) -> tuple[np.ndarray, np.ndarray, str]:
     """``(observations (M, n_obs), expert actions (M, 4), dataset path)`` of ``config["demos"]``,
     or of ``demo_episodes`` expert episodes collected into ``out/demos`` when it is None."""
-    from agents.demos import load_dataset, make_demos, transitions
+    from agents.demos import is_dataset, load_dataset, make_demos, transitions
 
     path = config["demos"]
-    if path is None:
+    if path is None and is_dataset(out / "demos"):
+        path = str(out / "demos")
+        print(f"no --demos given: using the demonstrations collected earlier in {path}")
+    elif path is None:
         n = int(config["hyperparams"].get("demo_episodes", 1))
         path = str(out / "demos")
         print(f"no --demos given: collecting {n} expert episodes into {path} (make your own with "
@@ -406,6 +409,9 @@ def run(args: argparse.Namespace) -> int:
         raise UserError(f"--algo must be one of {list(IMITATION_ALGOS)} here, got {args.algo!r}")
     check_env_id(args.env)
     check_scenario(args.env, args.scenario)
+    if args.timesteps is not None and args.algo != "bc-ppo":
+        raise UserError(f"-n/--timesteps sizes PPO runs; --algo {args.algo} is sized by n_epochs "
+                        "and dagger_rounds (--hyperparams)")
     config, ppo_config = build_configs(args)
     if args.demos is not None:
         from agents.demos import load_dataset

@@ -147,6 +147,14 @@ def test_bc_reduces_the_loss_and_its_policy_loads_with_sb3_and_acts(tmp_path, de
     assert capture == 0
 
 
+def test_bc_same_seed_same_policy(tmp_path, demos):
+    params = []
+    for name in ("a", "b"):
+        assert train(tmp_path / name, "bc", "n_epochs=1", demos=demos) == 0
+        params.append(PPO.load(tmp_path / name / "final_model.zip", device="cpu").policy.state_dict())
+    assert all(th.equal(params[0][k], params[1][k]) for k in params[0])
+
+
 def test_bc_without_demos_collects_them_and_says_how_to_make_them(tmp_path, capsys):
     out = tmp_path / "bc"
     assert train(out, "bc", "demo_episodes=1", "n_epochs=1") == 0
@@ -162,6 +170,7 @@ def test_bc_without_demos_collects_them_and_says_how_to_make_them(tmp_path, caps
     (("loss=huber",), None, ["loss", "nll"]),
     (("dagger_beta=2",), None, ["dagger_beta", "[0, 1]"]),
     (("n_epocs=3",), None, ["unknown", "n_epocs"]),
+    (("ppo.n_steps=0",), None, ["n_steps", "positive integer"]),
 ])
 def test_bad_imitation_input_is_one_line(tmp_path, demos, capsys, extra, demos_path, words):
     path = tmp_path / demos_path if demos_path else demos
@@ -246,3 +255,8 @@ def test_warm_start_copies_the_bc_policy_and_its_statistics(tmp_path, demos):
             assert th.equal(a, b), name
     assert th.all(model.policy.log_std == -3.0)
     np.testing.assert_array_equal(env.obs_rms.mean, stats["mean"])
+
+
+def test_timesteps_are_refused_for_bc(tmp_path, demos, capsys):
+    assert train(tmp_path / "run", "bc", demos=demos, flags=["-n", "1000"]) == 2
+    assert "--timesteps" in capsys.readouterr().err and not (tmp_path / "run").exists()
