@@ -18,7 +18,7 @@ from pathlib import Path
 #: subcommand -> (module, one-line help)
 COMMANDS = {
     "reproduce": ("agents.reproduce", "run the paper's four examples and write results/paper/"),
-    "train": ("agents.train", "train an SB3 agent (optionally residual on the expert)"),
+    "train": ("agents.train", "train an SB3 agent (optionally residual on the expert), or BC / DAgger / BC + PPO from it"),
     "eval": ("agents.evaluate", "evaluate the expert or a saved model"),
     "benchmark": ("agents.benchmark", "train and evaluate every baseline; write results/benchmark.*"),
     "expert-map": ("agents.expert_map", "map where the expert succeeds, collides or is trapped"),

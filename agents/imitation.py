@@ -86,6 +86,8 @@ BC_KEY_RANGES = {
     "warm_start_log_std": "null or a number in [-20, 2]",
     "ppo": "a mapping of ppo.yml keys",
 }
+#: keys a bc.yml block may leave out
+OPTIONAL_KEYS = ("warm_start_log_std", "ppo")
 #: DAgger round r's vector env is reset with seed ``seed + DAGGER_SEED_OFFSET + r * n_envs``
 #: (away from the demonstrations' seeds ``seed + k`` and findpath train's evaluation seeds)
 DAGGER_SEED_OFFSET = 3_000_000
@@ -114,10 +116,15 @@ def split_overrides(items: list[str] | None) -> tuple[dict[str, Any], dict[str, 
 
 
 def check_block(block: dict[str, Any]) -> None:
-    """A :class:`UserError` naming the first unknown or out-of-range key of a bc.yml block."""
+    """A :class:`UserError` naming the unknown or missing keys, or the first out-of-range key,
+    of a bc.yml block (every key but the optional ones is required: bc.yml is the one place
+    their values are set)."""
     unknown = sorted(set(block) - set(BC_KEYS))
     if unknown:
         raise UserError(f"unknown bc hyperparameter(s) {unknown}; known: {sorted(BC_KEYS)}")
+    missing = sorted(set(BC_KEYS) - set(OPTIONAL_KEYS) - set(block))
+    if missing:
+        raise UserError(f"bc hyperparameter file lacks {missing} (see configs/hyperparams/bc.yml)")
     for key, ok in BC_KEYS.items():
         if key in block and not ok(block[key]):
             raise UserError(f"bc hyperparameter {key} must be {BC_KEY_RANGES[key]}, "
@@ -156,7 +163,7 @@ def demonstrations(config: dict[str, Any], out: Path, progress: bool = True
         path = str(out / "demos")
         print(f"no --demos given: using the demonstrations collected earlier in {path}")
     elif path is None:
-        n = int(config["hyperparams"].get("demo_episodes", 1))
+        n = int(config["hyperparams"]["demo_episodes"])
         path = str(out / "demos")
         print(f"no --demos given: collecting {n} expert episodes into {path} (make your own with "
               f"'findpath demos --env {config['env']} --episodes N --out DIR', then --demos DIR)")
@@ -222,17 +229,17 @@ def fit(policy, observations: np.ndarray, actions: np.ndarray, block: dict[str, 
     from torch.utils.data import DataLoader, TensorDataset
     from tqdm.auto import tqdm
 
-    loss_name = block.get("loss", "nll")
+    loss_name = block["loss"]
     data = TensorDataset(th.as_tensor(observations, dtype=th.float32),
                          th.as_tensor(actions, dtype=th.float32))
-    loader = DataLoader(data, batch_size=int(block.get("batch_size", 256)), shuffle=True,
+    loader = DataLoader(data, batch_size=int(block["batch_size"]), shuffle=True,
                         generator=th.Generator().manual_seed(int(seed)))
     if optimizer is None:
-        optimizer = th.optim.Adam(policy.parameters(), lr=float(block.get("learning_rate", 1e-3)),
-                                  weight_decay=float(block.get("weight_decay", 0.0)))
+        optimizer = th.optim.Adam(policy.parameters(), lr=float(block["learning_rate"]),
+                                  weight_decay=float(block["weight_decay"]))
     policy.set_training_mode(True)
     losses: list[float] = []
-    bar = tqdm(range(int(block.get("n_epochs", 10))), desc=desc, unit="epoch", disable=not progress)
+    bar = tqdm(range(int(block["n_epochs"])), desc=desc, unit="epoch", disable=not progress)
     for _ in bar:
         total, count = 0.0, 0
         for obs, act in loader:
@@ -332,11 +339,11 @@ def train_imitation(config: dict[str, Any], ppo_config: dict[str, Any], out: Pat
     set_obs_stats(venv, obs)
     norm = normalizer(venv)
     losses, optimizer = fit(model.policy, norm(obs), actions, block, seed, progress=progress)
-    log: dict[str, Any] = {"algo": config["algo"], "loss": block.get("loss", "nll"),
+    log: dict[str, Any] = {"algo": config["algo"], "loss": block["loss"],
                            "demo_samples": int(len(obs)), "bc_losses": losses, "rounds": []}
     if config["algo"] == "dagger":
-        rounds = int(block.get("dagger_rounds", 0))
-        rollout_env = make_vector(config["env"], int(block.get("n_envs", 8)),
+        rounds = int(block["dagger_rounds"])
+        rollout_env = make_vector(config["env"], int(block["n_envs"]),
                                   **env_options(ppo_config))
         expert = LiapunovExpert(rollout_env)
 
@@ -344,9 +351,9 @@ def train_imitation(config: dict[str, Any], ppo_config: dict[str, Any], out: Pat
             return model.policy.predict(norm(o), deterministic=True)[0]
 
         for r in range(rounds):
-            beta = float(block.get("dagger_beta", 0.5)) * float(block.get("dagger_beta_decay", 0.0)) ** r
+            beta = float(block["dagger_beta"]) * float(block["dagger_beta_decay"]) ** r
             new_obs, new_act, stats = dagger_rollout(
-                rollout_env, learner, expert.actions, beta, int(block.get("dagger_episodes", 10)),
+                rollout_env, learner, expert.actions, beta, int(block["dagger_episodes"]),
                 seed + DAGGER_SEED_OFFSET + r * rollout_env.num_envs)
             obs, actions = np.concatenate([obs, new_obs]), np.concatenate([actions, new_act])
             round_losses, optimizer = fit(model.policy, norm(obs), actions, block, seed + r + 1,

@@ -3,6 +3,10 @@
     findpath train --algo sac --env FindPath2Arm-v0 -n 20000 --seed 0 --out runs/sac_arm
     findpath train --algo td3 --env FindPath2Arm-v0 --residual --out runs/rtd3_arm
     findpath train --resume --out runs/sac_arm            # continue a killed run
+    findpath train --algo dagger --env FindPath2Point-v0 --demos DIR --out runs/dagger
+
+``--algo bc``, ``dagger`` and ``bc-ppo`` learn from the expert's demonstrations
+(:mod:`agents.imitation`, hyperparameters in ``configs/hyperparams/bc.yml``).
 
 Hyperparameters come from ``configs/hyperparams/<algo>.yml`` (or ``--conf-file``), keyed by env
 id, with zoo keys (``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``policy_kwargs`` as a

@@ -260,3 +260,11 @@ def test_warm_start_copies_the_bc_policy_and_its_statistics(tmp_path, demos):
 def test_timesteps_are_refused_for_bc(tmp_path, demos, capsys):
     assert train(tmp_path / "run", "bc", demos=demos, flags=["-n", "1000"]) == 2
     assert "--timesteps" in capsys.readouterr().err and not (tmp_path / "run").exists()
+
+
+def test_a_bc_file_lacking_keys_is_refused(tmp_path, demos, capsys):
+    conf = tmp_path / "bc.yml"
+    conf.write_text(f"{ENV}:\n  loss: mse\n")
+    assert train(tmp_path / "run", "bc", demos=demos, flags=["--conf-file", str(conf)]) == 2
+    err = capsys.readouterr().err
+    assert "lacks" in err and "learning_rate" in err and "loss" not in err.split("lacks")[1]
