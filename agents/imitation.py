@@ -24,7 +24,12 @@ zip like every findpath model's; DAgger keeps them frozen over its rounds.
 * ``nll`` (default): the negative log-likelihood ``-log pi(a* | s)`` of the expert's action
   ``a*`` under the policy's diagonal Gaussian, averaged over the minibatch. It fits the mean
   action *and* the state-independent ``log_std`` (which shrinks to the size of the residual
-  error), so the policy is a proper stochastic policy for PPO to start from;
+  error), so the policy is a proper stochastic policy for PPO to start from. ``log_std`` starts
+  at the log of the expert actions' standard deviation per dimension (:func:`init_log_std`: the
+  likelihood's optimum while the mean is still about constant), not at ppo.yml's
+  ``log_std_init``: that is sized for exploration, and the expert's actions are much smaller
+  (std ~0.016 of the bound on the points), which Adam's steps of ~``learning_rate`` would take
+  thousands of updates to reach;
 * ``mse``: ``mean((mu(s) - a*)^2)`` on the Gaussian's mean; ``log_std`` stays at its initial value.
 
 Minibatches come from a ``torch.utils.data.DataLoader`` over the (state, expert action) pairs
@@ -211,6 +216,16 @@ def set_obs_stats(venv, observations: np.ndarray) -> None:
         venv.obs_rms = rms
 
 
+def init_log_std(policy, actions: np.ndarray) -> None:
+    """Set ``policy.log_std`` ``(4,)`` to ``log(std(actions))`` per dimension (``actions``
+    ``(M, 4)``; a constant dimension gets float32's eps as its std, not ``log 0``)."""
+    import torch as th
+
+    std = np.maximum(np.std(actions, axis=0), np.finfo(np.float32).eps)
+    with th.no_grad():
+        policy.log_std.copy_(th.as_tensor(np.log(std), dtype=policy.log_std.dtype))
+
+
 def normalizer(venv) -> Callable[[np.ndarray], np.ndarray]:
     """``obs (N, n_obs) -> normalised obs`` float32 with ``venv``'s current statistics."""
     from stable_baselines3.common.vec_env import VecNormalize
@@ -337,6 +352,8 @@ def train_imitation(config: dict[str, Any], ppo_config: dict[str, Any], out: Pat
     obs, actions, demos = demonstrations(config, out, progress)
     model, venv = make_learner(ppo_config)
     set_obs_stats(venv, obs)
+    if block["loss"] == "nll":
+        init_log_std(model.policy, actions)
     norm = normalizer(venv)
     losses, optimizer = fit(model.policy, norm(obs), actions, block, seed, progress=progress)
     log: dict[str, Any] = {"algo": config["algo"], "loss": block["loss"],

@@ -133,6 +133,8 @@ def test_bc_reduces_the_loss_and_its_policy_loads_with_sb3_and_acts(tmp_path, de
     obs, act = transitions(load_dataset(demos))
     norm = normalize_obs(obs, meta["obs_normalization"])
     fresh = PPO("MlpPolicy", model.env or gym.make(ENV), policy_kwargs=model.policy_kwargs, seed=0)
+    # nll: log_std started at the expert actions' spread (ppo.yml's -1 is far above it)
+    np.testing.assert_allclose(model.policy.log_std.detach().numpy(), np.log(act.std(0)), atol=0.1)
     err = {name: float(np.mean((m.predict(norm, deterministic=True)[0] - act) ** 2))
            for name, m in (("bc", model), ("fresh", fresh))}
     assert err["bc"] < err["fresh"], err
