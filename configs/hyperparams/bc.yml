@@ -11,7 +11,7 @@ FindPath2Point-v0: &point
   learning_rate: 1.0e-3    # Adam
   weight_decay: 0.0
   n_envs: 8                # sub-envs of DAgger's rollouts (native vector env)
-  dagger_rounds: 8         # 4 rounds: 18 % success on the points, 8: 51.5 % (README)
+  dagger_rounds: 8         # success on the points rises with the rounds (README: 18 % after 4, 31.5-51.5 % after 8)
   dagger_episodes: 10      # episodes per DAgger round, labelled by the expert
   dagger_beta: 0.5         # round r acts with the expert w.p. beta * beta_decay^r at each step:
   dagger_beta_decay: 0.0   # 0.5 in round 0, the learner alone afterwards
