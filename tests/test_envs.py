@@ -68,11 +68,12 @@ def test_same_seed_bit_identical_and_seeds_differ(env_id):
 @pytest.mark.parametrize("env_id,example", PAPER)
 def test_zero_residual_reproduces_closed_loop_bit_for_bit(env_id, example):
     sc = load_scenario(example)
-    env = gym.make(env_id, scenario=example, expert_in_the_loop=True, success_tolerance=0.0)
+    # a decision interval of several RK4 steps holds the residual, never the expert
+    env = gym.make(env_id, scenario=example, expert_in_the_loop=True, success_tolerance=0.0,
+                   frame_skip=5)
     env.reset()
     decisions = 60
     k = env.unwrapped.frame_skip
-    assert k > 1  # the default decision interval holds the residual over several RK4 steps
     ref, _ = get_stepper(sc.system).simulate(np.array(sc.initial_state), sc.params, sc.dt,
                                              decisions * k)
     for d in range(decisions):

@@ -17,8 +17,9 @@ description: >
 t_final: 40.0
 control_bound: [15.0, 15.0, 15.0, 15.0]   # as the default tier (point_random.yaml)
 # The decision interval, by measurement: the held expert keeps its closed-loop success with no
-# violations at 5 (52 %; 51 % closed loop), and enters the other's target at 10 (13 % violations):
-# the notch needs finer control than the default tier (results/expert_frame_skip_*_random-hard.md).
+# violations up to 5 (54.6 %; 54.2 % at 1), and loses it at 8 (48.4 %) and 10 (37 %, 13 % entering
+# the other's target): the notch needs finer control than the default tier
+# (results/expert_frame_skip_FindPath2Point-v0_random-hard.md): 267 decisions per episode.
 frame_skip: 5
 parameters:
   rap1: 16.0

@@ -12,15 +12,17 @@ description: >
   as in Example 1, with jittered targets, positions and velocities: each object's straight path
   to its target is blocked by the other's target, and the two must pass each other.
 t_final: 40.0          # Example 1 needs ~25 time units; the jittered starts need a little more
-# The action bound, chosen by measurement: the smallest of the measured grid at which the clipped
-# expert, held over each tier's decision interval, keeps its success within one point on this tier
-# (99.6 % at 15 against 99.4 % at the paper's 150; results/expert_bound_FindPath2Point-v0.md) and
-# its failures on the hard tier stay traps and timeouts (at 3-11 it enters the other's target:
-# results/expert_bound_FindPath2Point-v0_random-hard.md). The same bound on both tiers.
+# The action bound, by measurement (results/expert_bound_FindPath2Point-v0*.md, 500 episodes per
+# value): on this tier the clipped, held expert keeps its success within one point down to 3
+# (99.4 %; 95.8 % at 2.25); on the hard tier its failures stay traps and timeouts only from 7.5 up
+# (at 4.5 it enters the other's target in 1.8 %, at 3 in 62 %). Both tiers use 15, twice that:
+# PPO from scratch at 3 learnt nothing in 500k decisions (a std-0.37 action moves an object by
+# almost nothing at that bound), at 15 it reached 100 % by 600k; 7.5 was not trained. 150, the
+# paper examples' bound, is 10 times more than any tier needs.
 control_bound: [15.0, 15.0, 15.0, 15.0]
-# The decision interval, chosen by measurement: the largest at which the held expert keeps its
-# success within one point of one RK4 step per decision (99.3 % at 10, 100 % at 1..8;
-# results/expert_frame_skip_FindPath2Point-v0.md): 134 decisions per episode.
+# The decision interval, by measurement: the held expert keeps its success within one point of
+# one RK4 step per decision up to 12 (100 % at 1..8, 99.6 % at 10 and 12, 90.4 % at 15;
+# results/expert_frame_skip_FindPath2Point-v0.md); 10 is 0.3 time units, 134 decisions per episode.
 frame_skip: 10
 sample:
   parameters:          # only target centres can be sampled: the observation carries them
