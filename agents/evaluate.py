@@ -10,7 +10,16 @@ Policies:
 * ``expert-zoh`` — :class:`agents.expert.LiapunovExpert` acting through the plain env, its control
   held over each step (what any policy of the plain env can do);
 * ``PATH.zip`` — a model written by ``findpath train`` (:mod:`agents.model_io`): its algorithm,
-  env options (residual mode) and observation normalisation come from the file.
+  env options (residual mode) and observation normalisation come from the file; or any SB3 model
+  zip (``--algo``, or detected from the file; ``--env`` needed);
+* ``FOLDER`` — an rl-baselines3-zoo run (``logs/<algo>/<env>_<n>/``): algorithm, env, env kwargs
+  and ``vecnormalize.pkl``'s observation statistics from its files;
+* ``PATH`` — a policy saved with SB3's ``policy.save()`` (behaviour cloning), or a findpath policy
+  zip (:func:`agents.model_io.save_policy`).
+
+Nothing is un-pickled: models are rebuilt from their weights and JSON, and the zoo's and the
+policy files' pickles are read with allow-listed classes only (:mod:`agents.safe_load`); a file
+that needs more is refused unless ``--trust-pickle``. The metrics are the same for every policy.
 
 All sub-envs run in one batched call; metrics are accumulated streaming by
 :mod:`agents.metrics`. ``N = min(episodes, MAX_ENVS)`` sub-envs, sub-env ``i`` reset with seed
@@ -27,6 +36,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+import yaml
 
 from agents.cli import UserError, at_least
 from agents.metrics import TRAP_THRESHOLDS, EpisodeAccumulator, EpisodeTable, summarize
@@ -37,14 +47,99 @@ EXPERT_POLICIES = ("expert", "expert-zoh")
 
 # ---------------------------------------------------------------------- policies
 def is_model_path(policy: str) -> bool:
-    """Whether ``--policy`` names a model file rather than one of :data:`EXPERT_POLICIES`."""
-    return policy.endswith(".zip") or Path(policy).exists()
+    """Whether ``--policy`` names a model file or folder rather than one of :data:`EXPERT_POLICIES`."""
+    return policy not in EXPERT_POLICIES and (policy.endswith((".zip", ".pth")) or Path(policy).exists())
 
 
-def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "cpu"
+class _ZooLoader(yaml.SafeLoader):
+    """YAML's safe loader plus the one Python tag rl-baselines3-zoo writes (``OrderedDict``,
+    read as a dict): zoo's own ``enjoy`` reads these files with ``UnsafeLoader``."""
+
+
+def _ordered_dict(loader: yaml.SafeLoader, node: yaml.Node) -> dict:
+    pairs = loader.construct_sequence(node.value[0], deep=True) if node.value else []
+    return {k: v for k, v in pairs}
+
+
+_ZooLoader.add_constructor("tag:yaml.org,2002:python/object/apply:collections.OrderedDict",
+                           _ordered_dict)
+
+
+def _zoo_yaml(path: Path) -> dict[str, Any]:
+    try:
+        with open(path) as fh:
+            out = yaml.load(fh, Loader=_ZooLoader)  # noqa: S506 (a safe loader subclass)
+    except yaml.YAMLError as exc:
+        raise UserError(f"{str(path)!r} cannot be read safely: {str(exc).splitlines()[0]}") from None
+    return out if isinstance(out, dict) else {}
+
+
+def _zoo_run(folder: Path) -> tuple[Path, dict[str, Any], Path]:
+    """``(model zip, args, settings dir)`` of an rl-baselines3-zoo run folder
+    (``logs/<algo>/<env>_<n>/``: ``<env>.zip``, else ``best_model.zip``, and ``<env>/args.yml``)."""
+    found = sorted(folder.glob("*/args.yml"))
+    if not found:
+        raise UserError(f"--policy {str(folder)!r} is a folder but not an rl-baselines3-zoo run "
+                        "(no <env>/args.yml)")
+    settings = found[0].parent
+    args = _zoo_yaml(found[0])
+    for name in (f"{args.get('env', settings.name)}.zip", "best_model.zip"):
+        if (folder / name).is_file():
+            return folder / name, args, settings
+    raise UserError(f"zoo run {str(folder)!r} has no model ({settings.name}.zip or best_model.zip)")
+
+
+def describe_model(policy: str, algo: str | None = None, trust_pickle: bool = False
+                   ) -> tuple[str, dict[str, Any]]:
+    """``(file to load, meta)`` of a model given as ``--policy``: a findpath zip (its own
+    ``findpath.json``), a plain SB3 zip (``algo`` or detected from the file; env unknown), an
+    rl-baselines3-zoo run folder (algorithm, env, env kwargs and observation normalisation from
+    its files) or a ``policy.save()`` file. ``meta`` has ``algo``, ``env`` (None if unknown),
+    ``env_options`` and ``obs_normalization``."""
+    import zipfile
+
+    from agents.model_io import META_NAME, POLICY_ALGO, read_meta
+    from agents.safe_load import detect_algo, read_data, read_vecnormalize_stats
+    from agents.train import ALGO_NAMES
+
+    path = Path(policy)
+    if not path.exists():
+        raise UserError(f"model file {policy!r} does not exist")
+    if path.is_dir():
+        model, args, settings = _zoo_run(path)
+        config = _zoo_yaml(settings / "config.yml") if (settings / "config.yml").is_file() else {}
+        options = {**(config.get("env_kwargs") or {}), **(args.get("env_kwargs") or {})}
+        vecnorm = settings / "vecnormalize.pkl"
+        stats = read_vecnormalize_stats(vecnorm, trust_pickle) if vecnorm.is_file() else None
+        meta = {"algo": algo or args.get("algo"), "env": args.get("env"), "env_options": options,
+                "obs_normalization": stats}
+        if meta["algo"] not in ALGO_NAMES:
+            raise UserError(f"zoo run {policy!r} was trained with {meta['algo']!r}; findpath "
+                            f"evaluates {list(ALGO_NAMES)}")
+        return str(model), meta
+    if not zipfile.is_zipfile(path):  # SB3 zips, findpath zips and torch files are all zips
+        raise UserError(f"model file {policy!r} cannot be read: not a zip file (expected an SB3 "
+                        "or findpath model zip, or a policy.save() file)")
+    with zipfile.ZipFile(path) as zf:
+        members = zf.namelist()
+    if META_NAME in members:
+        return policy, read_meta(path)
+    if "data" in members:
+        found = algo or detect_algo(read_data(path))
+        if found not in ALGO_NAMES:
+            raise UserError(f"cannot tell the algorithm of SB3 model {policy!r}; pass --algo "
+                            f"(one of {list(ALGO_NAMES)})")
+        return policy, {"algo": found, "env": None, "env_options": {}, "obs_normalization": None}
+    # anything else: a policy saved with SB3's policy.save() (a torch file)
+    return policy, {"algo": POLICY_ALGO, "env": None, "env_options": {}, "obs_normalization": None}
+
+
+def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "cpu",
+                algo: str | None = None, trust_pickle: bool = False
                 ) -> tuple[dict[str, Any], Callable[[Any], Callable[[np.ndarray], np.ndarray]]]:
     """``(env options, make_act)``: the env options the policy needs and a factory that, given
-    the vector env, returns ``act(obs (N, D)) -> actions (N, 4)``."""
+    the vector env, returns ``act(obs (N, D)) -> actions (N, 4)``. Models load from weights and
+    JSON only (:mod:`agents.safe_load`)."""
     from agents.residual import residual_env_kwargs
 
     base = {"scenario": scenario} if scenario else {}
@@ -59,12 +154,12 @@ def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "c
             return lambda obs: expert.predict(obs, deterministic=True)[0]
         return base, make
     if not is_model_path(policy):
-        raise UserError(f"--policy must be one of {list(EXPERT_POLICIES)} or a model .zip, "
-                        f"got {policy!r}")
-    from agents.model_io import check_spaces, load_model, normalize_obs
+        raise UserError(f"--policy must be one of {list(EXPERT_POLICIES)}, a model .zip, a "
+                        f"policy file or an rl-baselines3-zoo run folder, got {policy!r}")
+    from agents.model_io import POLICY_ALGO, check_spaces, normalize_obs
 
-    model, meta = load_model(policy, device=device)
-    if meta["env"] != env_id:
+    file, meta = describe_model(policy, algo, trust_pickle)
+    if meta["env"] is not None and meta["env"] != env_id:
         raise UserError(f"model {policy!r} was trained on {meta['env']}, not {env_id}")
     options = dict(meta.get("env_options") or {})
     if scenario:
@@ -72,9 +167,34 @@ def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "c
     stats = meta.get("obs_normalization")
 
     def make(venv):
-        check_spaces(model, venv.single_observation_space, venv.single_action_space, policy)
+        spaces = (venv.single_observation_space, venv.single_action_space)
+        if meta["algo"] == POLICY_ALGO:
+            model = _load_policy_member(file, device, trust_pickle)
+        else:
+            from agents.safe_load import load_sb3_zip
+            from agents.train import algo_class
+
+            model = load_sb3_zip(file, algo_class(meta["algo"]), *spaces, device=device,
+                                 trust_pickle=trust_pickle)
+        check_spaces(model, *spaces, policy)
         return lambda obs: model.predict(normalize_obs(obs, stats), deterministic=True)[0]
     return options, make
+
+
+def _load_policy_member(file: str, device: str, trust_pickle: bool):
+    """A ``policy.save()`` policy: the file itself, or the ``policy.pth`` member of a findpath
+    policy zip (:func:`agents.model_io.save_policy`)."""
+    import io
+    import zipfile
+
+    from agents.model_io import POLICY_MEMBER
+    from agents.safe_load import load_policy_file
+
+    if zipfile.is_zipfile(file):
+        with zipfile.ZipFile(file) as zf:
+            if POLICY_MEMBER in zf.namelist():
+                return load_policy_file(io.BytesIO(zf.read(POLICY_MEMBER)), device, trust_pickle)
+    return load_policy_file(file, device, trust_pickle)
 
 
 # ---------------------------------------------------------------------- the loop
@@ -90,11 +210,13 @@ def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
 
 
 def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, seed: int | None,
-                 initial_states: np.ndarray | None = None) -> EpisodeTable:
+                 initial_states: np.ndarray | None = None,
+                 advance: Callable[[int], None] | None = None) -> EpisodeTable:
     """Run ``episodes`` episodes on the native vector env (NextStep autoreset; ``seed + i``
     seeds sub-env ``i``) and return their table, in the order the episodes finished.
     ``initial_states`` ``(N, 8)`` starts the first episode of each row there (then
-    ``episodes`` must be ``N``: one episode per row)."""
+    ``episodes`` must be ``N``: one episode per row). ``advance(n)`` is told how many episodes
+    finished in each step (a progress bar: :func:`agents.progress.episode_progress`)."""
     u = venv.unwrapped
     system = u.system
     n = venv.num_envs
@@ -137,22 +259,28 @@ def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, s
             is_success=np.asarray(info["is_success"], dtype=bool),
             violation=np.asarray(info["violation"]), time=time)
         finished += active & done
+        if advance is not None:
+            advance(int(np.count_nonzero(active & done)))
         prev_time, resetting = time, done
     return acc.table()
 
 
 def evaluate(policy: str, env_id: str, scenario: str | None, episodes: int, seed: int,
-             n_envs: int | None = None, device: str = "cpu") -> tuple[dict, EpisodeTable]:
+             n_envs: int | None = None, device: str = "cpu", algo: str | None = None,
+             trust_pickle: bool = False, progress: bool = False) -> tuple[dict, EpisodeTable]:
     """``(summary, table)`` of ``episodes`` episodes of ``policy`` on ``env_id``."""
+    from agents.progress import episode_progress
     from agents.vec_adapter import make_vector
 
     at_least(episodes, 1, "--episodes")
     if n_envs is not None:
         at_least(n_envs, 1, "--n-envs")
-    options, make_act = load_policy(policy, env_id, scenario, device)
+    options, make_act = load_policy(policy, env_id, scenario, device, algo, trust_pickle)
     venv = make_vector(env_id, int(n_envs or min(episodes, MAX_ENVS)), **options)
     try:
-        table = run_episodes(venv, make_act(venv), episodes, seed)
+        act = make_act(venv)
+        with episode_progress(episodes, f"eval {Path(policy).name}", progress) as advance:
+            table = run_episodes(venv, act, episodes, seed, advance=advance)
     finally:
         venv.close()
     summary = summarize(table, seed=seed)
@@ -183,7 +311,14 @@ def load_table(path: Path) -> tuple[dict, EpisodeTable]:
 # ---------------------------------------------------------------------- CLI
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", default="expert",
-                        help="expert, expert-zoh, or a model .zip written by 'findpath train'")
+                        help="expert, expert-zoh, a model .zip ('findpath train' or any SB3 zip), "
+                             "an SB3 policy.save() file or an rl-baselines3-zoo run folder")
+    parser.add_argument("--algo", default=None,
+                        help="algorithm of a plain SB3 zip (default: detected from the file)")
+    parser.add_argument("--trust-pickle", action="store_true",
+                        help="allow un-pickling parts of the model file that cannot be rebuilt "
+                             "from its JSON (runs code from the file: only for files you trust)")
+    parser.add_argument("--no-progress-bar", action="store_true")
     parser.add_argument("--env", default=None,
                         help="env id (default: a model's own env; FindPath2Arm-v0 for the expert)")
     parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
@@ -199,14 +334,15 @@ def run(args: argparse.Namespace) -> int:
 
     if args.env is None:  # a model knows its env; the expert defaults to the arms
         if is_model_path(args.policy):
-            from agents.model_io import read_meta
-
-            args.env = read_meta(args.policy)["env"]
+            args.env = describe_model(args.policy, args.algo, args.trust_pickle)[1]["env"]
+            if args.env is None:
+                raise UserError(f"--policy {args.policy!r} does not name its env; pass --env")
         else:
             args.env = "FindPath2Arm-v0"
     check_env_id(args.env)
     summary, _ = evaluate(args.policy, args.env, args.scenario, args.episodes, args.seed,
-                          args.n_envs, args.device)
+                          args.n_envs, args.device, args.algo, args.trust_pickle,
+                          progress=not args.no_progress_bar)
     if args.json:
         json.dump(summary, sys.stdout)
         sys.stdout.write("\n")

@@ -59,9 +59,11 @@ def admissible(scenario, states: np.ndarray) -> np.ndarray:
 
 
 def expert_map(env_id: str, scenario_name: str, nx: int, ny: int,
-               x_range: tuple[float, float] | None, y_range: tuple[float, float] | None) -> dict:
+               x_range: tuple[float, float] | None, y_range: tuple[float, float] | None,
+               progress: bool = False) -> dict:
     """Outcome grid of the closed-loop expert; see the module docstring."""
     from agents.evaluate import run_episodes
+    from agents.progress import episode_progress
     from agents.residual import residual_env_kwargs
     from agents.vec_adapter import make_vector
     from findpath_env.scenario import load_scenario
@@ -86,8 +88,10 @@ def expert_map(env_id: str, scenario_name: str, nx: int, ny: int,
         raise UserError("no admissible initial state on the grid; widen --x-range/--y-range")
     venv = make_vector(env_id, len(start), scenario=scenario_name, **residual_env_kwargs(1.0))
     try:
-        table = run_episodes(venv, lambda o: np.zeros((o.shape[0], 4), dtype=np.float32),
-                             len(start), seed=0, initial_states=start)
+        with episode_progress(len(start), f"expert-map {Path(scenario_name).stem}",
+                              progress) as advance:
+            table = run_episodes(venv, lambda o: np.zeros((o.shape[0], 4), dtype=np.float32),
+                                 len(start), seed=0, initial_states=start, advance=advance)
     finally:
         venv.close()
     outcome = np.empty(len(start), dtype=np.int64)
@@ -151,6 +155,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--x-range", type=float, nargs=2, default=None)
     parser.add_argument("--y-range", type=float, nargs=2, default=None)
     parser.add_argument("--out", default="results")
+    parser.add_argument("--no-progress-bar", action="store_true")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -169,7 +174,8 @@ def run(args: argparse.Namespace) -> int:
             if not bounds[0] < bounds[1]:
                 raise UserError(f"{flag} must be LOW HIGH with LOW < HIGH, got {bounds[0]} {bounds[1]}")
     out = output_dir(args.out, create=False)  # written only once the map is done
-    result = expert_map(args.env, scenario, nx, ny, args.x_range, args.y_range)
+    result = expert_map(args.env, scenario, nx, ny, args.x_range, args.y_range,
+                        progress=not args.no_progress_bar)
     header = provenance("findpath expert-map " + " ".join(shlex.quote(a) for a in sys.argv[2:]))
     stem = f"expert_map_{args.env}_{Path(scenario).stem}"
     atomic_write_bytes(out / f"{stem}.png", plot(result, header))

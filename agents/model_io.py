@@ -6,12 +6,17 @@ normalisation statistics if the run used ``VecNormalize``. So ``findpath eval --
 needs nothing else, and copying a model (to ``results/models/``) is copying one file. SB3 ignores
 members it does not know, so the file stays loadable by plain ``SAC.load``.
 
+Loading never executes code from the file: the model is rebuilt from its weights and JSON
+(:mod:`agents.safe_load`), and a checkpoint's ``VecNormalize`` statistics and replay buffer are
+plain ``.npz`` arrays (:func:`save_vecnormalize`, :func:`save_replay_buffer`), not pickles.
+
 Every file is written to a temporary name in its directory and renamed (:func:`atomic_path`).
 """
 
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
 import tempfile
@@ -69,6 +74,24 @@ def save_model(model, path: str | os.PathLike, meta: dict[str, Any], vecnormaliz
             zf.writestr(META_NAME, json.dumps(meta, indent=1))
 
 
+#: ``findpath.json``'s ``algo`` of a lone SB3 policy (behaviour cloning, DAgger: no algorithm)
+POLICY_ALGO = "policy"
+POLICY_MEMBER = "policy.pth"
+
+
+def save_policy(policy, path: str | os.PathLike, meta: dict[str, Any], vecnormalize=None) -> None:
+    """Write an SB3 ``BasePolicy`` (``policy.save()``'s format, as member ``policy.pth``) and
+    ``meta`` (``algo`` = :data:`POLICY_ALGO`) to the ``.zip`` ``path``: what ``findpath eval``
+    loads like any model, weights-only (:func:`agents.safe_load.load_policy_file`)."""
+    meta = {**meta, "algo": POLICY_ALGO, "obs_normalization": obs_rms_meta(vecnormalize)}
+    buffer = io.BytesIO()
+    policy.save(buffer)
+    with atomic_path(path, ".zip") as tmp:
+        with zipfile.ZipFile(tmp, "w") as zf:
+            zf.writestr(POLICY_MEMBER, buffer.getvalue())
+            zf.writestr(META_NAME, json.dumps(meta, indent=1))
+
+
 def read_meta(path: str | os.PathLike) -> dict[str, Any]:
     """The ``findpath.json`` of a model zip, or a :class:`UserError` saying what is wrong."""
     p = Path(path)
@@ -88,16 +111,92 @@ def read_meta(path: str | os.PathLike) -> dict[str, Any]:
     return meta
 
 
-def load_model(path: str | os.PathLike, device: str = "cpu", env=None):
-    """``(model, meta)`` of a model zip written by :func:`save_model`."""
+def env_spaces(env_id: str, env_options: dict[str, Any] | None = None):
+    """``(observation_space, action_space)`` of one ``env_id`` env with ``env_options``."""
+    import gymnasium as gym
+
+    from agents.vec_adapter import check_env_id
+
+    check_env_id(env_id)
+    env = gym.make(env_id, **(env_options or {}))
+    try:
+        return env.observation_space, env.action_space
+    finally:
+        env.close()
+
+
+def load_model(path: str | os.PathLike, device: str = "cpu", env=None,
+               settings: dict[str, Any] | None = None, trust_pickle: bool = False,
+               spaces: tuple[Any, Any] | None = None, **load_kwargs):
+    """``(model, meta)`` of a model zip written by :func:`save_model`, built from its weights and
+    JSON only (:func:`agents.safe_load.load_sb3_zip`: nothing in the file is un-pickled unless
+    ``trust_pickle``). The spaces are ``env``'s, else ``spaces``, else those of the model's env;
+    ``settings`` replaces training settings the JSON cannot carry (a resumed run's own)."""
+    from agents.safe_load import load_sb3_zip
     from agents.train import algo_class
 
     meta = read_meta(path)
-    try:
-        model = algo_class(meta["algo"]).load(str(path), device=device, env=env)
-    except (ValueError, KeyError, RuntimeError, zipfile.BadZipFile) as exc:
-        raise UserError(f"model file {str(path)!r} cannot be loaded: {exc}".splitlines()[0]) from None
+    if env is not None:
+        spaces = (env.observation_space, env.action_space)
+    elif spaces is None:
+        spaces = env_spaces(meta["env"], meta.get("env_options"))
+    model = load_sb3_zip(path, algo_class(meta["algo"]), *spaces, device=device, env=env,
+                         settings=settings, trust_pickle=trust_pickle, **load_kwargs)
     return model, meta
+
+
+# ---------------------------------------------------------------------- checkpoint state as arrays
+VECNORM_SETTINGS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma", "epsilon")
+
+
+def save_vecnormalize(vecnormalize, path: str | os.PathLike) -> None:
+    """``VecNormalize`` statistics and settings as a plain ``.npz`` (no pickle)."""
+    arrays = {f"{name}_{field}": np.asarray(getattr(getattr(vecnormalize, name), field))
+              for name in ("obs_rms", "ret_rms") for field in ("mean", "var", "count")}
+    arrays["returns"] = np.asarray(vecnormalize.returns)
+    for key in VECNORM_SETTINGS:
+        arrays[key] = np.asarray(getattr(vecnormalize, key))
+    with atomic_path(path, ".npz") as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+
+
+def load_vecnormalize(path: str | os.PathLike, venv):
+    """A training ``VecNormalize`` over ``venv`` with the statistics of :func:`save_vecnormalize`."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    with np.load(path, allow_pickle=False) as data:
+        settings = {k: data[k].item() for k in VECNORM_SETTINGS}
+        vecnormalize = VecNormalize(venv, training=True, **settings)
+        for name in ("obs_rms", "ret_rms"):
+            rms = getattr(vecnormalize, name)
+            rms.mean, rms.var = data[f"{name}_mean"].copy(), data[f"{name}_var"].copy()
+            rms.count = data[f"{name}_count"].item()
+        vecnormalize.returns = data["returns"].copy()
+    return vecnormalize
+
+
+REPLAY_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+
+
+def save_replay_buffer(buffer, path: str | os.PathLike) -> None:
+    """An SB3 ``ReplayBuffer``'s arrays, ``pos`` and ``full`` as a plain ``.npz`` (no pickle)."""
+    arrays = {k: getattr(buffer, k) for k in REPLAY_ARRAYS if getattr(buffer, k, None) is not None}
+    with atomic_path(path, ".npz") as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays, pos=np.asarray(buffer.pos), full=np.asarray(buffer.full))
+
+
+def load_replay_buffer(buffer, path: str | os.PathLike) -> None:
+    """Fill ``buffer`` (the model's own, same size) from :func:`save_replay_buffer`'s file."""
+    with np.load(path, allow_pickle=False) as data:
+        for key in REPLAY_ARRAYS:
+            if key in data:
+                if data[key].shape != getattr(buffer, key).shape:
+                    raise UserError(f"replay buffer {str(path)!r}: {key} has shape "
+                                    f"{data[key].shape}, the model's buffer {getattr(buffer, key).shape}")
+                setattr(buffer, key, data[key].copy())
+        buffer.pos, buffer.full = int(data["pos"]), bool(data["full"])
 
 
 def check_spaces(model, observation_space, action_space, where: str) -> None:

@@ -6,15 +6,18 @@
 
 Hyperparameters come from ``configs/hyperparams/<algo>.yml`` (or ``--conf-file``), keyed by env
 id, with zoo keys (``n_timesteps``, ``policy``, ``n_envs``, ``normalize``, ``policy_kwargs`` as a
-string, ``noise_type``/``noise_std``, ``lin_<x>`` learning-rate schedules) plus findpath's
-``env_kwargs``, ``residual_scale`` and ``critic_warmup``; a ``residual:`` block overrides them
-under ``--residual``; ``--hyperparams k=v`` overrides last.
+string, ``noise_type``/``noise_std``, ``lin_<x>`` learning-rate schedules, ``env_kwargs``): the
+same file runs unchanged under ``python -m rl_zoo3.train --conf-file``. findpath's own keys
+(``residual_scale``, ``critic_warmup``) live under the top-level key ``residual:``, keyed by env
+id again, and override the env's block under ``--residual`` (zoo reads only the block of its
+``--env``, so it never sees them); ``--hyperparams k=v`` overrides last.
 
 Output directory::
 
     config.yml              the resolved configuration (what --resume reads)
     checkpoint.json         pointer to the last complete checkpoint (written last, atomically)
-    checkpoints/            model, replay buffer (off-policy), VecNormalize of that checkpoint
+    checkpoints/            model, replay buffer (off-policy) and VecNormalize statistics of
+                            that checkpoint (the last two as plain .npz arrays, no pickles)
     best_model.zip          best mean reward of the EvalCallback (is_success recorded)
     final_model.zip         at the end of training
     evaluations.npz         EvalCallback log: timesteps, results, ep_lengths, successes
@@ -25,7 +28,8 @@ Training runs on the env's native vector env through :class:`agents.vec_adapter.
 with one torch and one numba thread per process (:func:`one_thread`).
 
 Resume: a checkpoint is complete once ``checkpoint.json`` points at it (files are written first,
-each atomically). ``--resume`` reloads model, optimiser state, VecNormalize statistics and the
+each atomically). ``--resume`` reloads model, optimiser state (weights and JSON only, nothing
+un-pickled: :mod:`agents.safe_load`), VecNormalize statistics and the
 off-policy replay buffer, continues ``num_timesteps``, the TensorBoard run and the EvalCallback
 log. SB3 calls callbacks before it stores a step's transition, so the replay buffer of a resumed
 run lacks the one transition per sub-env of the step the checkpoint was taken at.
@@ -47,15 +51,19 @@ import numpy as np
 import yaml
 
 from agents.cli import UserError, at_least, output_dir
-from agents.model_io import atomic_path, save_model
+from agents.model_io import (
+    atomic_path, load_model, load_replay_buffer, load_vecnormalize, save_model, save_replay_buffer,
+    save_vecnormalize,
+)
 
 ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
 #: keys of a hyperparameter block that are not arguments of the algorithm's constructor
 SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "noise_type", "noise_std", "env_kwargs",
-                "residual_scale", "critic_warmup", "residual")
+                "residual_scale", "critic_warmup")
+#: top-level key of a hyperparameter file: ``{env id: overrides}`` under ``--residual``. Not an
+#: env id, so rl-baselines3-zoo (which reads only the block of its ``--env``) never sees it
+RESIDUAL_KEY = "residual"
 DEFAULT_RESIDUAL_SCALE = 0.3
-#: SB3's default discount (every algorithm here)
-DEFAULT_GAMMA = 0.99
 #: seeds: training sub-envs use seed + i; the EvalCallback's env uses this offset + seed
 EVAL_CALLBACK_SEED_OFFSET = 1_000_000
 
@@ -104,9 +112,16 @@ def resolve_config(algo: str, env_id: str, residual: bool, conf_file: str | None
         raise UserError(f"hyperparameter file {str(path)!r} has no entry for {env_id!r} "
                         f"(has {sorted(table)})")
     block = dict(table[env_id])
-    extra = block.pop("residual", {}) or {}
+    if "residual" in block:
+        raise UserError(f"hyperparameter file {str(path)!r}: the residual overrides of {env_id} "
+                        f"belong under the top-level key 'residual:' (residual: {{{env_id}: ...}}), "
+                        "not inside the env's block, which rl-baselines3-zoo passes to the algorithm")
     if residual:
-        block.update(extra)
+        extra = table.get(RESIDUAL_KEY) or {}
+        if not isinstance(extra, dict) or not isinstance(extra.get(env_id) or {}, dict):
+            raise UserError(f"hyperparameter file {str(path)!r}: '{RESIDUAL_KEY}:' must map env "
+                            "ids to settings")
+        block.update(extra.get(env_id) or {})
     block.update(overrides)
     return block
 
@@ -197,14 +212,11 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
 # ---------------------------------------------------------------------- environments
 def env_options(config: dict[str, Any]) -> dict[str, Any]:
     """Keyword arguments of ``gymnasium.make_vec`` for a resolved config: ``env_kwargs``, the
-    scenario, the residual mode, and the env's shaping discount set to the agent's ``gamma``."""
+    scenario and the residual mode. Nothing is derived from the agent's hyperparameters (the
+    env's reward is the env's own, as under rl-baselines3-zoo with the same file)."""
     from agents.residual import residual_env_kwargs
 
     kwargs = dict(config["hyperparams"].get("env_kwargs") or {})
-    # potential-based shaping preserves optimal policies only for the agent's own discount
-    reward = dict(kwargs.get("reward") or {})
-    reward.setdefault("gamma", float(config["hyperparams"].get("gamma", DEFAULT_GAMMA)))
-    kwargs["reward"] = reward
     if config.get("scenario"):
         kwargs["scenario"] = config["scenario"]
     if config["residual"]:
@@ -317,13 +329,11 @@ def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
     entry: dict[str, Any] = {"timesteps": steps, "model": f"checkpoints/model_{steps}.zip"}
     save_model(model, out / entry["model"], _model_meta(config), vecnorm)
     if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
-        entry["replay_buffer"] = f"checkpoints/replay_buffer_{steps}.pkl"
-        with atomic_path(out / entry["replay_buffer"], ".pkl") as tmp:
-            model.save_replay_buffer(tmp)
+        entry["replay_buffer"] = f"checkpoints/replay_buffer_{steps}.npz"
+        save_replay_buffer(model.replay_buffer, out / entry["replay_buffer"])
     if vecnorm is not None:
-        entry["vecnormalize"] = f"checkpoints/vecnormalize_{steps}.pkl"
-        with atomic_path(out / entry["vecnormalize"], ".pkl") as tmp:
-            vecnorm.save(tmp)
+        entry["vecnormalize"] = f"checkpoints/vecnormalize_{steps}.npz"
+        save_vecnormalize(vecnorm, out / entry["vecnormalize"])
     with atomic_path(out / "checkpoint.json") as tmp:
         tmp.write_text(json.dumps(entry, indent=1))
     keep = set(entry.values())
@@ -385,14 +395,20 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
     eval_env = make_sb3_env(config, min(config["eval_episodes"], 8),
                             EVAL_CALLBACK_SEED_OFFSET + config["seed"], training=False)
     pointer = out / "checkpoint.json"
-    if resume:
+    if resume:  # weights, JSON and arrays only: nothing in the run folder is un-pickled
         entry = json.loads(pointer.read_text())
+        for key in ("vecnormalize", "replay_buffer"):
+            if key in entry and not entry[key].endswith(".npz"):
+                raise UserError(f"cannot resume {str(out)!r}: its checkpoint keeps the {key} as a "
+                                "pickle (a run of an older findpath); start the run again")
         if "vecnormalize" in entry:
-            env = VecNormalize.load(str(out / entry["vecnormalize"]), env.venv)
-        model = algo_class(algo).load(str(out / entry["model"]), env=env, device=config["device"],
-                                 tensorboard_log=str(out / "tb"))
+            env = load_vecnormalize(out / entry["vecnormalize"], env.venv)
+        # the training settings the model's JSON cannot carry come from the run's own config
+        settings = algo_kwargs(algo, block, env.action_space.shape[0])
+        model, _ = load_model(out / entry["model"], device=config["device"], env=env,
+                              settings=settings, tensorboard_log=str(out / "tb"))
         if "replay_buffer" in entry:
-            model.load_replay_buffer(str(out / entry["replay_buffer"]))
+            load_replay_buffer(model.replay_buffer, out / entry["replay_buffer"])
     else:
         kwargs = algo_kwargs(algo, block, env.action_space.shape[0])
         try:

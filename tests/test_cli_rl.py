@@ -59,12 +59,12 @@ def test_bad_input_is_one_line(capsys, tmp_path, argv, match):
     one_line_error(capsys, argv, match)
 
 
-def test_not_a_findpath_model(capsys, tmp_path):
+def test_not_a_model(capsys, tmp_path):
     bad = tmp_path / "plain.zip"
     with zipfile.ZipFile(bad, "w") as zf:
         zf.writestr("data", "{}")
     one_line_error(capsys, ["eval", "--policy", str(bad), "--env", "FindPath2Point-v0"],
-                   "not a findpath model")
+                   "cannot tell the algorithm of SB3 model")
     text = tmp_path / "text.zip"
     text.write_text("hello")
     one_line_error(capsys, ["eval", "--policy", str(text), "--env", "FindPath2Point-v0"],

@@ -103,8 +103,7 @@ def test_resume_after_sigkill_continues_the_step_count(tmp_path):
     assert ckpt["timesteps"] > killed_at
     # the replay buffer continued too: it holds the transitions since step 0 (2 envs per row),
     # but for the one being stored when each checkpoint was taken (SB3 calls callbacks first)
-    from stable_baselines3.common.save_util import load_from_pkl
-
-    assert load_from_pkl(out / ckpt["replay_buffer"]).pos == ckpt["timesteps"] // 2 - 2
+    with np.load(out / ckpt["replay_buffer"], allow_pickle=False) as buffer:
+        assert int(buffer["pos"]) == ckpt["timesteps"] // 2 - 2
     # the TensorBoard run continued in place instead of starting a new one
     assert [p.name for p in (out / "tb").iterdir()] == ["run_1"]

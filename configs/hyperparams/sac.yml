@@ -1,8 +1,7 @@
 # Discount 0.999, not 0.99: an episode is 700-3000 env steps (one RK4 step each), so with 0.99 the
 # success bonus is worth 0.99^700 ~ 1e-3 of its value and the shaping term (1 - gamma) log(1 + L)
 # pays ~0.04 per step for *staying* at high L, more than descending L earns (PPO with 0.99 learnt
-# to dawdle: undiscounted return 170 vs the expert's 48, no success in 300k steps). findpath train
-# sets the env's shaping discount (reward.gamma) to this gamma.
+# to dawdle: undiscounted return 170 vs the expert's 48, no success in 300k steps).
 # SAC sized for a 2-core CPU: SB3's defaults ([256, 256], one gradient step per transition) run at
 # ~35 env steps/s here. [64, 64] networks and one gradient step per 8 transitions
 # (4 sub-envs x train_freq 8 = 32 transitions, then 4 gradient steps of 256 samples) run at
@@ -23,9 +22,15 @@ FindPath2Point-v0: &point
   tau: 0.01
   normalize: "dict(norm_obs=True, norm_reward=False)"
   policy_kwargs: "dict(net_arch=[64, 64])"
-  residual:
+FindPath2Arm-v0:
+  <<: *point
+# `findpath train --residual`: these keys override the env's block above. rl-baselines3-zoo
+# reads only the block named by its --env (ExperimentManager.read_hyperparameters), so it never
+# sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
+residual:
+  FindPath2Point-v0: &residual
     residual_scale: 0.3
     learning_starts: 0        # no uniform-random warm-up: start at the expert (+ actor noise)
     critic_warmup: 5000       # critic only for the first 5000 steps
-FindPath2Arm-v0:
-  <<: *point
+  FindPath2Arm-v0:
+    <<: *residual

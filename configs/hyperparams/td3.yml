@@ -1,8 +1,7 @@
 # Discount 0.999, not 0.99: an episode is 700-3000 env steps (one RK4 step each), so with 0.99 the
 # success bonus is worth 0.99^700 ~ 1e-3 of its value and the shaping term (1 - gamma) log(1 + L)
 # pays ~0.04 per step for *staying* at high L, more than descending L earns (PPO with 0.99 learnt
-# to dawdle: undiscounted return 170 vs the expert's 48, no success in 300k steps). findpath train
-# sets the env's shaping discount (reward.gamma) to this gamma.
+# to dawdle: undiscounted return 170 vs the expert's 48, no success in 300k steps).
 # TD3 sized like sac.yml: [64, 64], 4 sub-envs, 4 gradient steps per 32 transitions, Gaussian
 # action noise 0.1 (residual: 0.05 of the residual range), policy delay 2. Measured ~1700-2800 env
 # steps/s here: 200k steps ~ 110 s per run including EvalCallback.
@@ -23,10 +22,16 @@ FindPath2Point-v0: &point
   noise_std: 0.1
   normalize: "dict(norm_obs=True, norm_reward=False)"
   policy_kwargs: "dict(net_arch=[64, 64])"
-  residual:
+FindPath2Arm-v0:
+  <<: *point
+# `findpath train --residual`: these keys override the env's block above. rl-baselines3-zoo
+# reads only the block named by its --env (ExperimentManager.read_hyperparameters), so it never
+# sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
+residual:
+  FindPath2Point-v0: &residual
     residual_scale: 0.3
     learning_starts: 0
     critic_warmup: 5000
     noise_std: 0.05
-FindPath2Arm-v0:
-  <<: *point
+  FindPath2Arm-v0:
+    <<: *residual

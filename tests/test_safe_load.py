@@ -1,0 +1,193 @@
+"""Loading never executes code from the file: crafted pickles inside model zips, policy files and
+VecNormalize files must not run, and what cannot be rebuilt without them is refused."""
+
+from __future__ import annotations
+
+import base64
+import json
+import pickle
+import zipfile
+
+import numpy as np
+import pytest
+import torch as th
+
+from agents.cli import main
+from agents.model_io import META_NAME
+
+PPO_SMOKE = ["--hyperparams", "n_steps=32", "batch_size=32", "n_epochs=1", "normalize=false"]
+EVAL = ["--episodes", "3", "--seed", "5", "--json", "--no-progress-bar"]
+
+
+class WritesMarker:
+    """Un-pickling this writes a file: the stand-in for any code a downloaded file could run."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return exec, (f"open({self.path!r}, 'w').write('ran')",)
+
+
+@pytest.fixture(scope="module")
+def point_model(tmp_path_factory):
+    out = tmp_path_factory.mktemp("model")
+    assert main(["train", "--algo", "ppo", "--env", "FindPath2Point-v0", "-n", "64", "--n-envs",
+                 "2", "--eval-freq", "64", "--eval-episodes", "1", "--out", str(out),
+                 "--no-progress-bar", *PPO_SMOKE]) == 0
+    return out / "final_model.zip"
+
+
+def rewrite_zip(src, dst, change) -> None:
+    """Copy the zip ``src`` to ``dst`` with ``change(name, bytes) -> bytes`` applied."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for name in zin.namelist():
+            zout.writestr(name, change(name, zin.read(name)))
+
+
+def poisoned_data(data: bytes, marker, extra_key: str | None = None) -> bytes:
+    """The ``data`` JSON with every cloudpickle payload replaced by one that writes ``marker``."""
+    payload = base64.b64encode(pickle.dumps(WritesMarker(marker))).decode()
+    table = json.loads(data)
+    for item in table.values():
+        if isinstance(item, dict) and ":serialized:" in item:
+            item[":serialized:"] = payload
+    if extra_key:
+        table[extra_key] = {":type:": "<class 'object'>", ":serialized:": payload}
+    return json.dumps(table).encode()
+
+
+def eval_json(capsys, argv) -> dict:
+    capsys.readouterr()
+    assert main(["eval", *argv, *EVAL]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_poisoned_model_zip_loads_from_json_and_weights_without_running(point_model, tmp_path,
+                                                                          capsys):
+    marker = tmp_path / "marker"
+    evil = tmp_path / "evil.zip"
+    rewrite_zip(point_model, evil, lambda n, b: poisoned_data(b, marker) if n == "data" else b)
+    clean = eval_json(capsys, ["--policy", str(point_model)])
+    poisoned = eval_json(capsys, ["--policy", str(evil)])
+    assert not marker.exists()
+    assert {k: v for k, v in poisoned.items() if k != "policy"} == \
+        {k: v for k, v in clean.items() if k != "policy"}
+    # the payload is live: SB3's own loading runs it
+    from stable_baselines3 import PPO
+
+    with pytest.raises(Exception):  # noqa: B017 (whatever the garbage settings then break)
+        PPO.load(evil)
+    assert marker.read_text() == "ran"
+
+
+def test_setting_that_only_a_pickle_holds_is_refused(point_model, tmp_path, capsys):
+    marker = tmp_path / "marker"
+    evil = tmp_path / "evil.zip"
+    rewrite_zip(point_model, evil,
+                lambda n, b: poisoned_data(b, marker, "surprise") if n == "data" else b)
+    capsys.readouterr()
+    assert main(["eval", "--policy", str(evil), *EVAL]) == 2
+    err = capsys.readouterr().err
+    assert "'surprise'" in err and "--trust-pickle" in err and err.count("\n") == 1
+    assert not marker.exists()
+    # trusted: that one setting is un-pickled (and runs), the rest still comes from the JSON
+    assert main(["eval", "--policy", str(evil), "--trust-pickle", *EVAL]) == 0
+    assert marker.read_text() == "ran"
+
+
+def test_plain_sb3_zip_and_policy_file_give_the_same_metrics(point_model, tmp_path, capsys):
+    """Any SB3 zip (algorithm detected) and a policy.save() file evaluate like the findpath zip
+    (this model has no observation normalisation: the metrics are identical)."""
+    from agents.model_io import load_model
+
+    model, meta = load_model(point_model)
+    assert meta["obs_normalization"] is None
+    plain = tmp_path / "plain.zip"
+    model.save(plain)
+    policy_file = tmp_path / "policy.pth"
+    model.policy.save(policy_file)
+    reference = eval_json(capsys, ["--policy", str(point_model)])
+    for path in (plain, policy_file):
+        got = eval_json(capsys, ["--policy", str(path), "--env", "FindPath2Point-v0"])
+        assert {k: v for k, v in got.items() if k != "policy"} == \
+            {k: v for k, v in reference.items() if k != "policy"}, path
+    capsys.readouterr()
+    assert main(["eval", "--policy", str(plain), *EVAL]) == 2
+    assert "pass --env" in capsys.readouterr().err
+
+
+def test_findpath_policy_zip_round_trip(point_model, tmp_path, capsys):
+    """save_policy (what behaviour cloning writes): env and options from the file, like a model."""
+    from agents.model_io import load_model, read_meta, save_policy
+
+    model, meta = load_model(point_model)
+    out = tmp_path / "bc.zip"
+    save_policy(model.policy, out, {"env": meta["env"], "env_options": meta["env_options"]})
+    assert read_meta(out)["algo"] == "policy"
+    got = eval_json(capsys, ["--policy", str(out)])
+    reference = eval_json(capsys, ["--policy", str(point_model)])
+    assert got["success_rate"] == reference["success_rate"] and got["return"] == reference["return"]
+
+
+def test_poisoned_policy_file_is_refused(tmp_path, capsys):
+    marker = tmp_path / "marker"
+    evil = tmp_path / "evil.pth"
+    th.save({"data": {"observation_space": WritesMarker(marker)}, "state_dict": {}}, evil)
+    capsys.readouterr()
+    assert main(["eval", "--policy", str(evil), "--env", "FindPath2Point-v0", *EVAL]) == 2
+    assert "--trust-pickle" in capsys.readouterr().err
+    assert not marker.exists()
+
+
+def test_vecnormalize_file_read_with_allow_listed_classes_only(tmp_path):
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    import gymnasium as gym
+
+    from agents.safe_load import PickleRefused, read_vecnormalize_stats
+
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), clip_obs=7.0)
+    venv.obs_rms.mean = np.array([1.0, 2.0, 3.0])
+    venv.obs_rms.var = np.array([4.0, 5.0, 6.0])
+    venv.save(tmp_path / "vecnormalize.pkl")
+    stats = read_vecnormalize_stats(tmp_path / "vecnormalize.pkl")
+    assert stats["mean"] == [1.0, 2.0, 3.0] and stats["var"] == [4.0, 5.0, 6.0]
+    assert stats["clip_obs"] == 7.0
+    marker = tmp_path / "marker"
+    (tmp_path / "evil.pkl").write_bytes(pickle.dumps(WritesMarker(marker)))
+    with pytest.raises(PickleRefused, match="builtins.exec"):
+        read_vecnormalize_stats(tmp_path / "evil.pkl")
+    assert not marker.exists()
+
+
+def test_checkpoint_state_is_arrays_not_pickles(tmp_path):
+    """VecNormalize statistics and the replay buffer round-trip through .npz (allow_pickle off)."""
+    import gymnasium as gym
+    from stable_baselines3.common.buffers import ReplayBuffer
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from agents.model_io import (
+        load_replay_buffer, load_vecnormalize, save_replay_buffer, save_vecnormalize,
+    )
+
+    venv = VecNormalize(DummyVecEnv([lambda: gym.make("Pendulum-v1")]), gamma=0.9)
+    venv.reset()
+    for _ in range(5):
+        venv.step(np.zeros((1, 1), dtype=np.float32))
+    save_vecnormalize(venv, tmp_path / "vn.npz")
+    again = load_vecnormalize(tmp_path / "vn.npz", venv.venv)
+    assert again.gamma == 0.9 and again.obs_rms.count == venv.obs_rms.count
+    np.testing.assert_array_equal(again.obs_rms.var, venv.obs_rms.var)
+    np.testing.assert_array_equal(again.ret_rms.mean, venv.ret_rms.mean)
+    space = gym.spaces.Box(-1, 1, (3,), np.float32)
+    buf = ReplayBuffer(10, space, gym.spaces.Box(-1, 1, (2,), np.float32))
+    for i in range(4):
+        buf.add(np.full(3, i), np.full(3, i + 1), np.zeros(2), np.array([i]), np.array([0.0]), [{}])
+    save_replay_buffer(buf, tmp_path / "rb.npz")
+    other = ReplayBuffer(10, space, gym.spaces.Box(-1, 1, (2,), np.float32))
+    load_replay_buffer(other, tmp_path / "rb.npz")
+    assert other.pos == 4 and not other.full
+    np.testing.assert_array_equal(other.next_observations, buf.next_observations)
+    with np.load(tmp_path / "rb.npz", allow_pickle=False) as data:
+        assert set(data) >= {"observations", "actions", "rewards", "pos"}
