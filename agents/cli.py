@@ -60,6 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="findpath",
         description="Liapunov findpath benchmark: reproduce the paper, train, evaluate and "
                     "benchmark agents against the Liapunov expert.")
+    from findpath_env._version import __version__
+
+    parser.add_argument("--version", action="version", version=f"findpath {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (module, help_) in _available().items():
         p = sub.add_parser(name, help=help_, description=help_)

@@ -8,8 +8,9 @@ SuperSuit turns the parallel env into a vector env with one row per agent
 Stable-Baselines3, so one network acts for ``object_0`` and ``object_1`` alike from each agent's
 own-first observation. ``agent_indicator_v0`` appends a one-hot agent id to the observation, so
 the shared policy can still tell the two apart (their parameters, and hence their control laws,
-differ). The env runs with ``arrived_agents="keep_acting"``: SuperSuit's vector env needs every
-agent live until the episode ends.
+differ). The env's defaults suit SuperSuit: an agent that arrives first stays in ``agents``
+(held at its target by its half of the expert, reward 0) until the episode ends, so the number
+of agents never varies; with ``remove_arrived=True`` wrap it in ``ss.black_death_v3`` first.
 
 After training, the shared policy drives both agents of one episode; the script prints each
 agent's return and whether it arrived. The defaults are a smoke-size run; the test suite calls
@@ -52,8 +53,7 @@ def make_env(env_name: str, scenario: str, max_cycles: int | None = None, render
     import supersuit as ss
 
     module = importlib.import_module(f"findpath_env.pettingzoo.{env_name}")
-    env = module.parallel_env(scenario=scenario, arrived_agents="keep_acting", max_cycles=max_cycles,
-                              render_mode=render_mode)
+    env = module.parallel_env(scenario=scenario, max_cycles=max_cycles, render_mode=render_mode)
     return ss.agent_indicator_v0(env, type_only=False)
 
 

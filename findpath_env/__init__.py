@@ -8,6 +8,10 @@ Importing the package registers ``FindPath2Point-v0`` and ``FindPath2Arm-v0`` wi
 
 from gymnasium.envs.registration import register, registry
 
+from findpath_env._version import __version__
+
+__all__ = ["__version__"]
+
 for _id, _single, _system in (
     ("FindPath2Point-v0", "findpath_env.envs.point:FindPath2PointEnv", "point"),
     ("FindPath2Arm-v0", "findpath_env.envs.arm:FindPath2ArmEnv", "arm"),

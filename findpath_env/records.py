@@ -28,10 +28,16 @@ def _git(*args: str) -> str | None:
 
 
 def git_commit() -> str:
-    """Short commit hash, with ``+uncommitted`` when code or configs differ from it."""
+    """Short commit hash, with ``+uncommitted`` when code or configs differ from it; for an
+    installed package (no checkout of its own around it) the package's version instead."""
+    top = _git("rev-parse", "--show-toplevel")
     sha = _git("rev-parse", "--short", "HEAD")
-    if sha is None:
-        return "unknown (no git)"
+    if sha is None or top is None or Path(top).resolve() != _REPO:
+        # a wheel in site-packages: its directory is no checkout (even when a venv inside
+        # one holds it)
+        from findpath_env._version import __version__
+
+        return f"findpath {__version__} (installed package, no checkout)"
     if _git("status", "--porcelain", "--", "agents", "findpath_env", "configs", "benchmarks"):
         sha += "+uncommitted"
     return sha

@@ -246,7 +246,7 @@ def test_local_ratio_mixes_own_and_shared_terms():
 def _arrived_state(name: str) -> tuple[str, np.ndarray]:
     """A paper example's state where agent 0 sits still on its target (from the expert run)."""
     scenario = FIRST_ARRIVAL[name]
-    env = MODULES[name].parallel_env(scenario=scenario)
+    env = MODULES[name].parallel_env(scenario=scenario, remove_arrived=True)
     experts = {a: AgentExpert(env, a) for a in env.possible_agents}
     obs, _ = env.reset()
     while env.possible_agents[0] in env.agents:
@@ -257,7 +257,8 @@ def _arrived_state(name: str) -> tuple[str, np.ndarray]:
 @pytest.mark.parametrize("name", sorted(MODULES))
 def test_agent_that_arrives_first_terminates_and_is_held(name):
     scenario, state = _arrived_state(name)
-    env = MODULES[name].parallel_env(scenario=scenario, arrived_agents="expert")
+    env = MODULES[name].parallel_env(scenario=scenario, arrived_agents="expert",
+                                     remove_arrived=True)
     a0, a1 = env.possible_agents
     obs, _ = env.reset(options={"state": state})
     _, rewards, terms, truncs, infos = env.step(_zero_actions(env))
@@ -276,8 +277,10 @@ def test_agent_that_arrives_first_terminates_and_is_held(name):
 @pytest.mark.parametrize("rule", ["zero", "keep_acting"])
 def test_other_arrival_rules(rule):
     scenario, state = _arrived_state("two_point_v0")
-    env = two_point_v0.parallel_env(scenario=scenario, arrived_agents=rule, local_ratio=1.0)
-    expert_env = two_point_v0.parallel_env(scenario=scenario, arrived_agents="expert")
+    env = two_point_v0.parallel_env(scenario=scenario, arrived_agents=rule, local_ratio=1.0,
+                                    remove_arrived=True)
+    expert_env = two_point_v0.parallel_env(scenario=scenario, arrived_agents="expert",
+                                           remove_arrived=True)
     a0, a1 = env.possible_agents
     env.reset(options={"state": state})
     expert_env.reset(options={"state": state})
@@ -309,8 +312,9 @@ def test_violation_terminates_every_agent():
     assert infos["object_0"]["violation"] == infos["object_1"]["violation"] != ""
     penalty = env.centralised.config.reward.violation_penalty
     assert all(r < -penalty / 4 for r in rewards.values())
+    assert env.step({}) == ({}, {}, {}, {}, {})  # what PettingZoo's converted envs return
     with pytest.raises(RuntimeError, match="reset"):
-        env.step({})
+        env.step({"object_0": np.zeros(2)})
 
 
 def test_max_cycles_truncates_live_agents():
@@ -387,3 +391,78 @@ def test_supersuit_shared_policy_example_trains_and_plays():
     result = example.play(model, "two_point_v0", "random", seed=1, max_cycles=50)
     assert set(result) == {"object_0", "object_1"}
     assert all(r["steps"] > 0 and math.isfinite(r["return"]) for r in result.values())
+
+
+# ---------------------------------------------------------------------------- SuperSuit vec envs
+def _run_supersuit_episode(black_death: bool, remove_arrived: bool):
+    """Drive SuperSuit's vector env of example 1 (objects arrive at 22.6 and 24.6) with the
+    per-agent experts until the vector env reports the episode's end; returns what it saw."""
+    import supersuit as ss
+
+    env = two_point_v0.parallel_env(scenario="example1", remove_arrived=remove_arrived)
+    experts = [AgentExpert(env, a) for a in env.possible_agents]
+    wrapped = ss.black_death_v3(env) if black_death else env
+    vec = ss.pettingzoo_env_to_vec_env_v1(wrapped)
+    obs, _ = vec.reset(seed=0)
+    first_arrival = None
+    for step in range(2 * env.max_cycles):
+        actions = np.stack([e.predict(o)[0] for e, o in zip(experts, obs)])
+        obs, rewards, terms, truncs, infos = vec.step(actions)
+        arrived = [bool(i.get("is_success")) for i in infos]
+        if first_arrival is None and any(arrived):
+            first_arrival = (step, arrived.index(True), infos)
+        elif first_arrival is not None and not (terms | truncs).all():
+            assert rewards[first_arrival[1]] == 0.0  # held after arriving: no more reward
+        if (terms | truncs).all():
+            # the vector env reset: the next step starts a new episode without error
+            vec.step(np.zeros((2, 2), dtype=np.float32))
+            return first_arrival, step, infos
+    raise AssertionError("the vector env never ended the episode")
+
+
+def test_supersuit_vector_env_runs_full_episodes_with_arrivals_at_different_times():
+    """Plain conversion (the default keeps arrived agents), black_death_v3 over it, and
+    black_death_v3 over agent removal all run example 1 to its end and reset."""
+    runs = {(bd, rm): _run_supersuit_episode(bd, rm)
+            for bd, rm in [(False, False), (True, False), (True, True)]}
+    dt = load_scenario("example1").dt
+    (first_step, first_agent, first_infos), end, _ = runs[False, False]
+    assert first_agent == 0 and end > first_step + 50  # object 1 arrives ~2 time units first
+    assert (end + 1) * dt > 24.5 and end + 1 < two_point_v0.parallel_env(
+        scenario="example1").max_cycles  # ended by both arriving, not by truncation
+    times = first_infos[0]["arrival_time"]
+    assert list(times) == ["object_0", "object_1"]  # keyed by the agent names
+    assert math.isclose(times["object_0"], 22.62, abs_tol=0.3) and times["object_1"] == math.inf
+    for key in [(True, False), (True, True)]:
+        assert runs[key][0][0] == first_step
+        # SuperSuit 3.11's black_death_v3 sees the end one step late (its AND of the flags)
+        assert runs[key][1] == end + 1
+
+
+def test_without_black_death_agent_removal_is_what_supersuit_rejects():
+    """``remove_arrived=True`` is PettingZoo's agent death: SuperSuit needs black_death_v3 then
+    (the test above); the default keeps the agents, which is why it vectorises as it is."""
+    with pytest.raises(AssertionError, match="black_death"):
+        _run_supersuit_episode(black_death=False, remove_arrived=True)
+
+
+def test_arrived_agent_stays_until_the_episode_ends_by_default():
+    scenario, state = _arrived_state("two_point_v0")
+    env = two_point_v0.parallel_env(scenario=scenario, max_cycles=40)
+    a0, a1 = env.possible_agents
+    env.reset(options={"state": state})
+    _, rewards, terms, truncs, infos = env.step(_zero_actions(env))
+    assert infos[a0]["is_success"] and not terms[a0] and env.agents == [a0, a1]
+    other = two_point_v0.parallel_env(scenario=scenario, max_cycles=40)
+    other.reset(options={"state": state})
+    other.step(_zero_actions(other))
+    tol = env.centralised.config.success_tolerance
+    for _ in range(38):  # its actions are ignored (the expert holds it), and it earns nothing
+        _, rewards, terms, truncs, _ = env.step({a0: np.ones(2), a1: np.zeros(2)})
+        other.step({a0: -np.ones(2), a1: np.zeros(2)})
+        assert rewards[a0] == 0.0 and env.agents == [a0, a1]
+        assert np.array_equal(env.centralised.state, other.centralised.state)
+        assert env.centralised.unwrapped._out[0][DIST_1] < tol
+    _, _, terms, truncs, _ = env.step(_zero_actions(env))  # max_cycles: the episode ends
+    assert terms == {a0: True, a1: False} and truncs == {a0: False, a1: True}
+    assert env.agents == []

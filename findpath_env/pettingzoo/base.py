@@ -43,25 +43,36 @@ Gymnasium env's success criterion applied to one agent; the bonus is paid once.
 * ``arrived_agents`` decides what an agent that arrives *first* does. It still occupies its
   target, an antitarget of the other, so it stays in the simulation either way:
 
-  - ``"expert"`` (default): the agent terminates (PettingZoo removes it from ``agents``) and from
-    then on is driven by its half of the Liapunov law (:class:`AgentExpert`), which holds it at
-    its target while still avoiding the other; it gets no further reward;
+  - ``"expert"`` (default): from then on it is driven by its half of the Liapunov law
+    (:class:`AgentExpert`), which holds it at its target while still avoiding the other; the
+    actions given for it are ignored and it gets no further reward;
   - ``"zero"``: as ``"expert"`` but with zero action (in plain mode no force: it drifts at the
     speed it arrived with, below ``success_speed``; in expert-in-the-loop mode zero residual);
-  - ``"keep_acting"``: the agent stays live, acts and is rewarded until the whole episode ends
-    (both arrived at once, a violation, or truncation). No agent ever leaves early, as
-    SuperSuit's ``pettingzoo_env_to_vec_env_v1`` (parameter sharing) requires;
+  - ``"keep_acting"``: it acts and is rewarded until the whole episode ends;
 
+* ``remove_arrived`` decides whether such an agent leaves ``agents``. ``False`` (default): it
+  stays in ``agents`` (its observations go on, its rewards are 0) and terminates when the
+  episode ends, so the number of agents never varies, as SuperSuit's
+  ``pettingzoo_env_to_vec_env_v1`` (parameter sharing) and most MARL libraries require.
+  ``True``: it terminates on arrival and PettingZoo removes it (wrap with SuperSuit's
+  ``black_death_v3`` to vectorise). An episode ends when both agents have arrived, on a
+  violation, or at truncation; an agent that has arrived is then ``terminated`` (it reached its
+  terminal state), the others ``truncated`` at the time limit;
 * every live agent is truncated after ``max_cycles`` steps (default: the scenario's
-  ``t_final / dt``, the Gymnasium env's truncation).
+  ``t_final / dt``, the Gymnasium env's truncation);
+* stepping with an empty action dict after every agent has left returns five empty dicts, as
+  PettingZoo's own converted envs do. SuperSuit 3.11's ``black_death_v3`` relies on it: it tests
+  for the episode's end with ``terminated & truncated`` (an upstream bug, fixed by SuperSuit's
+  pull request 265), so it ends each episode one extra step late, with zero observations and
+  rewards.
 
-**Info** (per agent): the Gymnasium env's info (``time``, ``arrival_time``, ``clearance``,
-``violation``, ``liapunov``, ``liapunov_rate``) with ``is_success`` = this agent has arrived and
-``team_success`` = the Gymnasium env's success.
+**Info** (per agent): the Gymnasium env's info (``time``, ``clearance``, ``violation``,
+``liapunov``, ``liapunov_rate``; ``arrival_time`` keyed by the agent names) with ``is_success`` =
+this agent has arrived and ``team_success`` = the Gymnasium env's success.
 
 **Bad input** is a ``ValueError`` naming the agent: an action dict missing a live agent or holding
-any other key, an action that is not two finite numbers. Stepping after every agent has left is
-a ``RuntimeError`` (reset first). ``env()`` has no PettingZoo bounds wrapper (``ClipOutOfBounds``
+any other key, an action that is not two finite numbers. Stepping after every agent has left
+with a non-empty action dict is a ``RuntimeError`` (reset first). ``env()`` has no PettingZoo bounds wrapper (``ClipOutOfBounds``
 would turn a misshaped action into an ``AssertionError``): the env clips to ``[-1, 1]`` itself.
 """
 
@@ -111,12 +122,14 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
     agent_prefix: str = ""
 
     def __init__(self, scenario: str | os.PathLike | Any = "random", *, local_ratio: float = 0.5,
-                 arrived_agents: str = "expert", max_cycles: int | None = None,
+                 arrived_agents: str = "expert", remove_arrived: bool = False,
+                 max_cycles: int | None = None,
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
                  reward: Any = None, render_mode: str | None = None):
         EzPickle.__init__(self, scenario=scenario, local_ratio=local_ratio,
-                          arrived_agents=arrived_agents, max_cycles=max_cycles,
+                          arrived_agents=arrived_agents, remove_arrived=remove_arrived,
+                          max_cycles=max_cycles,
                           expert_in_the_loop=expert_in_the_loop, residual_scale=residual_scale,
                           success_tolerance=success_tolerance, success_speed=success_speed,
                           reward=reward, render_mode=render_mode)
@@ -126,6 +139,8 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         if arrived_agents not in ARRIVED_RULES:
             raise ValueError(f"arrived_agents must be one of {list(ARRIVED_RULES)}, "
                              f"got {arrived_agents!r}")
+        if not isinstance(remove_arrived, bool):
+            raise ValueError(f"remove_arrived must be True or False, got {remove_arrived!r}")
         if max_cycles is not None and (isinstance(max_cycles, bool)
                                        or not isinstance(max_cycles, int) or max_cycles < 1):
             raise ValueError(f"max_cycles must be a positive integer or None, got {max_cycles!r}")
@@ -136,6 +151,9 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         self.render_mode = render_mode
         self.local_ratio = float(local_ratio)
         self.arrived_agents = arrived_agents
+        self.remove_arrived = remove_arrived
+        #: arrived agents' actions are replaced by their hold action (all rules but keep_acting)
+        self._hold_arrived = arrived_agents != "keep_acting"
         config = self.centralised.config
         #: truncation after this many steps (PettingZoo's ``parallel_api_test`` sets it)
         self.max_cycles = config.max_steps if max_cycles is None else max_cycles
@@ -189,6 +207,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
                           stacklevel=2)
         known = {k: options[k] for k in RESET_OPTIONS if k in options}
         _, info = self.centralised.reset(seed=seed, options=known)
+        info["arrival_time"] = dict(zip(self.possible_agents, info["arrival_time"].values()))
         self._reset_episode()
         self.agents = self.possible_agents[:]
         observations = {a: self._observe(k) for k, a in enumerate(self.possible_agents)}
@@ -198,7 +217,9 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         """One RK4 step of the centralised env with every live agent's action (``{agent: (2,)}``)
         and the arrived agents' hold actions; returns the five per-agent dicts of PettingZoo."""
         if not self.agents:
-            raise RuntimeError("the episode is over (no live agents); call reset()")
+            if actions:
+                raise RuntimeError("the episode is over (no live agents); call reset()")
+            return {}, {}, {}, {}, {}
         self._set_actions(actions)
         obs, _, _, _, info = self.centralised._advance()
         self._steps += 1
@@ -210,15 +231,18 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         tol, vmax = self._success
         lr = self.local_ratio
         shared = (1.0 - lr) * (out[SHAPING] - (penalty if violation else 0.0))
-        leave_on_arrival = self.arrived_agents != "keep_acting"
+        leave_on_arrival = self.remove_arrived and self._hold_arrived
+        held_rule = self._hold_arrived
         index, arrived, phis, log1p = self._index, self._arrived, self._phi, math.log1p
         view, sign, team_success = self._view, self._sign, info["is_success"]
+        info["arrival_time"] = dict(zip(self.possible_agents, info["arrival_time"].values()))
         observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
         live = []
         for agent in self.agents:
             k = index[agent]
             d = out[DIST_1 + k]
             phi = -log1p(0.5 * d * d)  # own_potential(d), inlined: this is the hot path
+            held = arrived[k] and held_rule  # arrived earlier, stays in agents: no reward
             arrives = d < tol and out[SPEED_1 + k] < vmax and not (violation or arrived[k])
             own = w * (gamma * phi - phis[k]) - out[COST_1 + k]
             if arrives:
@@ -227,7 +251,9 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
             phis[k] = phi
             done = team_done or (arrives and leave_on_arrival)
             observations[agent] = obs[view] * sign if k else obs  # obs is a fresh copy
-            rewards[agent] = lr * own + shared
+            rewards[agent] = 0.0 if held else lr * own + shared
+            if held and truncate:  # it reached its terminal state at arrival
+                done = True
             terminations[agent] = done
             truncations[agent] = truncate and not done
             # _agent_info, inlined; agent 0 may keep the centralised env's dict (fresh each step)
@@ -290,9 +316,9 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
                                  f"{shape}: {a!r}") from None
             if not (math.isfinite(x) and math.isfinite(y)):
                 raise ValueError(f"action of {agent!r} must be finite, got {[x, y]}")
-        if len(live) < 2:
-            for agent, k in self._index.items():
-                if agent not in actions:
+        if self._hold_arrived:
+            for k, has_arrived in enumerate(self._arrived):
+                if has_arrived:  # in agents or not, an arrived agent is held
                     buf[2 * k:2 * k + 2] = self._hold_action(k)
 
     def _raise_for_keys(self, actions: Mapping[str, Any]) -> None:

@@ -29,7 +29,8 @@ rendering are ``FindPath2Point-v0``'s (:mod:`findpath_env.envs.point`).
 Arguments::
 
     two_point_v0.parallel_env(scenario="random", local_ratio=0.5, arrived_agents="expert",
-                              max_cycles=None, expert_in_the_loop=False, residual_scale=1.0,
+                              remove_arrived=False, max_cycles=None,
+                              expert_in_the_loop=False, residual_scale=1.0,
                               success_tolerance=None, success_speed=None, reward=None,
                               render_mode=None)
 
