@@ -322,7 +322,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.vec_adapter import check_env_id
+    from agents.envs import check_env_id
     from findpath_env.records import atomic_write, provenance
 
     args.algos = _split(args.algos, POLICIES, "policy")

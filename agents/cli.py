@@ -55,7 +55,10 @@ def _available() -> dict[str, tuple[str, str]]:
     return {name: entry for name, entry in COMMANDS.items() if importlib.util.find_spec(entry[0])}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``findpath`` parser. With ``command``, only that subcommand's module is imported to
+    add its arguments (the others still appear in the help): each module imports what its
+    command needs (matplotlib, SB3, torch), and a command should not pay for the others'."""
     parser = argparse.ArgumentParser(
         prog="findpath",
         description="Liapunov findpath benchmark: reproduce the paper, train, evaluate and "
@@ -67,14 +70,22 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (module, help_) in _available().items():
         p = sub.add_parser(name, help=help_, description=help_)
         p.set_defaults(_module=module)
-        importlib.import_module(module).add_arguments(p)
+        if command is None or command == name:
+            importlib.import_module(module).add_arguments(p)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     # torch with its default two threads is erratic on small CPUs; one thread unless told otherwise
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    parser = build_parser()
+    # one numba thread too: the vector env's parallel kernel launches once per step, and on a
+    # machine whose cores are busy each launch waits for a second thread to be scheduled
+    # (findpath eval --policy expert --episodes 50 with the other core loaded: 37 s with two
+    # threads, 12 s with one); NUMBA_NUM_THREADS=2 uses both cores of an idle machine
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(command if command in COMMANDS else None)
     args = parser.parse_args(argv)
     try:
         return int(importlib.import_module(args._module).run(args) or 0)

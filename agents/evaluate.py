@@ -140,7 +140,7 @@ def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "c
     """``(env options, make_act)``: the env options the policy needs and a factory that, given
     the vector env, returns ``act(obs (N, D)) -> actions (N, 4)``. Models load from weights and
     JSON only (:mod:`agents.safe_load`)."""
-    from agents.residual import residual_env_kwargs
+    from agents.envs import residual_env_kwargs
 
     base = {"scenario": scenario} if scenario else {}
     if policy == "expert":
@@ -270,7 +270,7 @@ def evaluate(policy: str, env_id: str, scenario: str | None, episodes: int, seed
              trust_pickle: bool = False, progress: bool = False) -> tuple[dict, EpisodeTable]:
     """``(summary, table)`` of ``episodes`` episodes of ``policy`` on ``env_id``."""
     from agents.progress import episode_progress
-    from agents.vec_adapter import make_vector
+    from agents.envs import make_vector
 
     at_least(episodes, 1, "--episodes")
     if n_envs is not None:
@@ -330,7 +330,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.vec_adapter import check_env_id
+    from agents.envs import check_env_id
 
     if args.env is None:  # a model knows its env; the expert defaults to the arms
         if is_model_path(args.policy):

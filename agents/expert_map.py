@@ -64,8 +64,8 @@ def expert_map(env_id: str, scenario_name: str, nx: int, ny: int,
     """Outcome grid of the closed-loop expert; see the module docstring."""
     from agents.evaluate import run_episodes
     from agents.progress import episode_progress
-    from agents.residual import residual_env_kwargs
-    from agents.vec_adapter import make_vector
+    from agents.envs import residual_env_kwargs
+    from agents.envs import make_vector
     from findpath_env.scenario import load_scenario
 
     scenario = load_scenario(scenario_name)
@@ -159,7 +159,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.vec_adapter import check_env_id
+    from agents.envs import check_env_id
     from findpath_env.records import atomic_write, atomic_write_bytes, provenance
 
     check_env_id(args.env)

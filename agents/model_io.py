@@ -115,7 +115,7 @@ def env_spaces(env_id: str, env_options: dict[str, Any] | None = None):
     """``(observation_space, action_space)`` of one ``env_id`` env with ``env_options``."""
     import gymnasium as gym
 
-    from agents.vec_adapter import check_env_id
+    from agents.envs import check_env_id
 
     check_env_id(env_id)
     env = gym.make(env_id, **(env_options or {}))

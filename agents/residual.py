@@ -40,23 +40,14 @@ gradient of a random critic and walk away from the expert before the critic know
 from __future__ import annotations
 
 import copy
-import math
 
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 
-#: the env options that put the findpath envs in expert-in-the-loop residual mode
-RESIDUAL_MODE_KWARG = "expert_in_the_loop"
-RESIDUAL_SCALE_KWARG = "residual_scale"
+from agents.envs import RESIDUAL_MODE_KWARG, RESIDUAL_SCALE_KWARG, residual_env_kwargs  # noqa: F401
+
 #: SAC's constant exploration log-std at the start of residual training (std ~0.22)
 SAC_LOG_STD_INIT = -1.5
-
-
-def residual_env_kwargs(scale: float) -> dict:
-    """Env options of the expert-in-the-loop mode with residual scale ``scale`` (> 0)."""
-    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale > 0):
-        raise ValueError(f"residual_scale must be a positive number, got {scale!r}")
-    return {RESIDUAL_MODE_KWARG: True, RESIDUAL_SCALE_KWARG: float(scale)}
 
 
 def _last_linear(module: th.nn.Module) -> th.nn.Linear:

@@ -214,7 +214,7 @@ def env_options(config: dict[str, Any]) -> dict[str, Any]:
     """Keyword arguments of ``gymnasium.make_vec`` for a resolved config: ``env_kwargs``, the
     scenario and the residual mode. Nothing is derived from the agent's hyperparameters (the
     env's reward is the env's own, as under rl-baselines3-zoo with the same file)."""
-    from agents.residual import residual_env_kwargs
+    from agents.envs import residual_env_kwargs
 
     kwargs = dict(config["hyperparams"].get("env_kwargs") or {})
     if config.get("scenario"):
@@ -345,7 +345,7 @@ def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
 # ---------------------------------------------------------------------- training
 def build_config(args: argparse.Namespace) -> dict[str, Any]:
     """The resolved configuration of a fresh run from the command line."""
-    from agents.vec_adapter import check_env_id, check_scenario
+    from agents.envs import check_env_id, check_scenario
 
     algo_class(args.algo)
     check_env_id(args.env)

@@ -25,6 +25,10 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvStepReturn
 
+# re-exported: they lived here; agents.envs holds them now, so commands that need no SB3 (the
+# expert's evaluation, expert-map) do not import torch
+from agents.envs import check_env_id, check_scenario, make_vector  # noqa: F401
+
 
 def split_info(info: dict[str, Any], n: int, rows: np.ndarray | None = None) -> list[dict[str, Any]]:
     """Gymnasium's vector ``info`` (arrays with ``_key`` masks, nested dicts) as ``n`` dicts;
@@ -134,35 +138,3 @@ class GymnasiumVecEnv(VecEnv):
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
-
-
-def check_env_id(env_id: str) -> None:
-    """A ``ValueError`` listing the findpath ids if ``env_id`` is not registered."""
-    import findpath_env  # noqa: F401  (registers the ids)
-
-    if env_id not in gym.registry:
-        known = sorted(k for k in gym.registry if k.startswith("FindPath"))
-        raise ValueError(f"unknown env {env_id!r}; valid ids: {known}")
-
-
-def check_scenario(env_id: str, scenario: str | None) -> None:
-    """A ``ValueError`` naming the problem if ``scenario`` (None: ``"random"``) is not a valid
-    scenario of ``env_id``'s system: checked up front, before a run writes anything."""
-    from gymnasium.envs.registration import load_env_creator
-
-    from findpath_env.random_scenarios import resolve_scenario
-
-    env_class = load_env_creator(gym.spec(env_id).entry_point)
-    system = getattr(env_class, "system_name", None)
-    if system:
-        resolve_scenario(scenario or "random", system)
-
-
-def make_vector(env_id: str, num_envs: int, **env_kwargs) -> gym.vector.VectorEnv:
-    """``gymnasium.make_vec`` through the id's native ``vector_entry_point`` (one batched call
-    for all sub-envs); ids without one (Gymnasium's own) fall back to ``sync``.
-    An unknown id is a ``ValueError`` listing the findpath ids."""
-    check_env_id(env_id)
-    spec = gym.spec(env_id)
-    mode = "vector_entry_point" if spec.vector_entry_point is not None else "sync"
-    return gym.make_vec(env_id, num_envs=int(num_envs), vectorization_mode=mode, **env_kwargs)

@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 import zipfile
+from pathlib import Path
 
 import pytest
 
@@ -132,3 +133,30 @@ def test_benchmark_end_to_end_and_resume(tmp_path, capsys):
         assert again[key] == value, key
     assert main(argv) == 0
     assert "0 to train" in capsys.readouterr().out
+
+
+def test_version_is_the_installed_distributions(capsys):
+    from importlib import metadata
+
+    import findpath_env
+
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out.strip() == f"findpath {findpath_env.__version__}"
+    assert findpath_env.__version__ == metadata.version("findpath")
+
+
+def test_provenance_outside_a_checkout_names_the_package_version(monkeypatch, tmp_path):
+    """An installed package (its directory no checkout's top level) records its version, not
+    'unknown (no git)' nor the commit of whatever repository happens to contain the venv."""
+    import findpath_env
+    from findpath_env import records
+
+    assert records.git_commit() != "unknown (no git)"
+    expected = f"findpath {findpath_env.__version__} (installed package, no checkout)"
+    # a venv inside the checkout: git answers, but for the checkout, not for the package's dir
+    monkeypatch.setattr(records, "_REPO", Path(records.__file__).resolve().parent)
+    assert records.git_commit() == expected
+    monkeypatch.setattr(records, "_REPO", tmp_path)  # no repository at all
+    assert records.git_commit() == expected

@@ -1,0 +1,53 @@
+"""Building the findpath envs for the commands, without importing SB3 or torch: the expert's
+evaluation and ``findpath expert-map`` need neither, and importing them costs seconds on first
+use (:mod:`agents.vec_adapter`, which adapts the envs to SB3, re-exports these).
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+
+#: the env options that put the findpath envs in expert-in-the-loop residual mode
+RESIDUAL_MODE_KWARG = "expert_in_the_loop"
+RESIDUAL_SCALE_KWARG = "residual_scale"
+
+
+def residual_env_kwargs(scale: float) -> dict:
+    """Env options of the expert-in-the-loop mode with residual scale ``scale`` (> 0)."""
+    if not (isinstance(scale, (int, float)) and math.isfinite(scale) and scale > 0):
+        raise ValueError(f"residual_scale must be a positive number, got {scale!r}")
+    return {RESIDUAL_MODE_KWARG: True, RESIDUAL_SCALE_KWARG: float(scale)}
+
+
+def check_env_id(env_id: str) -> None:
+    """A ``ValueError`` listing the findpath ids if ``env_id`` is not registered."""
+    import findpath_env  # noqa: F401  (registers the ids)
+
+    if env_id not in gym.registry:
+        known = sorted(k for k in gym.registry if k.startswith("FindPath"))
+        raise ValueError(f"unknown env {env_id!r}; valid ids: {known}")
+
+
+def check_scenario(env_id: str, scenario: str | None) -> None:
+    """A ``ValueError`` naming the problem if ``scenario`` (None: ``"random"``) is not a valid
+    scenario of ``env_id``'s system: checked up front, before a run writes anything."""
+    from gymnasium.envs.registration import load_env_creator
+
+    from findpath_env.random_scenarios import resolve_scenario
+
+    env_class = load_env_creator(gym.spec(env_id).entry_point)
+    system = getattr(env_class, "system_name", None)
+    if system:
+        resolve_scenario(scenario or "random", system)
+
+
+def make_vector(env_id: str, num_envs: int, **env_kwargs) -> gym.vector.VectorEnv:
+    """``gymnasium.make_vec`` through the id's native ``vector_entry_point`` (one batched call
+    for all sub-envs); ids without one (Gymnasium's own) fall back to ``sync``.
+    An unknown id is a ``ValueError`` listing the findpath ids."""
+    check_env_id(env_id)
+    spec = gym.spec(env_id)
+    mode = "vector_entry_point" if spec.vector_entry_point is not None else "sync"
+    return gym.make_vec(env_id, num_envs=int(num_envs), vectorization_mode=mode, **env_kwargs)
