@@ -78,11 +78,6 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     # torch with its default two threads is erratic on small CPUs; one thread unless told otherwise
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    # one numba thread too: the vector env's parallel kernel launches once per step, and on a
-    # machine whose cores are busy each launch waits for a second thread to be scheduled
-    # (findpath eval --policy expert --episodes 50 with the other core loaded: 37 s with two
-    # threads, 12 s with one); NUMBA_NUM_THREADS=2 uses both cores of an idle machine
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     argv = sys.argv[1:] if argv is None else list(argv)
     command = next((a for a in argv if not a.startswith("-")), None)
     parser = build_parser(command if command in COMMANDS else None)

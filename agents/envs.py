@@ -6,6 +6,7 @@ use (:mod:`agents.vec_adapter`, which adapts the envs to SB3, re-exports these).
 from __future__ import annotations
 
 import math
+import os
 
 import gymnasium as gym
 
@@ -51,3 +52,15 @@ def make_vector(env_id: str, num_envs: int, **env_kwargs) -> gym.vector.VectorEn
     spec = gym.spec(env_id)
     mode = "vector_entry_point" if spec.vector_entry_point is not None else "sync"
     return gym.make_vec(env_id, num_envs=int(num_envs), vectorization_mode=mode, **env_kwargs)
+
+
+def one_numba_thread() -> None:
+    """Run the vector env's parallel kernel on one thread, unless ``NUMBA_NUM_THREADS`` says
+    otherwise. The kernel launches once per step, and on a machine whose cores are busy each
+    launch waits for the second thread to be scheduled: ``findpath eval --policy expert
+    --episodes 50`` with the other core loaded took 37 s with two threads, 12 s with one (the
+    result is the same either way: rows are independent)."""
+    if "NUMBA_NUM_THREADS" not in os.environ:
+        import numba
+
+        numba.set_num_threads(1)

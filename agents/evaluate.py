@@ -269,13 +269,14 @@ def evaluate(policy: str, env_id: str, scenario: str | None, episodes: int, seed
              n_envs: int | None = None, device: str = "cpu", algo: str | None = None,
              trust_pickle: bool = False, progress: bool = False) -> tuple[dict, EpisodeTable]:
     """``(summary, table)`` of ``episodes`` episodes of ``policy`` on ``env_id``."""
+    from agents.envs import make_vector, one_numba_thread
     from agents.progress import episode_progress
-    from agents.envs import make_vector
 
     at_least(episodes, 1, "--episodes")
     if n_envs is not None:
         at_least(n_envs, 1, "--n-envs")
     options, make_act = load_policy(policy, env_id, scenario, device, algo, trust_pickle)
+    one_numba_thread()
     venv = make_vector(env_id, int(n_envs or min(episodes, MAX_ENVS)), **options)
     try:
         act = make_act(venv)

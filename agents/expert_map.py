@@ -65,7 +65,7 @@ def expert_map(env_id: str, scenario_name: str, nx: int, ny: int,
     from agents.evaluate import run_episodes
     from agents.progress import episode_progress
     from agents.envs import residual_env_kwargs
-    from agents.envs import make_vector
+    from agents.envs import make_vector, one_numba_thread
     from findpath_env.scenario import load_scenario
 
     scenario = load_scenario(scenario_name)
@@ -86,6 +86,7 @@ def expert_map(env_id: str, scenario_name: str, nx: int, ny: int,
     start = states[ok]
     if len(start) == 0:
         raise UserError("no admissible initial state on the grid; widen --x-range/--y-range")
+    one_numba_thread()
     venv = make_vector(env_id, len(start), scenario=scenario_name, **residual_env_kwargs(1.0))
     try:
         with episode_progress(len(start), f"expert-map {Path(scenario_name).stem}",

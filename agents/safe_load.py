@@ -194,11 +194,12 @@ def rebuild_setting(key: str, item: dict[str, Any], algo_class: type, spaces: di
     if "Schedule" in kind:
         schedule = _schedule(item)
         return schedule is not None, schedule
-    if kind.endswith("TrainFreq'>") or "ActionNoise" in kind or key == "learning_rate":
-        # not readable; only training uses them: the algorithm's default (callers that train on
-        # pass the run's own values)
-        default = inspect.signature(algo_class.__init__).parameters.get(key)
-        return default is not None, None if default is None else default.default
+    default = inspect.signature(algo_class.__init__).parameters.get(key)
+    if default is not None and default.default is not inspect.Parameter.empty:
+        # an unreadable training setting (a train_freq, action noise, a custom schedule): the
+        # algorithm's default, which acting does not use (callers that train on pass the run's
+        # own values as ``settings``)
+        return True, default.default
     return False, None
 
 

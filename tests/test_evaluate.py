@@ -25,6 +25,17 @@ def test_expert_json_has_the_headline_rates(capsys):
     assert result["liapunov_increase_share"] == 0.0  # closed loop, no saturation: dL/dt <= 0
 
 
+def test_progress_bar_counts_episodes_on_stderr_only(capsys):
+    assert main(["eval", "--policy", "expert", "--env", "FindPath2Point-v0", "--episodes", "3",
+                 "--n-envs", "2", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["episodes"] == 3  # stdout stays one JSON object
+    assert "3/3" in captured.err and "episode" in captured.err
+    assert main(["eval", "--policy", "expert", "--env", "FindPath2Point-v0", "--episodes", "3",
+                 "--json", "--no-progress-bar"]) == 0
+    assert capsys.readouterr().err == ""
+
+
 def test_same_seed_same_result_and_uneven_quotas():
     a, ta = evaluate("expert", "FindPath2Point-v0", None, 7, 11, n_envs=3)
     b, tb = evaluate("expert", "FindPath2Point-v0", None, 7, 11, n_envs=3)
