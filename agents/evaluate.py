@@ -193,7 +193,8 @@ def _load_policy_member(file: str, device: str, trust_pickle: bool):
     if zipfile.is_zipfile(file):
         with zipfile.ZipFile(file) as zf:
             if POLICY_MEMBER in zf.namelist():
-                return load_policy_file(io.BytesIO(zf.read(POLICY_MEMBER)), device, trust_pickle)
+                return load_policy_file(io.BytesIO(zf.read(POLICY_MEMBER)), device, trust_pickle,
+                                        name=f"{file}:{POLICY_MEMBER}")
     return load_policy_file(file, device, trust_pickle)
 
 

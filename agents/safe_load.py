@@ -287,11 +287,13 @@ def _policy_file_globals() -> list:
     return classes + [(_dummy_schedule_getattr, "builtins.getattr")]
 
 
-def load_policy_file(path: str | Path, device: str = "cpu", trust_pickle: bool = False):
-    """An SB3 policy saved with ``policy.save(path)``, read weights-only (allow-listed classes)."""
+def load_policy_file(path: str | Path | io.BytesIO, device: str = "cpu",
+                     trust_pickle: bool = False, name: str | None = None):
+    """An SB3 policy saved with ``policy.save(path)`` (a path or its bytes), read weights-only
+    (allow-listed classes); ``name`` is what messages call it (default: ``path``)."""
     import torch as th
-    from stable_baselines3.common.policies import BasePolicy
 
+    path_name = name or str(path)
     try:
         if trust_pickle:
             saved = th.load(path, map_location=device, weights_only=False)
@@ -302,19 +304,18 @@ def load_policy_file(path: str | Path, device: str = "cpu", trust_pickle: bool =
         found = re.search(r"Unsupported global: GLOBAL ([\w.]+)|but got <class '([\w.]+)'>",
                           str(exc))
         what = (found.group(1) or found.group(2)) if found else "globals outside the allow-list"
-        raise _refuse(path, f"a policy file naming {what!r}") from None
+        raise _refuse(path_name, f"a policy file naming {what!r}") from None
     except (RuntimeError, OSError, EOFError, zipfile.BadZipFile) as exc:
-        raise UserError(f"policy file {str(path)!r} cannot be read: {exc}".splitlines()[0]) from None
+        raise UserError(f"policy file {path_name!r} cannot be read: {exc}".splitlines()[0]) from None
     if not (isinstance(saved, dict) and {"data", "state_dict"} <= set(saved)):
-        raise UserError(f"{str(path)!r} is not a policy saved with SB3's policy.save()")
+        raise UserError(f"{path_name!r} is not a policy saved with SB3's policy.save()")
     data = saved["data"]
     cls = _policy_class_for(data)
     try:
         policy = cls(**data)
         policy.load_state_dict(saved["state_dict"])
     except (TypeError, RuntimeError, ValueError) as exc:
-        raise UserError(f"policy file {str(path)!r} cannot be loaded: {exc}".splitlines()[0]) from None
-    assert isinstance(policy, BasePolicy)
+        raise UserError(f"policy file {path_name!r} cannot be loaded: {exc}".splitlines()[0]) from None
     return policy.to(device)
 
 
