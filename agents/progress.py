@@ -17,6 +17,8 @@ import sys
 from typing import Callable, Iterator
 
 FIRST_USE_NOTE = " (starting: a first run compiles the kernels)"
+#: seconds before the bar appears
+SHOW_AFTER = 0.5
 
 
 @contextlib.contextmanager
@@ -29,8 +31,10 @@ def episode_progress(total: int, description: str, enabled: bool = True
         return
     from tqdm import tqdm
 
+    # shown after SHOW_AFTER seconds only: a run that fails on bad input at once prints its
+    # one-line error and no bar
     with tqdm(total=int(total), desc=description + FIRST_USE_NOTE, unit="episode",
-              file=sys.stderr, dynamic_ncols=True, leave=False) as bar:
+              file=sys.stderr, dynamic_ncols=True, leave=False, delay=SHOW_AFTER) as bar:
         def advance(n: int) -> None:
             if n:
                 if bar.n == 0:

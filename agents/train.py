@@ -383,8 +383,10 @@ def one_thread() -> None:
     numba.set_num_threads(1)
 
 
-def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar: bool = True):
-    """Train (or continue) the run ``config`` into ``out``; returns the model."""
+def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar: bool = True,
+          trust_pickle: bool = False):
+    """Train (or continue) the run ``config`` into ``out``; returns the model. ``trust_pickle``
+    lets a resume read a checkpoint of an older findpath, which kept pickles."""
     from stable_baselines3.common.vec_env import VecNormalize
 
     from agents.residual import zero_init_actor
@@ -397,17 +399,23 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
     pointer = out / "checkpoint.json"
     if resume:  # weights, JSON and arrays only: nothing in the run folder is un-pickled
         entry = json.loads(pointer.read_text())
-        for key in ("vecnormalize", "replay_buffer"):
-            if key in entry and not entry[key].endswith(".npz"):
-                raise UserError(f"cannot resume {str(out)!r}: its checkpoint keeps the {key} as a "
-                                "pickle (a run of an older findpath); start the run again")
+        pickled = [k for k in ("vecnormalize", "replay_buffer")
+                   if k in entry and not entry[k].endswith(".npz")]
+        if pickled and not trust_pickle:
+            raise UserError(f"cannot resume {str(out)!r}: its checkpoint keeps the "
+                            f"{' and '.join(pickled)} as pickles (a run of an older findpath); "
+                            "pass --trust-pickle if the run is your own, or start it again")
         if "vecnormalize" in entry:
-            env = load_vecnormalize(out / entry["vecnormalize"], env.venv)
+            env = VecNormalize.load(str(out / entry["vecnormalize"]), env.venv) \
+                if "vecnormalize" in pickled else load_vecnormalize(out / entry["vecnormalize"], env.venv)
         # the training settings the model's JSON cannot carry come from the run's own config
         settings = algo_kwargs(algo, block, env.action_space.shape[0])
         model, _ = load_model(out / entry["model"], device=config["device"], env=env,
-                              settings=settings, tensorboard_log=str(out / "tb"))
-        if "replay_buffer" in entry:
+                              settings=settings, trust_pickle=trust_pickle,
+                              tensorboard_log=str(out / "tb"))
+        if "replay_buffer" in pickled:
+            model.load_replay_buffer(str(out / entry["replay_buffer"]))
+        elif "replay_buffer" in entry:
             load_replay_buffer(model.replay_buffer, out / entry["replay_buffer"])
     else:
         kwargs = algo_kwargs(algo, block, env.action_space.shape[0])
@@ -474,6 +482,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resume", action="store_true",
                         help="continue the run in --out from its last checkpoint (-n extends it)")
     parser.add_argument("--no-progress-bar", action="store_true")
+    parser.add_argument("--trust-pickle", action="store_true",
+                        help="--resume: allow a checkpoint of an older findpath, which kept "
+                             "pickles (runs code from them: only for your own runs)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -493,6 +504,7 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"{str(out)!r} already holds a run; use --resume or another --out")
         out = output_dir(out)
         write_config(config, out)
-    model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar)
+    model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar,
+                  trust_pickle=args.trust_pickle)
     print(f"trained {config['algo']} on {config['env']} for {model.num_timesteps} steps -> {out}")
     return 0

@@ -25,7 +25,10 @@ def test_expert_json_has_the_headline_rates(capsys):
     assert result["liapunov_increase_share"] == 0.0  # closed loop, no saturation: dL/dt <= 0
 
 
-def test_progress_bar_counts_episodes_on_stderr_only(capsys):
+def test_progress_bar_counts_episodes_on_stderr_only(capsys, monkeypatch):
+    import agents.progress
+
+    monkeypatch.setattr(agents.progress, "SHOW_AFTER", 0.0)  # this run may be faster than that
     assert main(["eval", "--policy", "expert", "--env", "FindPath2Point-v0", "--episodes", "3",
                  "--n-envs", "2", "--json"]) == 0
     captured = capsys.readouterr()
