@@ -191,3 +191,22 @@ def test_checkpoint_state_is_arrays_not_pickles(tmp_path):
     np.testing.assert_array_equal(other.next_observations, buf.next_observations)
     with np.load(tmp_path / "rb.npz", allow_pickle=False) as data:
         assert set(data) >= {"observations", "actions", "rewards", "pos"}
+
+
+def test_rebuilt_model_equals_sb3s_own_load(point_model):
+    """What the JSON rebuilds is what SB3's un-pickling gives: weights, settings, actions."""
+    from stable_baselines3 import PPO
+
+    from agents.model_io import load_model
+
+    ours, _ = load_model(point_model)
+    theirs = PPO.load(point_model)
+    for a, b in zip(ours.policy.state_dict().values(), theirs.policy.state_dict().values()):
+        assert th.equal(a, b)
+    for key in ("gamma", "n_steps", "batch_size", "n_epochs", "gae_lambda", "ent_coef"):
+        assert getattr(ours, key) == getattr(theirs, key), key
+    assert ours.clip_range(0.5) == theirs.clip_range(0.5) and ours.lr_schedule(0.5) == theirs.lr_schedule(0.5)
+    assert type(ours.policy) is type(theirs.policy)
+    obs = np.random.default_rng(0).normal(size=(16, ours.observation_space.shape[0])).astype(np.float32)
+    np.testing.assert_array_equal(ours.predict(obs, deterministic=True)[0],
+                                  theirs.predict(obs, deterministic=True)[0])
