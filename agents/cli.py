@@ -56,23 +56,32 @@ def _available() -> dict[str, tuple[str, str]]:
     return {name: entry for name, entry in COMMANDS.items() if importlib.util.find_spec(entry[0])}
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``findpath`` parser. With ``command``, only that subcommand's module is imported to
+    add its arguments (the others still appear in the help): each module imports what its
+    command needs (matplotlib, SB3, torch), and a command should not pay for the others'."""
     parser = argparse.ArgumentParser(
         prog="findpath",
         description="Liapunov findpath benchmark: reproduce the paper, train, evaluate and "
                     "benchmark agents against the Liapunov expert.")
+    from findpath_env._version import __version__
+
+    parser.add_argument("--version", action="version", version=f"findpath {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (module, help_) in _available().items():
         p = sub.add_parser(name, help=help_, description=help_)
         p.set_defaults(_module=module)
-        importlib.import_module(module).add_arguments(p)
+        if command is None or command == name:
+            importlib.import_module(module).add_arguments(p)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     # torch with its default two threads is erratic on small CPUs; one thread unless told otherwise
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(command if command in COMMANDS else None)
     args = parser.parse_args(argv)
     try:
         return int(importlib.import_module(args._module).run(args) or 0)

@@ -14,9 +14,15 @@ FindPath2Point-v0: &point
   ent_coef: 0.0
   normalize: "dict(norm_obs=True, norm_reward=True)"
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0)"
-  residual:
+FindPath2Arm-v0:
+  <<: *point
+# `findpath train --residual`: these keys override the env's block above. rl-baselines3-zoo
+# reads only the block named by its --env (ExperimentManager.read_hyperparameters), so it never
+# sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
+residual:
+  FindPath2Point-v0: &residual
     residual_scale: 0.3
     critic_warmup: 8192
     policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0)"
-FindPath2Arm-v0:
-  <<: *point
+  FindPath2Arm-v0:
+    <<: *residual

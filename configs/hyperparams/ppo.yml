@@ -1,5 +1,6 @@
-# PPO on the findpath envs (rl-baselines3-zoo layout: one block per env id; a `residual:` block
-# overrides keys under `findpath train --residual`). Sized for a 2-core CPU with one torch thread:
+# PPO on the findpath envs (rl-baselines3-zoo layout: one block per env id; the top-level
+# `residual:` block overrides keys under `findpath train --residual`). Sized for a 2-core CPU with
+# one torch thread:
 # [64, 64] networks, 8 sub-envs of the native vector env, 2048-step rollouts (256 per sub-env),
 # 5 epochs of 256-sample minibatches. One env step is one decision (frame_skip RK4 steps: 134
 # decisions per point episode, 600 per arm episode), so gamma 0.99 (points) / 0.995 (arms) spans
@@ -19,10 +20,16 @@ FindPath2Point-v0: &point
   ent_coef: 0.0
   normalize: "dict(norm_obs=True, norm_reward=True)"
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0)"
-  residual:
-    residual_scale: 0.3       # action = expert + 0.3 * bound * residual (then clipped)
-    critic_warmup: 8192       # value function only for the first 4 rollouts
-    policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0)"   # exploration std 0.14 of 0.3 B
 FindPath2Arm-v0:
   <<: *point
   gamma: 0.995
+# `findpath train --residual`: these keys override the env's block above. rl-baselines3-zoo
+# reads only the block named by its --env (ExperimentManager.read_hyperparameters), so it never
+# sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
+residual:
+  FindPath2Point-v0: &residual
+    residual_scale: 0.3       # action = expert + 0.3 * bound * residual (then clipped)
+    critic_warmup: 8192       # value function only for the first 4 rollouts
+    policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0)"   # exploration std 0.14 of 0.3 B
+  FindPath2Arm-v0:
+    <<: *residual

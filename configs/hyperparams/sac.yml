@@ -21,9 +21,15 @@ FindPath2Point-v0: &point
   tau: 0.01
   normalize: "dict(norm_obs=True, norm_reward=False)"
   policy_kwargs: "dict(net_arch=[64, 64])"
-  residual:
+FindPath2Arm-v0:
+  <<: *point
+# `findpath train --residual`: these keys override the env's block above. rl-baselines3-zoo
+# reads only the block named by its --env (ExperimentManager.read_hyperparameters), so it never
+# sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
+residual:
+  FindPath2Point-v0: &residual
     residual_scale: 0.3
     learning_starts: 0        # no uniform-random warm-up: start at the expert (+ actor noise)
     critic_warmup: 5000       # critic only for the first 5000 steps
-FindPath2Arm-v0:
-  <<: *point
+  FindPath2Arm-v0:
+    <<: *residual

@@ -21,10 +21,16 @@ FindPath2Point-v0: &point
   noise_std: 0.1
   normalize: "dict(norm_obs=True, norm_reward=False)"
   policy_kwargs: "dict(net_arch=[64, 64])"
-  residual:
+FindPath2Arm-v0:
+  <<: *point
+# `findpath train --residual`: these keys override the env's block above. rl-baselines3-zoo
+# reads only the block named by its --env (ExperimentManager.read_hyperparameters), so it never
+# sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
+residual:
+  FindPath2Point-v0: &residual
     residual_scale: 0.3
     learning_starts: 0
     critic_warmup: 5000
     noise_std: 0.05
-FindPath2Arm-v0:
-  <<: *point
+  FindPath2Arm-v0:
+    <<: *residual
