@@ -1,42 +1,51 @@
 """``findpath benchmark``: train every baseline, evaluate it on held-out episodes, write the table.
 
-    findpath benchmark --timesteps 30000 --seeds 3 --eval-episodes 500 --jobs 2
+    findpath benchmark --timesteps 30000 --seeds 3 --eval-episodes 500
+    findpath benchmark --tiers random,random-hard --address auto      # on a running Ray cluster
 
 Policies: ``ppo``, ``sac``, ``td3`` from scratch and ``residual-ppo``, ``residual-sac``,
-``residual-td3`` on the expert, on each env (random scenarios), ``--seeds`` seeds each. Steps:
+``residual-td3`` on the expert, on each env and tier (the env's ``scenario``, default
+``random``), ``--seeds`` seeds each. Steps:
 
-1. **train** each run with ``findpath train`` in a subprocess (``--jobs`` at a time, one torch
-   thread each) into ``<runs>/<policy>/<env>/seed<k>/``; a run with ``final_model.zip`` is
-   finished and skipped, one with a checkpoint is resumed: an interrupted sweep resumes;
+1. **train** each (policy, env, tier, seed) as one Ray Tune trial (:func:`benchmark_trial`, one
+   CPU, one thread, :mod:`agents.sweep`): ``findpath train``'s :func:`agents.train.train` in a
+   scratch directory, each SB3 checkpoint reported to Tune as the trial's checkpoint, the
+   EvalCallback's success rate as its intermediate result; then the held-out evaluation of its
+   ``best_model.zip``. The Tune experiment lives in ``<runs-dir>/tune``: rerunning the same
+   command resumes it (``Tuner.restore``), finished trials kept, interrupted ones restarted
+   from their last checkpoint. Each trial's final checkpoint (models, EvalCallback log,
+   TensorBoard log, held-out table) is copied to ``<runs-dir>/<policy>/<env>/<tier>/seed<k>/``;
 2. **evaluate** each run's ``best_model.zip`` (chosen by the EvalCallback on its own seeds) on
    ``--eval-episodes`` held-out episodes: reset seeds from :data:`HELDOUT_SEED`, disjoint from
    training seeds (``seed + i``, i < n_envs) and EvalCallback seeds (``1e6 + seed + i``); the same
    episodes for every policy, and for the expert's rows (closed loop, and zero-order hold);
 3. **report**: ``benchmark.json`` (a list of rows, pooled over seeds, with 95 % bootstrap CIs
-   and per-seed success rates), ``benchmark.md`` (table, budgets, wall times) and
-   ``learning_curves_<env>.png`` (EvalCallback success rate vs steps, mean over seeds with a
-   bootstrap CI across seeds); each policy/env's model with the best EvalCallback reward is copied
-   to ``models/<policy>_<env>.zip``; the row's ``model_metrics`` are that model's own held-out
-   metrics, which ``findpath eval --policy models/<x>.zip --episodes E --seed HELDOUT_SEED``
-   reproduces exactly.
+   and per-seed success rates, and every trial's final Tune result), ``benchmark.md`` (table,
+   budgets, wall times) and ``learning_curves_<env>[_<tier>].png`` (EvalCallback success rate vs
+   steps, mean over seeds with a bootstrap CI across seeds); each policy/env/tier's model with the
+   best EvalCallback reward is copied to ``models/<policy>_<env>[_<tier>].zip``; the row's
+   ``model_metrics`` are that model's own held-out metrics, which
+   ``findpath eval --policy models/<x>.zip --episodes E --seed HELDOUT_SEED`` reproduces exactly.
 
-Nothing is tuned on the held-out episodes: hyperparameters live in ``configs/hyperparams``.
+Nothing is tuned on the held-out episodes: hyperparameters live in ``configs/hyperparams``
+(``findpath tune`` searches them on the EvalCallback's episodes).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
+import re
 import shlex
 import shutil
-import subprocess
 import sys
+import tempfile
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -44,6 +53,8 @@ from agents.cli import UserError, at_least, output_dir
 
 POLICIES = ("ppo", "sac", "td3", "residual-ppo", "residual-sac", "residual-td3")
 ENVS = ("FindPath2Point-v0", "FindPath2Arm-v0")
+#: the tier every env has: its packaged random scenario distribution
+DEFAULT_TIER = "random"
 #: first reset seed of the held-out episodes (sub-env i of the evaluation gets HELDOUT_SEED + i)
 HELDOUT_SEED = 2_000_000
 #: the committed model's own held-out metrics in each row (what ``findpath eval`` reproduces)
@@ -53,12 +64,16 @@ MODEL_METRICS = ("success_rate", "collision_rate", "violation_rate", "trap_rate"
 ROW_METRICS = ("success_rate", "collision_rate", "violation_rate", "trap_rate", "timeout_rate",
                "time_to_target", "path_ratio", "min_clearance", "control_effort",
                "liapunov_increase_share", "return")
-
-
+#: a finished trial's record in its final checkpoint (re-reported as it is if restored)
+DONE_NAME = "done.json"
+#: the file of a gathered run naming the Tune checkpoint it was copied from
+SOURCE_NAME = "tune_checkpoint.txt"
 @dataclass(frozen=True)
 class Run:
+    """One trial of the sweep: a policy trained on an env's tier with one seed."""
     policy: str
     env: str
+    tier: str
     seed: int
 
     @property
@@ -70,7 +85,18 @@ class Run:
         return self.policy.startswith("residual-")
 
     def dir(self, runs: Path) -> Path:
-        return runs / self.policy / self.env / f"seed{self.seed}"
+        return runs / self.policy / self.env / tier_slug(self.tier) / f"seed{self.seed}"
+
+
+def tier_slug(tier: str) -> str:
+    """``tier`` as one path component (a scenario YAML path keeps its file name's stem)."""
+    name = Path(tier).stem if tier.endswith((".yaml", ".yml")) else tier
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name)
+
+
+def _suffix(env: str, tier: str) -> str:
+    """``<env>`` for the default tier, ``<env>_<tier>`` otherwise (file names of models, plots)."""
+    return env if tier == DEFAULT_TIER else f"{env}_{tier_slug(tier)}"
 
 
 def _split(value: str, allowed: tuple[str, ...], what: str) -> list[str]:
@@ -81,65 +107,197 @@ def _split(value: str, allowed: tuple[str, ...], what: str) -> list[str]:
     return items
 
 
-# ---------------------------------------------------------------------- training
-def train_command(run: Run, out: Path, args: argparse.Namespace) -> list[str]:
-    """The ``findpath train`` command line of one run (fresh or resumed)."""
-    cmd = [sys.executable, "-c", "import sys; from agents.cli import main; sys.exit(main(sys.argv[1:]))",
-           "train", "--out", str(out), "--no-progress-bar"]
-    if (out / "checkpoint.json").exists():
-        return cmd + ["--resume"]
-    cmd += ["--algo", run.algo, "--env", run.env, "--seed", str(run.seed),
-            "--eval-freq", str(args.eval_freq), "--eval-episodes", str(args.callback_episodes),
-            "--save-freq", str(args.save_freq)]
-    if args.timesteps:
-        cmd += ["-n", str(args.timesteps)]
-    if run.residual:
-        cmd.append("--residual")
-    if args.conf_file:
-        cmd += ["--conf-file", args.conf_file]
-    return cmd
+# ---------------------------------------------------------------------- one trial
+def heldout_name(episodes: int, seed: int) -> str:
+    return f"heldout_{episodes}_{seed}.npz"
 
 
-def _train_one(run: Run, runs: Path, args: argparse.Namespace) -> tuple[Run, int]:
-    out = run.dir(runs)
-    if (out / "final_model.zip").exists():
-        return run, 0
-    if out.exists() and not (out / "checkpoint.json").exists():
-        shutil.rmtree(out)  # started but never checkpointed: start again
-    out.parent.mkdir(parents=True, exist_ok=True)
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    log = out.parent / f"seed{run.seed}.log"
-    with open(log, "a") as fh:
-        proc = subprocess.run(train_command(run, out, args), stdout=fh, stderr=subprocess.STDOUT,
-                              env=env, cwd=os.getcwd())
-    return run, proc.returncode
+def train_namespace(**values: Any) -> argparse.Namespace:
+    """``findpath train``'s arguments: its parser's defaults, then ``values``."""
+    from agents import train
+
+    parser = argparse.ArgumentParser()
+    train.add_arguments(parser)
+    args = parser.parse_args([])
+    for key, value in values.items():
+        if not hasattr(args, key):
+            raise KeyError(f"findpath train has no argument {key!r}")
+        setattr(args, key, value)
+    return args
 
 
-def train_all(runs_list: list[Run], runs: Path, args: argparse.Namespace) -> None:
-    todo = [r for r in runs_list if not (r.dir(runs) / "final_model.zip").exists()]
-    print(f"benchmark: {len(runs_list) - len(todo)} runs finished, {len(todo)} to train")
-    failed = []
-    with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
-        for run, code in pool.map(lambda r: _train_one(r, runs, args), todo):
-            log = run.dir(runs).parent / f"seed{run.seed}.log"
-            status = "done" if code == 0 else f"FAILED (exit {code}, see {log})"
-            print(f"  train {run.policy:13s} {run.env:18s} seed {run.seed}: {status}", flush=True)
-            if code != 0:
-                failed.append(f"{run.policy}/{run.env}/seed{run.seed}")
-    if failed:
-        raise UserError(f"{len(failed)} training run(s) failed ({', '.join(failed)}); "
-                        "fix and rerun: finished runs are kept")
+def run_trial(spec: dict[str, Any], run_dir: Path,
+              on_checkpoint: Callable[[int], None] | None = None,
+              on_evaluation: Callable[[int, float, float], None] | None = None) -> dict[str, Any]:
+    """Train (or continue from ``run_dir``'s checkpoint) the run ``spec`` describes (keys
+    ``policy env tier seed timesteps eval_freq callback_episodes save_freq conf_file
+    eval_episodes``) into ``run_dir``, then evaluate its best model on the held-out episodes.
+    The held-out summary. What a Tune trial runs; the same without Ray gives the same numbers."""
+    from agents.train import build_config, read_config, train, write_config
+
+    run = Run(spec["policy"], spec["env"], spec["tier"], int(spec["seed"]))
+    if not (run_dir / "final_model.zip").exists():
+        resume = (run_dir / "checkpoint.json").exists()
+        if resume:
+            config = read_config(run_dir)
+        else:
+            config = build_config(train_namespace(
+                algo=run.algo, env=run.env, scenario=run.tier, seed=run.seed,
+                timesteps=spec["timesteps"] or None, residual=run.residual,
+                conf_file=spec["conf_file"], eval_freq=spec["eval_freq"],
+                eval_episodes=spec["callback_episodes"], save_freq=spec["save_freq"],
+                no_progress_bar=True))
+            config["command"] = (f"findpath benchmark trial {run.policy} {run.env} "
+                                 f"{run.tier} seed {run.seed}")
+            write_config(config, run_dir)
+        train(config, run_dir, resume=resume, progress_bar=False, on_checkpoint=on_checkpoint,
+              on_evaluation=on_evaluation)
+    summary, _ = _evaluated(run_dir, str(run_dir / "best_model.zip"), run.env, run.tier,
+                            spec["eval_episodes"], HELDOUT_SEED)
+    return summary
+
+
+def _drop_resume_state(run_dir: Path) -> None:
+    """A finished run needs no resume state (model, replay buffer): keep the final checkpoint small."""
+    shutil.rmtree(run_dir / "checkpoints", ignore_errors=True)
+    (run_dir / "checkpoint.json").unlink(missing_ok=True)
+
+
+def benchmark_trial(spec: dict[str, Any]) -> None:
+    """Ray Tune function trainable: one (policy, env, tier, seed) of the sweep.
+
+    Runs in a scratch directory restored from the trial's last Tune checkpoint (if any):
+    reports ``timesteps``, ``success_rate`` and ``mean_reward`` after each EvalCallback
+    evaluation, the SB3 checkpoint as the Tune checkpoint after each save, and finally the
+    held-out metrics (``heldout_<metric>``) with ``finished = 1`` and the whole run directory."""
+    from ray import tune
+
+    from agents.sweep import limit_threads
+    from findpath_env.records import atomic_write
+
+    limit_threads()
+    with tempfile.TemporaryDirectory(prefix="findpath-trial-") as scratch:
+        run_dir = Path(scratch) / "run"
+        restored = tune.get_checkpoint()
+        if restored is not None:
+            restored.to_directory(str(run_dir))
+        run_dir.mkdir(exist_ok=True)
+        done = run_dir / DONE_NAME
+        if done.exists():  # restored from its final checkpoint: already finished, nothing to run
+            tune.report(json.loads(done.read_text()),
+                        checkpoint=tune.Checkpoint.from_directory(str(run_dir)))
+            return
+        pointer = run_dir / "checkpoint.json"
+        resumed_from = json.loads(pointer.read_text())["timesteps"] if pointer.exists() else 0
+        latest: dict[str, Any] = {"timesteps": resumed_from, "success_rate": math.nan,
+                                  "mean_reward": math.nan, "finished": 0}
+
+        def on_evaluation(timesteps: int, success_rate: float, mean_reward: float) -> None:
+            latest.update(timesteps=timesteps, success_rate=success_rate, mean_reward=mean_reward)
+            tune.report(dict(latest))
+
+        def on_checkpoint(timesteps: int) -> None:
+            latest["timesteps"] = timesteps
+            tune.report(dict(latest), checkpoint=tune.Checkpoint.from_directory(str(run_dir)))
+
+        summary = run_trial(spec, run_dir, on_checkpoint, on_evaluation)
+        _drop_resume_state(run_dir)
+        final = {**latest, **{f"heldout_{m}": summary[m] for m in MODEL_METRICS},
+                 "finished": 1, "finished_at": time.time(),
+                 "resumed_from_timesteps": resumed_from}
+        atomic_write(done, json.dumps(final))
+        tune.report(final, checkpoint=tune.Checkpoint.from_directory(str(run_dir)))
+
+
+def trial_dirname(trial) -> str:
+    """Tune trial directory name: ``<policy>_<env>_<tier>_seed<k>_<trial id>``."""
+    c = trial.config
+    return f"{c['policy']}_{c['env']}_{tier_slug(c['tier'])}_seed{c['seed']}_{trial.trial_id}"
+
+
+# ---------------------------------------------------------------------- the sweep
+def sweep_spec(args: argparse.Namespace) -> dict[str, Any]:
+    """What identifies a sweep (its marker): changing any of it needs another ``--runs-dir``.
+    ``--eval-episodes`` is not in it: a changed count is evaluated afresh by the driver."""
+    return {"policies": args.algos, "envs": args.envs, "tiers": args.tiers, "seeds": args.seeds,
+            "timesteps": args.timesteps, "eval_freq": args.eval_freq,
+            "callback_episodes": args.callback_episodes, "save_freq": args.save_freq,
+            "conf_file": args.conf_file}
+
+
+def run_sweep(args: argparse.Namespace, runs: Path, resuming: bool) -> list[Any]:
+    """All trials through Ray Tune (fresh or resumed); the finished trials' ``Result``s.
+    A :class:`UserError` listing the trials that failed or were interrupted."""
+    from ray import tune
+
+    from agents.sweep import fit_or_restore, progress_reporter
+
+    trainable = tune.with_resources(benchmark_trial, {"cpu": 1})
+    settings = {"timesteps": args.timesteps, "eval_freq": args.eval_freq,
+                "callback_episodes": args.callback_episodes, "save_freq": args.save_freq,
+                "conf_file": args.conf_file, "eval_episodes": args.eval_episodes}
+
+    def make_tuner():
+        space = {"policy": tune.grid_search(args.algos), "env": tune.grid_search(args.envs),
+                 "tier": tune.grid_search(args.tiers),
+                 "seed": tune.grid_search(list(range(args.seeds))), **settings}
+        return tune.Tuner(
+            trainable, param_space=space,
+            tune_config=tune.TuneConfig(max_concurrent_trials=args.jobs, reuse_actors=True,
+                                        trial_dirname_creator=trial_dirname),
+            run_config=tune.RunConfig(
+                name="tune", storage_path=str(runs.resolve()), verbose=1,
+                checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
+                failure_config=tune.FailureConfig(max_failures=1),
+                progress_reporter=progress_reporter(
+                    ["policy", "env", "tier", "seed"],
+                    {"timesteps": "steps", "success_rate": "eval success",
+                     "heldout_success_rate": "held-out success"})))
+
+    results = fit_or_restore(runs / "tune", resuming, trainable, make_tuner)
+    unfinished = [r for r in results if r.error is not None or not (r.metrics or {}).get("finished")]
+    if unfinished:
+        names = ", ".join(Path(r.path).name for r in unfinished[:5])
+        raise UserError(f"{len(unfinished)} of {len(results)} trial(s) did not finish ({names}"
+                        f"{', ...' if len(unfinished) > 5 else ''}; errors in their error.txt "
+                        f"under {runs / 'tune'}); rerun the same command to resume them")
+    return list(results)
+
+
+def gather(results: list[Any], runs: Path) -> list[dict[str, Any]]:
+    """Copy each trial's final checkpoint to its run directory (once) and return the trials'
+    records for ``benchmark.json``: the run, the Tune trial directory and final result."""
+    from findpath_env.records import atomic_write
+
+    records = []
+    for result in results:
+        c = result.config
+        run = Run(c["policy"], c["env"], c["tier"], int(c["seed"]))
+        dest = run.dir(runs)
+        source = str(result.checkpoint.path)
+        if not (dest / SOURCE_NAME).exists() or (dest / SOURCE_NAME).read_text() != source:
+            staging = dest.with_name(f".{dest.name}.tmp")
+            shutil.rmtree(staging, ignore_errors=True)
+            result.checkpoint.to_directory(str(staging))
+            atomic_write(staging / SOURCE_NAME, source)
+            shutil.rmtree(dest, ignore_errors=True)
+            os.replace(staging, dest)
+        metrics = {k: v for k, v in result.metrics.items() if k != "config"}
+        records.append({"policy": run.policy, "env": run.env, "tier": run.tier, "seed": run.seed,
+                        "run_dir": str(dest), "tune_trial_dir": str(result.path),
+                        "result": metrics})
+    return records
 
 
 # ---------------------------------------------------------------------- evaluation
-def _evaluated(path: Path, policy: str, env: str, episodes: int, seed: int):
-    """``(summary, table)`` of a cached held-out evaluation, recomputed when missing/stale."""
+def _evaluated(path: Path, policy: str, env: str, tier: str, episodes: int, seed: int):
+    """``(summary, table)`` of a held-out evaluation cached in ``path``, computed if missing."""
     from agents.evaluate import evaluate, load_table, save_table
 
-    cache = path / f"heldout_{episodes}_{seed}.npz"
+    cache = path / heldout_name(episodes, seed)
     if cache.exists():
         return load_table(cache)
-    summary, table = evaluate(policy, env, None, episodes, seed)
+    summary, table = evaluate(policy, env, tier, episodes, seed)
     save_table(cache, summary, table)
     return summary, table
 
@@ -179,8 +337,9 @@ def _best_dir(run_dirs: list[Path]) -> Path:
     return max(run_dirs, key=best)
 
 
-def _row(policy: str, env: str, summary: dict, seeds: list[int], extra: dict[str, Any]) -> dict:
-    row: dict[str, Any] = {"policy": policy, "env": env, "seeds": seeds,
+def _row(policy: str, env: str, tier: str, summary: dict, seeds: list[int],
+         extra: dict[str, Any]) -> dict:
+    row: dict[str, Any] = {"policy": policy, "env": env, "tier": tier, "seeds": seeds,
                            "episodes": summary["episodes"]}
     for m in ROW_METRICS:
         row[m], row[f"{m}_ci"] = summary[m], summary[f"{m}_ci"]
@@ -195,32 +354,42 @@ def report_rows(runs_list: list[Run], runs: Path, out: Path, args) -> tuple[list
 
     rows, curves = [], {}
     for env in args.envs:
-        for expert in ("expert", "expert-zoh"):
-            summary, _ = _evaluated(runs / expert / env, expert, env, args.eval_episodes, HELDOUT_SEED)
-            rows.append(_row(expert, env, summary, [], {"model": None}))
-        for policy in args.algos:
-            group = [r for r in runs_list if r.policy == policy and r.env == env]
-            dirs = [r.dir(runs) for r in group]
-            evaluated = [_evaluated(d, str(d / "best_model.zip"), env, args.eval_episodes,
-                                    HELDOUT_SEED) for d in dirs]
-            pooled = summarize(EpisodeTable.concatenate([t for _, t in evaluated]), seed=0)
-            best = _best_dir(dirs)
-            best_summary = evaluated[dirs.index(best)][0]
-            model = out / "models" / f"{policy}_{env}.zip"
-            shutil.copyfile(best / "best_model.zip", model.with_suffix(".tmp"))
-            os.replace(model.with_suffix(".tmp"), model)
-            wall = [json.loads((d / "wall_time.json").read_text())["seconds"]
-                    if (d / "wall_time.json").exists() else None for d in dirs]
-            cfg = _read_yaml(dirs[0] / "config.yml")
-            rows.append(_row(policy, env, pooled, [r.seed for r in group], {
-                "success_rate_per_seed": [s["success_rate"] for s, _ in evaluated],
-                "model": str(model), "model_seed": group[dirs.index(best)].seed,
-                "model_metrics": {m: best_summary[m] for m in MODEL_METRICS},
-                "timesteps": cfg.get("n_timesteps"), "n_envs": cfg.get("n_envs"),
-                "train_wall_time_s": wall,
-            }))
-            curves[(policy, env)] = _curve(dirs)
+        for tier in args.tiers:
+            for expert in ("expert", "expert-zoh"):
+                summary, _ = _evaluated(runs / expert / env / tier_slug(tier), expert, env, tier,
+                                        args.eval_episodes, HELDOUT_SEED)
+                rows.append(_row(expert, env, tier, summary, [], {"model": None}))
+            for policy in args.algos:
+                group = [r for r in runs_list if (r.policy, r.env, r.tier) == (policy, env, tier)]
+                rows.append(_policy_row(group, runs, out, args.eval_episodes))
+                curves[(policy, env, tier)] = _curve([r.dir(runs) for r in group])
     return rows, curves
+
+
+def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int) -> dict:
+    """The row of one policy on one env and tier: held-out metrics pooled over its seeds."""
+    from agents.metrics import EpisodeTable, summarize
+
+    first = group[0]
+    dirs = [r.dir(runs) for r in group]
+    evaluated = [_evaluated(d, str(d / "best_model.zip"), first.env, first.tier, episodes,
+                            HELDOUT_SEED) for d in dirs]
+    pooled = summarize(EpisodeTable.concatenate([t for _, t in evaluated]), seed=0)
+    best = _best_dir(dirs)
+    best_summary = evaluated[dirs.index(best)][0]
+    model = out / "models" / f"{first.policy}_{_suffix(first.env, first.tier)}.zip"
+    shutil.copyfile(best / "best_model.zip", model.with_suffix(".tmp"))
+    os.replace(model.with_suffix(".tmp"), model)
+    wall = [json.loads((d / "wall_time.json").read_text())["seconds"]
+            if (d / "wall_time.json").exists() else None for d in dirs]
+    cfg = _read_yaml(dirs[0] / "config.yml")
+    return _row(first.policy, first.env, first.tier, pooled, [r.seed for r in group], {
+        "success_rate_per_seed": [s["success_rate"] for s, _ in evaluated],
+        "model": str(model), "model_seed": group[dirs.index(best)].seed,
+        "model_metrics": {m: best_summary[m] for m in MODEL_METRICS},
+        "timesteps": cfg.get("n_timesteps"), "n_envs": cfg.get("n_envs"),
+        "train_wall_time_s": wall,
+    })
 
 
 def _read_yaml(path: Path) -> dict:
@@ -248,18 +417,20 @@ def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs
     lines = ["# RL baselines against the Liapunov expert", "", header["markdown"], "",
              f"Budget: {budget['timesteps']} env steps per run (0: the YAML's n_timesteps), "
              f"seeds {budget['seeds']}, {budget['eval_episodes']} held-out episodes per model "
-             f"(reset seeds from {HELDOUT_SEED}), sweep wall time {budget['wall_time_s']:.0f} s. "
+             f"(reset seeds from {HELDOUT_SEED}), tiers {', '.join(budget['tiers'])} (the env's "
+             f"scenario), {budget['trials']} Ray Tune trials, sweep wall time "
+             f"{budget['wall_time_s']:.0f} s (this invocation). "
              "Rates and means pooled over seeds, 95 % bootstrap CIs over episodes. `expert` is the "
              "Liapunov law in closed loop (per RK4 stage, the paper's integration); `expert-zoh` "
              "holds it over each env step, as a policy does.", "",
-             "| policy | env | success | collision | violation (any) | trap | timeout | time to target "
+             "| policy | env | tier | success | collision | violation (any) | trap | timeout | time to target "
              "| path ratio | min clearance | dL/dt>0 share | per-seed success | steps | train s/run |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         seeds = ", ".join(f"{s:.2f}" for s in r.get("success_rate_per_seed", []))
         wall = [w for w in r.get("train_wall_time_s", []) if w is not None]
         lines.append(
-            f"| {r['policy']} | {r['env']} | {_fmt(r['success_rate'], r['success_rate_ci'], 2)} | "
+            f"| {r['policy']} | {r['env']} | {r['tier']} | {_fmt(r['success_rate'], r['success_rate_ci'], 2)} | "
             f"{_fmt(r['collision_rate'], r['collision_rate_ci'], 2)} | "
             f"{_fmt(r['violation_rate'], r['violation_rate_ci'], 2)}{_types(r)} | "
             f"{_fmt(r['trap_rate'], r['trap_rate_ci'], 2)} | "
@@ -275,33 +446,35 @@ def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs
     atomic_write(out / "benchmark.md", "\n".join(lines) + "\n")
 
 
-def plot_curves(curves: dict, out: Path, envs: list[str], header: dict) -> list[str]:
+def plot_curves(curves: dict, out: Path, envs: list[str], tiers: list[str], header: dict
+                ) -> list[str]:
+    """One figure per env and tier: each policy's EvalCallback curve with its CI band."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from findpath_env.render import figure_png
-
     from findpath_env.records import atomic_write_bytes
+    from findpath_env.render import figure_png
 
     names = []
     for env in envs:
-        fig, ax = plt.subplots(figsize=(7, 4.2))
-        quantity = "success rate"
-        for (policy, e), c in curves.items():
-            if e != env or c is None:
-                continue
-            quantity = "success rate" if c["quantity"] == "successes" else "mean return"
-            line, = ax.plot(c["timesteps"], c["mean"], label=policy)
-            ax.fill_between(c["timesteps"], c["lo"], c["hi"], alpha=0.2, color=line.get_color())
-        ax.set_xlabel("env steps")
-        ax.set_ylabel(f"EvalCallback {quantity}")
-        ax.set_title(env, fontsize=10)
-        ax.legend(fontsize=8)
-        name = f"learning_curves_{env}.png"
-        atomic_write_bytes(out / name, figure_png(fig, header, dpi=110))
-        names.append(name)
+        for tier in tiers:
+            fig, ax = plt.subplots(figsize=(7, 4.2))
+            quantity = "success rate"
+            for (policy, e, t), c in curves.items():
+                if (e, t) != (env, tier) or c is None:
+                    continue
+                quantity = "success rate" if c["quantity"] == "successes" else "mean return"
+                line, = ax.plot(c["timesteps"], c["mean"], label=policy)
+                ax.fill_between(c["timesteps"], c["lo"], c["hi"], alpha=0.2, color=line.get_color())
+            ax.set_xlabel("env steps")
+            ax.set_ylabel(f"EvalCallback {quantity}")
+            ax.set_title(f"{env} ({tier})", fontsize=10)
+            ax.legend(fontsize=8)
+            name = f"learning_curves_{_suffix(env, tier)}.png"
+            atomic_write_bytes(out / name, figure_png(fig, header, dpi=110))
+            names.append(name)
     return names
 
 
@@ -309,45 +482,85 @@ def plot_curves(curves: dict, out: Path, envs: list[str], header: dict) -> list[
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--algos", default=",".join(POLICIES), help=f"comma list of {', '.join(POLICIES)}")
     parser.add_argument("--envs", default=",".join(ENVS), help="comma list of env ids")
-    parser.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 per policy and env")
+    parser.add_argument("--tiers", default=DEFAULT_TIER,
+                        help="comma list of scenarios each env is trained and evaluated on "
+                             f"(default {DEFAULT_TIER})")
+    parser.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 per policy, env and tier")
     parser.add_argument("--timesteps", type=int, default=0, help="env steps per run (0: YAML n_timesteps)")
     parser.add_argument("--eval-episodes", type=int, default=500, help="held-out episodes per model")
     parser.add_argument("--eval-freq", type=int, default=20_000, help="EvalCallback period (env steps)")
     parser.add_argument("--callback-episodes", type=int, default=8, help="EvalCallback episodes")
     parser.add_argument("--save-freq", type=int, default=50_000, help="checkpoint period (env steps)")
-    parser.add_argument("--jobs", type=int, default=2, help="training runs in parallel")
+    parser.add_argument("--jobs", type=int, default=None,
+                        help="at most this many trials at once (default: one per CPU of the cluster)")
+    parser.add_argument("--address", default=None,
+                        help="Ray cluster to join: auto, HOST:PORT or ray://HOST:PORT "
+                             "(default: a local Ray with this machine's cores)")
     parser.add_argument("--conf-file", default=None, help="hyperparameter YAML for every algorithm")
     parser.add_argument("--out", default="results", help="where benchmark.json/.md and models/ go")
-    parser.add_argument("--runs-dir", default=None, help="training runs (default <out>/../runs/benchmark)")
+    parser.add_argument("--runs-dir", default=None,
+                        help="the sweep: Tune experiment and runs (default <out>/../runs/benchmark); "
+                             "on a multi-node cluster a directory every node mounts")
 
 
-def run(args: argparse.Namespace) -> int:
-    from agents.vec_adapter import check_env_id
-    from findpath_env.records import atomic_write, provenance
+def check_arguments(args: argparse.Namespace) -> None:
+    """Every flag checked before anything is started or written (lists parsed in place)."""
+    from agents.train import check_values, resolve_config
+    from agents.vec_adapter import check_env_id, check_scenario
 
     args.algos = _split(args.algos, POLICIES, "policy")
     args.envs = [e.strip() for e in args.envs.split(",") if e.strip()]
+    args.tiers = [t.strip() for t in args.tiers.split(",") if t.strip()]
+    if not args.envs or not args.tiers:
+        raise UserError("--envs and --tiers need at least one entry each")
     for env in args.envs:
         check_env_id(env)
+        for tier in args.tiers:
+            check_scenario(env, tier)
     for flag, value, minimum in (("--seeds", args.seeds, 1), ("--eval-episodes", args.eval_episodes, 1),
-                                 ("--jobs", args.jobs, 1), ("--timesteps", args.timesteps, 0)):
+                                 ("--timesteps", args.timesteps, 0), ("--eval-freq", args.eval_freq, 1),
+                                 ("--callback-episodes", args.callback_episodes, 1),
+                                 ("--save-freq", args.save_freq, 1)):
         at_least(value, minimum, flag)
+    if args.jobs is not None:
+        at_least(args.jobs, 1, "--jobs")
+    if args.conf_file:
+        args.conf_file = str(Path(args.conf_file).resolve())  # trials run in other directories
+    for policy in args.algos:
+        for env in args.envs:
+            run = Run(policy, env, DEFAULT_TIER, 0)
+            check_values(resolve_config(run.algo, env, run.residual, args.conf_file, {}))
+
+
+def run(args: argparse.Namespace) -> int:
+    from agents.sweep import claim_sweep_dir, ray_session, require_sweep
+    from findpath_env.records import atomic_write, provenance
+
+    require_sweep("benchmark")
+    check_arguments(args)
     out = output_dir(args.out)
     runs = Path(args.runs_dir) if args.runs_dir else out.parent / "runs" / "benchmark"
+    output_dir(runs, "--runs-dir", create=False)
+    resuming = claim_sweep_dir(runs, "benchmark", sweep_spec(args), "--runs-dir")
     output_dir(out / "models")
-    output_dir(runs, "--runs-dir")
     start = time.perf_counter()
-    runs_list = [Run(p, e, s) for e in args.envs for p in args.algos for s in range(args.seeds)]
-    train_all(runs_list, runs, args)
+    with ray_session(args.address):
+        results = run_sweep(args, runs, resuming)
+    trials = gather(results, runs)
+    runs_list = [Run(p, e, t, s) for e in args.envs for t in args.tiers for p in args.algos
+                 for s in range(args.seeds)]
     rows, curves = report_rows(runs_list, runs, out, args)
     command = "findpath benchmark " + " ".join(shlex.quote(a) for a in sys.argv[2:])
     header = provenance(command)
-    budget = {"timesteps": args.timesteps, "seeds": args.seeds, "eval_episodes": args.eval_episodes,
-              "heldout_seed": HELDOUT_SEED, "wall_time_s": time.perf_counter() - start}
-    pngs = plot_curves(curves, out, args.envs, header)
+    budget = {"timesteps": args.timesteps, "seeds": args.seeds, "tiers": args.tiers,
+              "eval_episodes": args.eval_episodes, "heldout_seed": HELDOUT_SEED,
+              "trials": len(trials), "wall_time_s": time.perf_counter() - start}
+    pngs = plot_curves(curves, out, args.envs, args.tiers, header)
     atomic_write(out / "benchmark.json", json.dumps(
         {"provenance": header, "budget": budget, "rows": rows,
-         "learning_curves": {f"{p}/{e}": c for (p, e), c in curves.items()}}, indent=1))
+         "learning_curves": {f"{p}/{e}/{t}": c for (p, e, t), c in curves.items()},
+         "trials": trials, "tune_experiment": str(runs / "tune")}, indent=1))
     write_markdown(rows, out, header, budget, pngs)
-    print(f"benchmark: {len(rows)} rows -> {out / 'benchmark.json'}, {out / 'benchmark.md'}")
+    print(f"benchmark: {len(trials)} trials, {len(rows)} rows -> {out / 'benchmark.json'}, "
+          f"{out / 'benchmark.md'}")
     return 0

@@ -21,6 +21,7 @@ COMMANDS = {
     "train": ("agents.train", "train an SB3 agent (optionally residual on the expert)"),
     "eval": ("agents.evaluate", "evaluate the expert or a saved model"),
     "benchmark": ("agents.benchmark", "train and evaluate every baseline; write results/benchmark.*"),
+    "tune": ("agents.tune", "search an algorithm's hyperparameters with Optuna (on Ray Tune)"),
     "expert-map": ("agents.expert_map", "map where the expert succeeds, collides or is trapped"),
 }
 

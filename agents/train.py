@@ -41,7 +41,7 @@ import shlex
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 import yaml
@@ -183,12 +183,15 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
         if key in kwargs:
             kwargs[key] = _schedule(kwargs[key])
     if block.get("noise_type"):
-        from stable_baselines3.common.noise import NormalActionNoise
+        from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
-        if block["noise_type"] != "normal":
-            raise UserError(f"noise_type must be 'normal', got {block['noise_type']!r}")
+        # the zoo's two noise types (rl_zoo3's TD3 sampler proposes both)
+        noises = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
+        if block["noise_type"] not in noises:
+            raise UserError(f"noise_type must be one of {list(noises)}, got {block['noise_type']!r}")
         std = float(block.get("noise_std", 0.1))
-        kwargs["action_noise"] = NormalActionNoise(np.zeros(n_actions), std * np.ones(n_actions))
+        kwargs["action_noise"] = noises[block["noise_type"]](np.zeros(n_actions),
+                                                             std * np.ones(n_actions))
     if "train_freq" in kwargs and isinstance(kwargs["train_freq"], list):
         kwargs["train_freq"] = tuple(kwargs["train_freq"])
     return kwargs
@@ -247,7 +250,9 @@ def _model_meta(config: dict[str, Any]) -> dict[str, Any]:
             "seed": config["seed"]}
 
 
-def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env):
+def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
+               on_checkpoint: Callable[[int], None] | None = None,
+               on_evaluation: Callable[[int, float, float], None] | None = None):
     from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
     from agents.residual import CriticWarmup
@@ -271,6 +276,8 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env):
         def _on_step(self) -> bool:
             if self.n_calls % self.every == 0:
                 save_checkpoint(self.model, out, config, vecnorm)
+                if on_checkpoint is not None:
+                    on_checkpoint(int(self.model.num_timesteps))
             return True
 
     class AtomicEvalLog(BaseCallback):
@@ -280,6 +287,11 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env):
             tmp = out / ".evaluations.tmp.npz"
             if tmp.exists():
                 os.replace(tmp, out / "evaluations.npz")
+            if on_evaluation is not None:
+                evaluator = self.parent
+                successes = evaluator.evaluations_successes
+                rate = float(np.mean(successes[-1])) if successes else float("nan")
+                on_evaluation(int(self.num_timesteps), rate, float(evaluator.last_mean_reward))
             return True
 
     evaluator = EvalCallback(
@@ -373,8 +385,14 @@ def one_thread() -> None:
     numba.set_num_threads(1)
 
 
-def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar: bool = True):
-    """Train (or continue) the run ``config`` into ``out``; returns the model."""
+def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar: bool = True,
+          on_checkpoint: Callable[[int], None] | None = None,
+          on_evaluation: Callable[[int, float, float], None] | None = None):
+    """Train (or continue) the run ``config`` into ``out``; returns the model.
+
+    ``on_checkpoint(timesteps)`` is called after each complete checkpoint and
+    ``on_evaluation(timesteps, success_rate, mean_reward)`` after each EvalCallback evaluation
+    (the sweeps report to Ray Tune / Optuna through them)."""
     from stable_baselines3.common.vec_env import VecNormalize
 
     from agents.residual import zero_init_actor
@@ -406,7 +424,8 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
     remaining = config["n_timesteps"] - model.num_timesteps
     if remaining > 0:
         start = time.perf_counter()
-        model.learn(remaining, callback=_callbacks(config, out, vecnorm, eval_env),
+        model.learn(remaining, callback=_callbacks(config, out, vecnorm, eval_env, on_checkpoint,
+                                                   on_evaluation),
                     reset_num_timesteps=not resume, tb_log_name="run", progress_bar=progress_bar)
         _record_wall_time(out, time.perf_counter() - start)
     save_model(model, out / "final_model.zip", _model_meta(config), vecnorm)

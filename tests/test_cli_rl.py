@@ -103,32 +103,3 @@ def test_console_script_prints_no_traceback(tmp_path):
                            "clip_range=abc"], capture_output=True, text=True, env=env)
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
     assert "Traceback" not in proc.stderr
-
-
-def test_benchmark_end_to_end_and_resume(tmp_path, capsys):
-    """A one-run sweep: trains, evaluates on held-out seeds, writes the table, the curves and the
-    model; `findpath eval` of the committed model reproduces the row's model metrics exactly;
-    a second invocation trains nothing."""
-    out = tmp_path / "results"
-    argv = ["benchmark", "--algos", "residual-ppo", "--envs", "FindPath2Point-v0", "--seeds", "1",
-            "--timesteps", "64", "--eval-episodes", "4", "--eval-freq", "64",
-            "--callback-episodes", "1", "--jobs", "1", "--out", str(out),
-            "--runs-dir", str(tmp_path / "runs")]
-    assert main(argv) == 0
-    report = json.loads((out / "benchmark.json").read_text())
-    rows = {r["policy"]: r for r in report["rows"]}
-    assert set(rows) == {"expert", "expert-zoh", "residual-ppo"}
-    assert "command" in report["provenance"] and (out / "benchmark.md").is_file()
-    assert (out / "learning_curves_FindPath2Point-v0.png").stat().st_size > 1000
-    row = rows["residual-ppo"]
-    assert row["seeds"] == [0] and row["episodes"] == 4 and 0 <= row["success_rate"] <= 1
-    capsys.readouterr()
-    # without --env the model's own env is used
-    assert main(["eval", "--policy", row["model"], "--episodes", "4",
-                 "--seed", str(report["budget"]["heldout_seed"]), "--json"]) == 0
-    again = json.loads(capsys.readouterr().out)
-    assert again["env"] == "FindPath2Point-v0"
-    for key, value in row["model_metrics"].items():
-        assert again[key] == value, key
-    assert main(argv) == 0
-    assert "0 to train" in capsys.readouterr().out

@@ -1,0 +1,197 @@
+"""What ``findpath benchmark`` and ``findpath tune`` share: Ray start-up, sweep directories, threads.
+
+Both run their trials as Ray Tune trials (``pip install 'findpath[sweep]'``):
+
+* :func:`ray_session` starts a local Ray inside the process (``num_cpus`` = the machine's cores,
+  no dashboard, workers' output not forwarded) or joins a cluster (``--address auto`` /
+  ``HOST:PORT`` / ``ray://HOST:PORT``) after checking within :data:`REACH_TIMEOUT_S` that the
+  address answers, so that a wrong address is an error, not Ray's minutes of retrying;
+* every trial takes one CPU and runs torch, numba and OpenMP on one thread
+  (:data:`TRIAL_ENV`, :func:`limit_threads`): ``num_cpus`` trials fill the machine without
+  oversubscribing it;
+* a sweep directory is claimed by a marker (:data:`MARKER`) naming its command and settings
+  (:func:`claim_sweep_dir`); the same command resumes it (``Tuner.restore``: finished trials are
+  kept, unfinished ones restart from their last checkpoint, :func:`fit_or_restore`); a directory
+  of another command, with other settings, without a marker, or corrupt, is refused untouched.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import socket
+from pathlib import Path
+from typing import Any, Callable, Iterator
+
+from agents.cli import UserError
+
+#: the one-line hint when Ray Tune / Optuna are missing
+SWEEP_EXTRA_HINT = "pip install 'findpath[sweep]'"
+#: the marker file of a sweep directory: command, format and settings
+MARKER = "findpath_sweep.json"
+MARKER_FORMAT = 1
+#: seconds to wait for a cluster address to accept a connection
+REACH_TIMEOUT_S = 10.0
+#: environment of every trial's worker process: one thread each for torch (OpenMP), MKL, numba
+TRIAL_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
+#: seconds between Tune's experiment-state snapshots (its default grows to >= 10 s): a killed
+#: driver then loses at most this much bookkeeping; the state is a few kB
+EXPERIMENT_STATE_PERIOD_S = "2"
+
+
+def require_sweep(command: str, optuna: bool = False) -> None:
+    """A one-line :class:`UserError` unless Ray Tune (and Optuna, if asked) can be imported."""
+    try:
+        import ray.tune  # noqa: F401
+        if optuna:
+            import optuna as _optuna  # noqa: F401
+            import rl_zoo3.hyperparams_opt  # noqa: F401
+    except ImportError as exc:
+        raise UserError(f"findpath {command} needs the 'sweep' extra ({exc.name} is missing): "
+                        f"{SWEEP_EXTRA_HINT}") from None
+
+
+def limit_threads() -> None:
+    """One thread for torch, numba and OpenMP in this process (a trial's worker)."""
+    os.environ.update(TRIAL_ENV)
+    from agents.train import one_thread
+
+    one_thread()
+
+
+# ---------------------------------------------------------------------- Ray
+def _host_port(address: str) -> tuple[str, int]:
+    """``(host, port)`` of ``HOST:PORT`` or ``ray://HOST:PORT``; a :class:`UserError` otherwise."""
+    bare = address.removeprefix("ray://")
+    host, sep, port = bare.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise UserError(f"--address must be 'auto', HOST:PORT or ray://HOST:PORT, got {address!r}")
+    return host, int(port)
+
+
+def check_address(address: str) -> str:
+    """The ``ray.init`` address of ``--address``, after checking that it accepts a TCP
+    connection within :data:`REACH_TIMEOUT_S` (a :class:`UserError` naming it otherwise)."""
+    if address == "auto":
+        from ray._private.services import canonicalize_bootstrap_address_or_die
+
+        try:
+            target = canonicalize_bootstrap_address_or_die("auto")
+        except ConnectionError as exc:
+            raise UserError(f"--address auto: no running Ray cluster found ({exc}); start one "
+                            "with 'ray start --head' or omit --address for a local Ray") from None
+    else:
+        target = address
+    host, port = _host_port(target)
+    try:
+        with socket.create_connection((host, port), timeout=REACH_TIMEOUT_S):
+            pass
+    except OSError as exc:
+        raise UserError(f"--address {address}: cannot reach a Ray cluster at {host}:{port} "
+                        f"({exc.strerror or exc}); start one with 'ray start --head' or omit "
+                        "--address for a local Ray") from None
+    return address
+
+
+@contextlib.contextmanager
+def ray_session(address: str | None) -> Iterator[None]:
+    """Ray for the duration of the block: a local Ray with the machine's cores (``address``
+    None) or the cluster at ``address`` (checked first). A Ray already initialised in this
+    process (a caller's, a test fixture's) is used as it is and left running."""
+    import ray
+
+    if address is not None:
+        address = check_address(address)
+    if ray.is_initialized():
+        yield
+        return
+    options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
+                               "logging_level": "WARNING",
+                               "runtime_env": {"env_vars": dict(TRIAL_ENV)}}
+    if address is None:
+        ray.init(num_cpus=os.cpu_count(), **options)
+    else:
+        ray.init(address=address, **options)
+    try:
+        yield
+    finally:
+        ray.shutdown()
+
+
+def progress_reporter(parameter_columns: list[str], metric_columns: dict[str, str]):
+    """Tune's table of trials (status, parameters, latest metrics), printed as it runs."""
+    from ray.tune import CLIReporter
+
+    return CLIReporter(parameter_columns=parameter_columns, metric_columns=metric_columns,
+                       max_report_frequency=10, sort_by_metric=False)
+
+
+def fit_or_restore(tune_dir: Path, resuming: bool, trainable: Any,
+                   make_tuner: Callable[[], Any]):
+    """``Tuner.fit()`` of a fresh experiment in ``tune_dir`` (``make_tuner()``), or of the
+    experiment restored from it (finished trials kept, unfinished and errored ones resumed from
+    their last checkpoint); the :class:`ResultGrid`."""
+    from ray import tune
+
+    os.environ.setdefault("TUNE_GLOBAL_CHECKPOINT_S", EXPERIMENT_STATE_PERIOD_S)
+    # a snapshot per trial checkpoint is what keeps a killed sweep's state consistent: no warning
+    os.environ.setdefault("TUNE_WARN_EXCESSIVE_EXPERIMENT_CHECKPOINT_SYNC_THRESHOLD_S", "0")
+    # Tune's newer console output ignores custom progress reporters (the CLIReporter table)
+    os.environ["RAY_AIR_NEW_OUTPUT"] = "0"
+    if resuming and tune_dir.exists() and any(tune_dir.iterdir()):
+        if not tune.Tuner.can_restore(str(tune_dir)):
+            raise UserError(f"{str(tune_dir)!r} holds no readable Tune experiment state (corrupt "
+                            "sweep?); remove the sweep directory or choose another")
+        try:
+            tuner = tune.Tuner.restore(str(tune_dir), trainable, resume_unfinished=True,
+                                       resume_errored=True)
+        except Exception as exc:  # noqa: BLE001  (whatever a damaged state file raises)
+            raise UserError(f"cannot resume the Tune experiment in {str(tune_dir)!r} (corrupt?): "
+                            f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
+                            ) from None
+    else:
+        tuner = make_tuner()
+    return tuner.fit()
+
+
+# ---------------------------------------------------------------------- sweep directories
+def _normalised(spec: dict[str, Any]) -> dict[str, Any]:
+    return json.loads(json.dumps(spec))
+
+
+def claim_sweep_dir(path: Path, command: str, spec: dict[str, Any], flag: str) -> bool:
+    """Claim ``path`` for a sweep of ``command`` with settings ``spec`` (JSON-able); ``True``
+    if it already holds that very sweep (resume). A :class:`UserError` naming ``flag``, with
+    nothing written, if it holds anything else: another command's sweep, other settings,
+    files without a marker, or an unreadable marker."""
+    from findpath_env.records import atomic_write
+
+    marker = path / MARKER
+    if marker.exists():
+        try:
+            data = json.loads(marker.read_text())
+            if not isinstance(data, dict) or data.get("format") != MARKER_FORMAT:
+                raise ValueError("not a findpath sweep marker")
+            theirs, spec_theirs = data["command"], data["spec"]
+        except (ValueError, KeyError, UnicodeDecodeError) as exc:
+            raise UserError(f"{flag} {str(path)!r}: {MARKER} is unreadable ({exc}); corrupt "
+                            "sweep directory, left untouched: remove it or choose another") from None
+        if theirs != command:
+            raise UserError(f"{flag} {str(path)!r} holds a 'findpath {theirs}' sweep, not a "
+                            f"'findpath {command}' one; choose another {flag}")
+        ours = _normalised(spec)
+        changed = sorted(k for k in set(ours) | set(spec_theirs) if ours.get(k) != spec_theirs.get(k))
+        if changed:
+            was = {k: spec_theirs.get(k) for k in changed}
+            raise UserError(f"{flag} {str(path)!r} holds a sweep with other settings "
+                            f"({', '.join(changed)} were {was}); rerun it with those or choose "
+                            f"another {flag}")
+        return True
+    if path.exists() and any(path.iterdir()):
+        raise UserError(f"{flag} {str(path)!r} is not empty and has no {MARKER}: not a findpath "
+                        f"sweep directory, left untouched; choose another {flag}")
+    path.mkdir(parents=True, exist_ok=True)
+    atomic_write(marker, json.dumps({"format": MARKER_FORMAT, "command": command,
+                                     "spec": _normalised(spec)}, indent=1))
+    return False
