@@ -225,7 +225,7 @@ def sweep_spec(args: argparse.Namespace) -> dict[str, Any]:
             "conf_file": args.conf_file}
 
 
-def run_sweep(args: argparse.Namespace, runs: Path, resuming: bool) -> list[Any]:
+def run_sweep(args: argparse.Namespace, runs: Path, restorable: bool) -> list[Any]:
     """All trials through Ray Tune (fresh or resumed); the finished trials' ``Result``s.
     A :class:`UserError` listing the trials that failed or were interrupted."""
     from ray import tune
@@ -254,7 +254,7 @@ def run_sweep(args: argparse.Namespace, runs: Path, resuming: bool) -> list[Any]
                     {"timesteps": "steps", "success_rate": "eval success",
                      "heldout_success_rate": "held-out success"})))
 
-    results = fit_or_restore(runs / "tune", resuming, trainable, make_tuner)
+    results = fit_or_restore(runs / "tune", restorable, trainable, make_tuner)
     unfinished = [r for r in results if r.error is not None or not (r.metrics or {}).get("finished")]
     if unfinished:
         names = ", ".join(Path(r.path).name for r in unfinished[:5])
@@ -533,7 +533,7 @@ def check_arguments(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.sweep import claim_sweep_dir, ray_session, require_sweep
+    from agents.sweep import claim_sweep_dir, ray_session, require_sweep, restorable_experiment
     from findpath_env.records import atomic_write, provenance
 
     require_sweep("benchmark")
@@ -542,10 +542,11 @@ def run(args: argparse.Namespace) -> int:
     runs = Path(args.runs_dir) if args.runs_dir else out.parent / "runs" / "benchmark"
     output_dir(runs, "--runs-dir", create=False)
     resuming = claim_sweep_dir(runs, "benchmark", sweep_spec(args), "--runs-dir")
+    restorable = restorable_experiment(runs / "tune", resuming)
     output_dir(out / "models")
     start = time.perf_counter()
     with ray_session(args.address):
-        results = run_sweep(args, runs, resuming)
+        results = run_sweep(args, runs, restorable)
     trials = gather(results, runs)
     runs_list = [Run(p, e, t, s) for e in args.envs for t in args.tiers for p in args.algos
                  for s in range(args.seeds)]

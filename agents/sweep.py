@@ -127,11 +127,34 @@ def progress_reporter(parameter_columns: list[str], metric_columns: dict[str, st
                        max_report_frequency=10, sort_by_metric=False)
 
 
-def fit_or_restore(tune_dir: Path, resuming: bool, trainable: Any,
+def restorable_experiment(tune_dir: Path, resuming: bool) -> bool:
+    """Whether ``tune_dir`` holds a Tune experiment to restore (checked before Ray starts): a
+    :class:`UserError`, nothing touched, if it holds Tune files but no readable experiment."""
+    from ray import tune
+
+    # Tune's own files (its hidden storage marker aside): state, trial directories
+    written = [p for p in tune_dir.iterdir() if not p.name.startswith(".")] \
+        if tune_dir.is_dir() else []
+    if not written:
+        return False  # fresh, or killed before Tune wrote anything: nothing to keep
+    states = sorted(tune_dir.glob("experiment_state-*.json"))
+    try:
+        readable = resuming and tune.Tuner.can_restore(str(tune_dir)) and bool(states) and \
+            isinstance(json.loads(states[-1].read_text()), dict)
+    except (ValueError, UnicodeDecodeError):
+        readable = False
+    if not readable:
+        raise UserError(f"{str(tune_dir)!r} holds Tune files but no readable experiment state "
+                        "(corrupt sweep?), left untouched: remove the sweep directory or choose "
+                        "another")
+    return True
+
+
+def fit_or_restore(tune_dir: Path, restorable: bool, trainable: Any,
                    make_tuner: Callable[[], Any]):
-    """``Tuner.fit()`` of a fresh experiment in ``tune_dir`` (``make_tuner()``), or of the
-    experiment restored from it (finished trials kept, unfinished and errored ones resumed from
-    their last checkpoint); the :class:`ResultGrid`."""
+    """``Tuner.fit()`` of a fresh experiment in ``tune_dir`` (``make_tuner()``), or of the one
+    restored from it (``restorable``, :func:`restorable_experiment`): finished trials kept,
+    unfinished and errored ones resumed from their last checkpoint. The ``ResultGrid``."""
     from ray import tune
 
     os.environ.setdefault("TUNE_GLOBAL_CHECKPOINT_S", EXPERIMENT_STATE_PERIOD_S)
@@ -139,10 +162,7 @@ def fit_or_restore(tune_dir: Path, resuming: bool, trainable: Any,
     os.environ.setdefault("TUNE_WARN_EXCESSIVE_EXPERIMENT_CHECKPOINT_SYNC_THRESHOLD_S", "0")
     # Tune's newer console output ignores custom progress reporters (the CLIReporter table)
     os.environ["RAY_AIR_NEW_OUTPUT"] = "0"
-    if resuming and tune_dir.exists() and any(tune_dir.iterdir()):
-        if not tune.Tuner.can_restore(str(tune_dir)):
-            raise UserError(f"{str(tune_dir)!r} holds no readable Tune experiment state (corrupt "
-                            "sweep?); remove the sweep directory or choose another")
+    if restorable:
         try:
             tuner = tune.Tuner.restore(str(tune_dir), trainable, resume_unfinished=True,
                                        resume_errored=True)

@@ -156,7 +156,18 @@ def _final_steps(settings: dict[str, Any]) -> int:
     return settings["eval_freq"] * settings["n_evaluations"]
 
 
-def tune_with_ray(settings: dict[str, Any], out: Path, resuming: bool, trials: int,
+def trial_dirname(trial) -> str:
+    """Tune trial directory name ``trial<NNNN>_<id>``: NNNN is Tune's 1-based trial counter
+    (its ``experiment_tag`` starts with it), the order OptunaSearch sampled them in."""
+    return f"trial{int(trial.experiment_tag.split('_')[0]):04d}_{trial.trial_id}"
+
+
+def _trial_number(result) -> int:
+    """The 0-based number of a trial (its directory, :func:`trial_dirname`)."""
+    return int(Path(result.path).name[len("trial"):len("trial") + 4]) - 1
+
+
+def tune_with_ray(settings: dict[str, Any], out: Path, restorable: bool, trials: int,
                   jobs: int | None, columns: list[str]) -> list[dict[str, Any]]:
     """All trials through Ray Tune (OptunaSearch + ASHA); their records."""
     import optuna
@@ -181,15 +192,15 @@ def tune_with_ray(settings: dict[str, Any], out: Path, resuming: bool, trials: i
             trainable,
             tune_config=tune.TuneConfig(search_alg=searcher, scheduler=scheduler,
                                         num_samples=trials, max_concurrent_trials=jobs,
-                                        reuse_actors=True),
+                                        reuse_actors=True, trial_dirname_creator=trial_dirname),
             run_config=tune.RunConfig(
                 name="tune", storage_path=str(out.resolve()), verbose=1,
                 progress_reporter=progress_reporter(
                     columns, {"timesteps": "steps", METRIC: "success", "mean_reward": "reward"})))
 
-    results = fit_or_restore(out / "tune", resuming, trainable, make_tuner)
+    results = fit_or_restore(out / "tune", restorable, trainable, make_tuner)
     records = []
-    for i, r in enumerate(results):
+    for r in sorted(results, key=_trial_number):
         latest = r.metrics or {}
         if r.error is not None:
             state = "FAIL"
@@ -197,7 +208,7 @@ def tune_with_ray(settings: dict[str, Any], out: Path, resuming: bool, trials: i
             state = "PRUNED"
         else:
             state = "COMPLETE"
-        records.append(_record(i, state, dict(r.config), latest))
+        records.append(_record(_trial_number(r), state, dict(r.config), latest))
     return records
 
 
@@ -404,7 +415,7 @@ def _param_names(settings: dict[str, Any]) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.sweep import claim_sweep_dir, ray_session, require_sweep
+    from agents.sweep import claim_sweep_dir, ray_session, require_sweep, restorable_experiment
 
     require_sweep("tune", optuna=True)
     settings = build_settings(args)
@@ -417,8 +428,9 @@ def run(args: argparse.Namespace) -> int:
     if args.no_ray:
         records = tune_with_optuna(settings, out, args.trials, columns)
     else:
+        restorable = restorable_experiment(out / "tune", resuming)
         with ray_session(args.address):
-            records = tune_with_ray(settings, out, resuming, args.trials, args.jobs, columns)
+            records = tune_with_ray(settings, out, restorable, args.trials, args.jobs, columns)
     command = "findpath tune " + " ".join(shlex.quote(a) for a in sys.argv[2:])
     path = write_outputs(settings, out, records, command)
     best = best_record(records)

@@ -53,10 +53,11 @@ def short_tier(tmp_path_factory) -> Path:
     return path
 
 
-def bench_argv(conf: Path, root: Path, seeds: int = 2, timesteps: int = 64, **flags) -> list[str]:
+def bench_argv(conf: Path, root: Path, seeds: int = 2, timesteps: int = 64, save_freq: int = 64,
+               **flags) -> list[str]:
     argv = ["benchmark", "--algos", "ppo", "--envs", POINT, "--seeds", str(seeds),
             "--timesteps", str(timesteps), "--eval-episodes", "2", "--eval-freq", "64",
-            "--callback-episodes", "1", "--save-freq", "64", "--conf-file", str(conf),
+            "--callback-episodes", "1", "--save-freq", str(save_freq), "--conf-file", str(conf),
             "--out", str(root / "results"), "--runs-dir", str(root / "runs")]
     for flag, value in flags.items():
         argv += [f"--{flag.replace('_', '-')}", str(value)]
@@ -136,7 +137,7 @@ def test_killed_sweep_resumes_keeping_finished_trials(smoke_conf, short_tier, tm
     """SIGKILL the driver once one trial has finished and the other has a checkpoint; the same
     command then finishes the sweep: the finished trial is not run again, the interrupted one
     continues from its checkpoint, and the results are complete."""
-    argv = bench_argv(smoke_conf, tmp_path, timesteps=2048, jobs=1, tiers=short_tier)
+    argv = bench_argv(smoke_conf, tmp_path, timesteps=2048, save_freq=512, jobs=1, tiers=short_tier)
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     tune_dir = tmp_path / "runs" / "tune"
     log = open(tmp_path / "first.log", "w")
@@ -277,11 +278,20 @@ def test_foreign_or_corrupt_sweep_directories_are_refused_untouched(capsys, smok
     before = _snapshot(runs)
     one_line_error(capsys, bench_argv(smoke_conf, tmp_path, seeds=3), "other settings", "seeds")
     assert _snapshot(runs) == before
-    # its Tune experiment damaged
+    # its Tune experiment damaged: Tune's state unreadable
     (runs / "tune").mkdir()
+    (runs / "tune" / "tuner.pkl").write_bytes(b"garbage")
     (runs / "tune" / "experiment_state-x.json").write_text("{garbage")
     before = _snapshot(runs)
-    one_line_error(capsys, bench_argv(smoke_conf, tmp_path), "corrupt")
+    one_line_error(capsys, bench_argv(smoke_conf, tmp_path), "no readable experiment state", "corrupt")
+    assert _snapshot(runs) == before
+    # trials whose experiment state is gone
+    (runs / "tune" / "tuner.pkl").unlink()
+    (runs / "tune" / "experiment_state-x.json").unlink()
+    (runs / "tune" / "ppo_trial").mkdir()
+    (runs / "tune" / "ppo_trial" / "params.json").write_text("{}")
+    before = _snapshot(runs)
+    one_line_error(capsys, bench_argv(smoke_conf, tmp_path), "no readable experiment state", "corrupt")
     assert _snapshot(runs) == before
 
 
