@@ -94,6 +94,11 @@ def tier_slug(tier: str) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "_", name)
 
 
+def resolve_tier(tier: str) -> str:
+    """A tier that names a scenario file as an absolute path (trials run in other directories)."""
+    return str(Path(tier).resolve()) if Path(tier).is_file() else tier
+
+
 def _suffix(env: str, tier: str) -> str:
     """``<env>`` for the default tier, ``<env>_<tier>`` otherwise (file names of models, plots)."""
     return env if tier == DEFAULT_TIER else f"{env}_{tier_slug(tier)}"
@@ -510,7 +515,7 @@ def check_arguments(args: argparse.Namespace) -> None:
 
     args.algos = _split(args.algos, POLICIES, "policy")
     args.envs = [e.strip() for e in args.envs.split(",") if e.strip()]
-    args.tiers = [t.strip() for t in args.tiers.split(",") if t.strip()]
+    args.tiers = [resolve_tier(t.strip()) for t in args.tiers.split(",") if t.strip()]
     if not args.envs or not args.tiers:
         raise UserError("--envs and --tiers need at least one entry each")
     for env in args.envs:

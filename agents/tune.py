@@ -367,7 +367,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def build_settings(args: argparse.Namespace) -> dict[str, Any]:
     """Every flag checked, before anything is started or written; what each trial needs."""
-    from agents.benchmark import tier_slug
+    from agents.benchmark import resolve_tier, tier_slug
     from agents.train import algo_class, check_values, parse_overrides, resolve_config
     from agents.vec_adapter import check_env_id, check_scenario, make_vector
 
@@ -388,6 +388,7 @@ def build_settings(args: argparse.Namespace) -> dict[str, Any]:
     if args.algo not in HYPERPARAMS_SAMPLER:
         raise UserError(f"rl_zoo3 has no search space for {args.algo!r}")
     check_env_id(args.env)
+    args.tier = resolve_tier(args.tier)
     check_scenario(args.env, args.tier)
     conf_file = str(Path(args.conf_file).resolve()) if args.conf_file else None
     overrides = parse_overrides(args.hyperparams)

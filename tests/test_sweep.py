@@ -169,13 +169,14 @@ def test_killed_sweep_resumes_keeping_finished_trials(smoke_conf, short_tier, tm
     assert again.returncode == 0, again.stderr[-3000:]
     report = json.loads((tmp_path / "results" / "benchmark.json").read_text())
     assert len(report["trials"]) == 2
-    by_dir = {Path(t["tune_trial_dir"]).name: t["result"] for t in report["trials"]}
+    by_seed = {t["seed"]: t["result"] for t in report["trials"]}
     name, before = finished
+    seed = before["config"]["seed"]
     # the finished trial: its final result is the one reported before the kill, not a rerun's
-    assert by_dir[name]["finished_at"] == before["finished_at"]
-    assert by_dir[name]["resumed_from_timesteps"] == 0
-    (other,) = set(by_dir) - {name}
-    assert by_dir[other]["finished"] == 1 and by_dir[other]["resumed_from_timesteps"] > 0
+    assert by_seed[seed]["finished_at"] == before["finished_at"]
+    assert by_seed[seed]["resumed_from_timesteps"] == 0
+    other = by_seed[1 - seed]
+    assert other["finished"] == 1 and other["resumed_from_timesteps"] > 0  # from its checkpoint
     row = next(r for r in report["rows"] if r["policy"] == "ppo")
     assert row["seeds"] == [0, 1] and len(row["success_rate_per_seed"]) == 2
 
