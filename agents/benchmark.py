@@ -485,6 +485,8 @@ def plot_curves(curves: dict, out: Path, envs: list[str], tiers: list[str], head
 
 # ---------------------------------------------------------------------- CLI
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from agents.sweep import add_address_argument
+
     parser.add_argument("--algos", default=",".join(POLICIES), help=f"comma list of {', '.join(POLICIES)}")
     parser.add_argument("--envs", default=",".join(ENVS), help="comma list of env ids")
     parser.add_argument("--tiers", default=DEFAULT_TIER,
@@ -498,9 +500,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--save-freq", type=int, default=50_000, help="checkpoint period (env steps)")
     parser.add_argument("--jobs", type=int, default=None,
                         help="at most this many trials at once (default: one per CPU of the cluster)")
-    parser.add_argument("--address", default=None,
-                        help="Ray cluster to join: auto, HOST:PORT or ray://HOST:PORT "
-                             "(default: a local Ray with this machine's cores)")
+    add_address_argument(parser)
     parser.add_argument("--conf-file", default=None, help="hyperparameter YAML for every algorithm")
     parser.add_argument("--out", default="results", help="where benchmark.json/.md and models/ go")
     parser.add_argument("--runs-dir", default=None,

@@ -61,6 +61,13 @@ def limit_threads() -> None:
 
 
 # ---------------------------------------------------------------------- Ray
+def add_address_argument(parser) -> None:
+    """The ``--address`` flag of both sweeps."""
+    parser.add_argument("--address", default=None,
+                        help="Ray cluster to join: auto, HOST:PORT or ray://HOST:PORT "
+                             "(default: a local Ray with this machine's cores)")
+
+
 def _host_port(address: str) -> tuple[str, int]:
     """``(host, port)`` of ``HOST:PORT`` or ``ray://HOST:PORT``; a :class:`UserError` otherwise."""
     bare = address.removeprefix("ray://")

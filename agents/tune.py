@@ -341,6 +341,8 @@ def write_outputs(settings: dict[str, Any], out: Path, records: list[dict[str, A
 
 # ---------------------------------------------------------------------- CLI
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from agents.sweep import add_address_argument
+
     from agents.train import ALGO_NAMES
 
     parser.add_argument("--algo", required=True, help=f"one of {', '.join(ALGO_NAMES)}")
@@ -356,9 +358,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--conf-file", default=None,
                         help="base hyperparameter YAML (default configs/hyperparams/<algo>.yml)")
     parser.add_argument("--jobs", type=int, default=None, help="at most this many trials at once (Ray)")
-    parser.add_argument("--address", default=None,
-                        help="Ray cluster to join: auto, HOST:PORT or ray://HOST:PORT "
-                             "(default: a local Ray with this machine's cores)")
+    add_address_argument(parser)
     parser.add_argument("--no-ray", action="store_true",
                         help="run the trials one after another in this process (Optuna's own study)")
     parser.add_argument("--out", default=None,
