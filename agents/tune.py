@@ -216,10 +216,13 @@ class ProgressTable:
     """A rich table of the trials of an Optuna study, redrawn as results come in."""
 
     def __init__(self, columns: list[str]):
+        from rich.console import Console
         from rich.live import Live
 
         self.columns, self.rows = columns, {}
-        self.live = Live(self._render(), refresh_per_second=2)
+        # a log file or pipe has no width: a wide one rather than rich's 80 columns of ellipses
+        console = Console() if sys.stdout.isatty() else Console(width=150)
+        self.live = Live(self._render(), refresh_per_second=2, console=console)
 
     def _render(self):
         from rich.table import Table
@@ -287,7 +290,12 @@ def tune_with_optuna(settings: dict[str, Any], out: Path, trials: int,
     def finished_trial(study, trial) -> None:
         table.update(trial.number, state=trial.state.name)
 
-    done = sum(t.state in finished for t in study.get_trials(deepcopy=False))
+    done = 0
+    for t in study.get_trials(deepcopy=False):  # an earlier invocation's trials (resume)
+        done += t.state in finished
+        table.update(t.number, state=t.state.name, params=dict(t.params),
+                     timesteps=t.user_attrs.get("timesteps"), mean_reward=t.user_attrs.get("mean_reward"),
+                     **{METRIC: t.value})
     with table.live:
         study.optimize(objective, n_trials=max(trials - done, 0), catch=(UserError, ValueError),
                        callbacks=[finished_trial])
