@@ -304,3 +304,33 @@ def test_without_the_sweep_extra_both_commands_say_what_to_install(
     argv = bench_argv(smoke_conf, tmp_path) if command == "benchmark" else \
         TUNE_ARGV + ["--out", str(tmp_path / "t")]
     one_line_error(capsys, argv, "pip install 'findpath[sweep]'")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3", "a2c"])
+def test_every_zoo_sample_is_a_block_findpath_train_accepts(algo):
+    """20 draws of rl_zoo3's space per algorithm, written as zoo keys: each block passes
+    `findpath train`'s checks and builds the SB3 constructor arguments the sampler meant
+    (policy_kwargs through its string, action noise through noise_type / noise_std)."""
+    import optuna
+
+    from agents.train import _policy_kwargs, algo_kwargs, check_values, resolve_config
+    from agents.tune import sample, zoo_block
+
+    base = resolve_config(algo, POINT, False, None, {})
+    study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))
+    for _ in range(20):
+        trial = study.ask()
+        sampled = sample(algo, trial, 4, base.get("n_envs", 1))
+        block = zoo_block(base, sampled, trial.params, {})
+        yaml.safe_load(yaml.safe_dump(block))  # plain YAML values only
+        check_values(block)
+        kwargs = algo_kwargs(algo, block, 4)
+        expected = {**_policy_kwargs(base.get("policy_kwargs")), **sampled["policy_kwargs"]}
+        assert kwargs["policy_kwargs"] == expected
+        if "action_noise" in sampled:
+            assert type(kwargs["action_noise"]) is type(sampled["action_noise"])
+            assert kwargs["action_noise"]._sigma[0] == pytest.approx(sampled["action_noise"]._sigma[0])
+        for key, value in sampled.items():
+            if key not in ("policy_kwargs", "action_noise"):
+                assert kwargs[key] == value, key
+        study.tell(trial, 0.0)
