@@ -54,9 +54,9 @@ def short_tier(tmp_path_factory) -> Path:
 
 
 def bench_argv(conf: Path, root: Path, seeds: int = 2, timesteps: int = 64, save_freq: int = 64,
-               **flags) -> list[str]:
+               eval_freq: int = 64, **flags) -> list[str]:
     argv = ["benchmark", "--algos", "ppo", "--envs", POINT, "--seeds", str(seeds),
-            "--timesteps", str(timesteps), "--eval-episodes", "2", "--eval-freq", "64",
+            "--timesteps", str(timesteps), "--eval-episodes", "2", "--eval-freq", str(eval_freq),
             "--callback-episodes", "1", "--save-freq", str(save_freq), "--conf-file", str(conf),
             "--out", str(root / "results"), "--runs-dir", str(root / "runs")]
     for flag, value in flags.items():
@@ -137,7 +137,8 @@ def test_killed_sweep_resumes_keeping_finished_trials(smoke_conf, short_tier, tm
     """SIGKILL the driver once one trial has finished and the other has a checkpoint; the same
     command then finishes the sweep: the finished trial is not run again, the interrupted one
     continues from its checkpoint, and the results are complete."""
-    argv = bench_argv(smoke_conf, tmp_path, timesteps=2048, save_freq=512, jobs=1, tiers=short_tier)
+    argv = bench_argv(smoke_conf, tmp_path, timesteps=4096, save_freq=512, eval_freq=1024, jobs=1,
+                      tiers=short_tier)
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
     tune_dir = tmp_path / "runs" / "tune"
     log = open(tmp_path / "first.log", "w")
@@ -149,9 +150,14 @@ def test_killed_sweep_resumes_keeping_finished_trials(smoke_conf, short_tier, tm
         while time.monotonic() < deadline and proc.poll() is None:
             results = _trial_results(tune_dir) if tune_dir.exists() else {}
             done = [n for n, rs in results.items() if rs and rs[-1].get("finished") == 1]
-            running = [n for n in results if n not in done and any((tune_dir / n).glob("checkpoint_*"))]
+            # a trial whose checkpoint the driver has processed (its result names it)
+            running = [n for n in results if n not in done
+                       and any(r.get("checkpoint_dir_name") for r in results[n])]
             if done and running:
                 finished = (done[0], results[done[0]][-1])
+                # Tune snapshots its experiment state right after registering a checkpoint;
+                # one it had not recorded yet would be lost by the kill (Tune's semantics)
+                time.sleep(1.0)
                 os.kill(proc.pid, signal.SIGKILL)
                 break
             time.sleep(0.1)
