@@ -332,13 +332,18 @@ def _curve(run_dirs: list[Path]) -> dict[str, list] | None:
 
 
 def _best_dir(run_dirs: list[Path]) -> Path:
-    """The seed whose EvalCallback (not held-out) mean reward was best."""
-    def best(d: Path) -> float:
+    """The seed whose EvalCallback (not held-out) evaluations reached the best success rate, ties
+    broken by mean reward (a mean reward can prefer a checkpoint with fewer successes)."""
+    def best(d: Path) -> tuple[float, float]:
         log = d / "evaluations.npz"
         if not log.exists():
-            return -np.inf
+            return (-np.inf, -np.inf)
         with np.load(log) as data:
-            return float(np.max(data["results"].mean(axis=1))) if len(data["results"]) else -np.inf
+            if not len(data["results"]):
+                return (-np.inf, -np.inf)
+            success = (float(np.max(data["successes"].mean(axis=1)))
+                       if "successes" in data and data["successes"].size else -np.inf)
+            return (success, float(np.max(data["results"].mean(axis=1))))
     return max(run_dirs, key=best)
 
 
@@ -503,6 +508,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_address_argument(parser)
     parser.add_argument("--conf-file", default=None, help="hyperparameter YAML for every algorithm")
     parser.add_argument("--out", default="results", help="where benchmark.json/.md and models/ go")
+    parser.add_argument("--report-only", action="store_true",
+                        help="write the report from the finished runs in --runs-dir (trained by "
+                             "'findpath train' into <runs-dir>/<policy>/<env>/<tier>/seed<k>, or "
+                             "copied from a cluster) without starting Ray")
     parser.add_argument("--runs-dir", default=None,
                         help="the sweep: Tune experiment and runs (default <out>/../runs/benchmark); "
                              "on a multi-node cluster a directory every node mounts")
@@ -541,20 +550,29 @@ def run(args: argparse.Namespace) -> int:
     from agents.sweep import claim_sweep_dir, ray_session, require_sweep, restorable_experiment
     from findpath_env.records import atomic_write, provenance
 
-    require_sweep("benchmark")
+    if not args.report_only:
+        require_sweep("benchmark")
     check_arguments(args)
     out = output_dir(args.out)
     runs = Path(args.runs_dir) if args.runs_dir else out.parent / "runs" / "benchmark"
     output_dir(runs, "--runs-dir", create=False)
-    resuming = claim_sweep_dir(runs, "benchmark", sweep_spec(args), "--runs-dir")
-    restorable = restorable_experiment(runs / "tune", resuming)
-    output_dir(out / "models")
-    start = time.perf_counter()
-    with ray_session(args.address):
-        results = run_sweep(args, runs, restorable)
-    trials = gather(results, runs)
     runs_list = [Run(p, e, t, s) for e in args.envs for t in args.tiers for p in args.algos
                  for s in range(args.seeds)]
+    start = time.perf_counter()
+    if args.report_only:
+        missing = [str(r.dir(runs)) for r in runs_list if not (r.dir(runs) / "final_model.zip").exists()]
+        if missing:
+            raise UserError(f"--report-only: {len(missing)} run(s) not finished (no final_model.zip): "
+                            f"{', '.join(missing[:4])}{' ...' if len(missing) > 4 else ''}")
+        output_dir(out / "models")
+        trials: list[dict[str, Any]] = []
+    else:
+        resuming = claim_sweep_dir(runs, "benchmark", sweep_spec(args), "--runs-dir")
+        restorable = restorable_experiment(runs / "tune", resuming)
+        output_dir(out / "models")
+        with ray_session(args.address):
+            results = run_sweep(args, runs, restorable)
+        trials = gather(results, runs)
     rows, curves = report_rows(runs_list, runs, out, args)
     command = "findpath benchmark " + " ".join(shlex.quote(a) for a in sys.argv[2:])
     header = provenance(command)

@@ -131,3 +131,33 @@ def test_provenance_outside_a_checkout_names_the_package_version(monkeypatch, tm
     assert records.git_commit() == expected
     monkeypatch.setattr(records, "_REPO", tmp_path)  # no repository at all
     assert records.git_commit() == expected
+
+
+def test_benchmark_report_only_from_runs_trained_by_findpath_train(tmp_path, capsys):
+    """Runs trained by ``findpath train`` into the benchmark's layout are reported without Ray:
+    the row pools the seeds' held-out episodes, the committed model is the seed with the best
+    EvalCallback success, and ``findpath eval`` of it reproduces the row's model metrics."""
+    runs, out = tmp_path / "runs", tmp_path / "results"
+    for seed in (0, 1):
+        assert main(["train", "--algo", "ppo", "--env", "FindPath2Point-v0", "-n", "128",
+                     "--seed", str(seed), "--n-envs", "2", "--eval-freq", "64", "--eval-episodes", "1",
+                     "--hyperparams", "n_steps=32", "batch_size=32", "--no-progress-bar",
+                     "--out", str(runs / "ppo" / "FindPath2Point-v0" / "random" / f"seed{seed}")]) == 0
+    argv = ["benchmark", "--report-only", "--algos", "ppo", "--envs", "FindPath2Point-v0",
+            "--seeds", "2", "--eval-episodes", "4", "--out", str(out), "--runs-dir", str(runs)]
+    assert main(argv) == 0
+    report = json.loads((out / "benchmark.json").read_text())
+    rows = {r["policy"]: r for r in report["rows"]}
+    assert set(rows) == {"expert", "expert-zoh", "ppo"} and report["trials"] == []
+    row = rows["ppo"]
+    assert row["seeds"] == [0, 1] and row["episodes"] == 8 and len(row["success_rate_per_seed"]) == 2
+    capsys.readouterr()
+    assert main(["eval", "--policy", row["model"], "--episodes", "4",
+                 "--seed", str(report["budget"]["heldout_seed"]), "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    for key, value in row["model_metrics"].items():
+        assert again[key] == value, key
+    # a run that is not finished is named, and nothing is written
+    (out / "benchmark.json").unlink()
+    assert main([*argv[:7], "3", *argv[8:]]) == 2
+    assert "not finished" in capsys.readouterr().err and not (out / "benchmark.json").exists()
