@@ -40,4 +40,6 @@ def episode_progress(total: int, description: str, enabled: bool = True
                 if bar.n == 0:
                     bar.set_description(description, refresh=False)
                 bar.update(int(n))
+                if bar.n >= bar.total:  # tqdm skips updates within mininterval: show the end
+                    bar.refresh()
         yield advance
