@@ -11,17 +11,11 @@ import pytest
 
 from agents.cli import main
 from agents.model_io import META_NAME
-
-PPO_SMOKE = ["--hyperparams", "n_steps=32", "batch_size=32", "n_epochs=1"]
-
+from conftest import train_smoke_point_model
 
 @pytest.fixture(scope="module")
 def point_model(tmp_path_factory):
-    out = tmp_path_factory.mktemp("model")
-    assert main(["train", "--algo", "ppo", "--env", "FindPath2Point-v0", "-n", "64", "--n-envs",
-                 "2", "--eval-freq", "64", "--eval-episodes", "1", "--out", str(out),
-                 "--no-progress-bar", *PPO_SMOKE]) == 0
-    return out / "final_model.zip"
+    return train_smoke_point_model(tmp_path_factory.mktemp("model"))
 
 
 def one_line_error(capsys, argv, match):

@@ -14,8 +14,8 @@ import torch as th
 
 from agents.cli import main
 from agents.model_io import META_NAME
+from conftest import train_smoke_point_model
 
-PPO_SMOKE = ["--hyperparams", "n_steps=32", "batch_size=32", "n_epochs=1", "normalize=false"]
 EVAL = ["--episodes", "3", "--seed", "5", "--json", "--no-progress-bar"]
 
 
@@ -31,11 +31,7 @@ class WritesMarker:
 
 @pytest.fixture(scope="module")
 def point_model(tmp_path_factory):
-    out = tmp_path_factory.mktemp("model")
-    assert main(["train", "--algo", "ppo", "--env", "FindPath2Point-v0", "-n", "64", "--n-envs",
-                 "2", "--eval-freq", "64", "--eval-episodes", "1", "--out", str(out),
-                 "--no-progress-bar", *PPO_SMOKE]) == 0
-    return out / "final_model.zip"
+    return train_smoke_point_model(tmp_path_factory.mktemp("model"), "normalize=false")
 
 
 def rewrite_zip(src, dst, change) -> None:
