@@ -34,6 +34,7 @@ residual:
   FindPath2Point-v0: &residual
     residual_scale: 0.3       # action = expert + 0.3 * bound * residual (then clipped)
     critic_warmup: 8192       # value function only for the first 4 rollouts
+    ent_coef: 0.0             # the residual starts at the expert: no exploration bonus needed
     policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0)"   # exploration std 0.14 of 0.3 B
   FindPath2Arm-v0:
     <<: *residual
