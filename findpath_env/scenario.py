@@ -107,6 +107,11 @@ def _numbers(value: Any, n: int, where: str, constraint: str = "any") -> tuple[f
     return values
 
 
+def _n_steps(t_final: float, dt: float) -> int:
+    """RK4 steps of ``dt`` in ``[0, t_final]`` (the last one ends at or before ``t_final``)."""
+    return int(math.floor(t_final / dt + 1e-9))
+
+
 def _mapping(value: Any, where: str) -> Mapping:
     if not isinstance(value, Mapping):
         raise ScenarioError(f"{where} must be a mapping, got {type(value).__name__}")
@@ -215,7 +220,7 @@ class Scenario:
         prm = _parameters(system, _mapping(data["parameters"], "parameters"))
         bound = _numbers(data["control_bound"], 4, "control_bound", "pos")
         frame_skip = data.get("frame_skip", 1)
-        n_steps = int(math.floor(t_final / dt + 1e-9))
+        n_steps = _n_steps(t_final, dt)
         if isinstance(frame_skip, bool) or not isinstance(frame_skip, int) or \
                 not 1 <= frame_skip <= n_steps:
             raise ScenarioError(f"frame_skip must be an integer in [1, {n_steps}] (RK4 steps per "
@@ -264,7 +269,7 @@ class Scenario:
     @property
     def n_steps(self) -> int:
         """Number of RK4 steps in ``[0, t_final]`` (the last one ends at or before t_final)."""
-        return int(math.floor(self.t_final / self.dt + 1e-9))
+        return _n_steps(self.t_final, self.dt)
 
     @property
     def times(self) -> np.ndarray:
