@@ -143,3 +143,27 @@ def test_reset_mask_restarts_only_the_masked_rows():
     assert info["time"][1] == 0.0 and info["time"][0] > 0.0
     with pytest.raises(ValueError, match=r"reset_mask.*bool array of shape \(3,\)"):
         env.reset(options={"reset_mask": [1, 0, 0]})
+
+
+@pytest.mark.parametrize("env_id", ["FindPath2Point-v0", "FindPath2Arm-v0"])
+def test_serial_and_parallel_batch_kernels_agree_bit_for_bit(env_id):
+    """The vector env steps with the serial kernel on one numba thread and the parallel one
+    otherwise: the same rows, the same numbers."""
+    import numba
+
+    results = []
+    threads = numba.get_num_threads()
+    for n_threads in (1, max(threads, 2)):
+        numba.set_num_threads(min(n_threads, numba.config.NUMBA_NUM_THREADS))
+        try:
+            venv = gym.make_vec(env_id, num_envs=16, vectorization_mode="vector_entry_point")
+            obs, _ = venv.reset(seed=3)
+            rng = np.random.default_rng(0)
+            trace = [obs.copy()]
+            for _ in range(30):
+                obs, reward, *_ = venv.step(rng.uniform(-1, 1, (16, 4)))
+                trace += [obs.copy(), reward.copy()]
+            results.append(trace)
+        finally:
+            numba.set_num_threads(threads)
+    assert all(np.array_equal(a, b) for a, b in zip(*results))

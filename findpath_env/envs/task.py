@@ -78,7 +78,7 @@ from dataclasses import asdict, dataclass, fields
 from types import SimpleNamespace
 
 import numpy as np
-from numba import njit, prange
+from numba import get_num_threads, njit, prange
 from numba.extending import register_jitable
 
 from findpath_env import integrate
@@ -528,13 +528,25 @@ def _compile(name: str) -> SimpleNamespace:
                 step_row(i, states, params, actions, bound, cfg, memory, obs, out)
 
     @njit(cache=True, error_model="numpy")
+    def step_rows(states, params, actions, bound, cfg, memory, obs, out, active):
+        """``step_batch`` on the calling thread: with one numba thread the parallel kernel only
+        adds its launch and a longer first compile (measured: most of a fresh install's first
+        ``findpath eval``)."""
+        if len(tag) == 0:
+            return
+        for i in range(states.shape[0]):
+            if active[i]:
+                step_row(i, states, params, actions, bound, cfg, memory, obs, out)
+
+    @njit(cache=True, error_model="numpy")
     def reset_rows(rows, states, params, bound, cfg, memory, obs, out):
         if len(tag) == 0:
             return
         for i in rows:
             reset_row(i, states, params, bound, cfg, memory, obs, out)
 
-    return SimpleNamespace(step_one=step_one, step_batch=step_batch, reset_rows=reset_rows)
+    return SimpleNamespace(step_one=step_one, step_batch=step_batch, step_rows=step_rows,
+                           reset_rows=reset_rows)
 
 
 class TaskKernels:
@@ -547,6 +559,8 @@ class TaskKernels:
 
     * ``step_one(...)`` steps row 0 serially (the single env's hot path);
     * ``step_batch(..., active)`` steps the rows where ``active`` (N,) bool is true, in parallel;
+    * ``step_rows(..., active)`` does the same serially (bit for bit: rows are independent);
+    * :meth:`batch_stepper` is the one of the two to use with the current numba thread count;
     * ``reset_rows(rows, ...)`` (int64 indices) starts new episodes at the rows' current states.
     """
 
@@ -558,6 +572,12 @@ class TaskKernels:
         self.n_out = OUT_BASE + len(self.clearance_names)
         k = _KERNELS[self.system]
         self.step_one, self.step_batch, self.reset_rows = k.step_one, k.step_batch, k.reset_rows
+        self.step_rows = k.step_rows
+
+    def batch_stepper(self):
+        """``step_batch`` with more than one numba thread, else ``step_rows`` (a serial kernel
+        compiles faster and skips the thread launch)."""
+        return self.step_batch if get_num_threads() > 1 else self.step_rows
 
     def buffers(self, n: int, n_params: int) -> SimpleNamespace:
         """Fresh zeroed buffers for ``n`` rows."""

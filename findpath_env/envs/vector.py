@@ -16,7 +16,8 @@ the reset observation with reward 0, ``terminated = truncated = False`` and the 
 Info is a dict of arrays with the single env's keys, in Gymnasium's vector layout (each key
 ``k`` with a boolean mask ``_k``; nested dicts for ``arrival_time`` and ``clearance``).
 
-**Speed.** One ``step`` is one parallel numba call over the rows (:mod:`findpath_env.envs.task`)
+**Speed.** One ``step`` is one parallel numba call over the rows (:mod:`findpath_env.envs.task`;
+a serial one when numba runs on one thread)
 plus the autoreset of the rows that finished (their draws, one compiled admissibility test).
 Every step writes fresh output arrays, and the observation, reward and info arrays it returns are
 views of them: nothing is copied, and nothing a step returned is overwritten by a later one.
@@ -196,8 +197,8 @@ class FindPathVectorEnv(VectorEnv):
             active = ~self._autoreset
         else:
             active = self._all
-        self._task.step_batch(b.states, b.params, b.actions, b.bound, self._cfg, b.memory, b.obs,
-                              b.out, active)
+        self._task.batch_stepper()(b.states, b.params, b.actions, b.bound, self._cfg, b.memory,
+                                   b.obs, b.out, active)
         out = b.out
         terminated = out[:, TERMINATED] > 0.0
         truncated = out[:, TRUNCATED] > 0.0
