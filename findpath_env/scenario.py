@@ -112,6 +112,16 @@ def _n_steps(t_final: float, dt: float) -> int:
     return int(math.floor(t_final / dt + 1e-9))
 
 
+def check_frame_skip(frame_skip: Any, n_steps: int) -> int:
+    """``frame_skip`` (RK4 steps per decision) as an int in ``[1, n_steps]``, or a
+    ``ScenarioError`` naming that range (numpy integers pass, bools and floats do not)."""
+    if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) or \
+            not 1 <= frame_skip <= n_steps:
+        raise ScenarioError(f"frame_skip must be an integer in [1, {n_steps}] (RK4 steps per "
+                            f"decision; at most the episode's {n_steps} steps), got {frame_skip!r}")
+    return int(frame_skip)
+
+
 def _mapping(value: Any, where: str) -> Mapping:
     if not isinstance(value, Mapping):
         raise ScenarioError(f"{where} must be a mapping, got {type(value).__name__}")
@@ -219,12 +229,7 @@ class Scenario:
         tol = _numbers(data["arrival_tolerance"], 1, "arrival_tolerance", "pos")[0]
         prm = _parameters(system, _mapping(data["parameters"], "parameters"))
         bound = _numbers(data["control_bound"], 4, "control_bound", "pos")
-        frame_skip = data.get("frame_skip", 1)
-        n_steps = _n_steps(t_final, dt)
-        if isinstance(frame_skip, bool) or not isinstance(frame_skip, int) or \
-                not 1 <= frame_skip <= n_steps:
-            raise ScenarioError(f"frame_skip must be an integer in [1, {n_steps}] (RK4 steps per "
-                                f"decision, at most the episode's), got {frame_skip!r}")
+        frame_skip = check_frame_skip(data.get("frame_skip", 1), _n_steps(t_final, dt))
         safety_raw = _mapping(data.get("safety", {}), "safety")
         _unknown(safety_raw, SAFETY_FIELDS[system], "safety")
         safety = dict(SAFETY_FIELDS[system])

@@ -84,6 +84,7 @@ from numba.extending import register_jitable
 from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP, borrowed
 from findpath_env.geometry import CLEARANCES, arm_clearances, point_clearances, point_segment_distance
+from findpath_env.scenario import check_frame_skip
 from findpath_env.systems import SYSTEMS, arm, get_system, point
 
 # ---------------------------------------------------------------------------- layouts
@@ -203,10 +204,7 @@ class TaskConfig:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
-        k = self.frame_skip
-        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= self.max_steps:
-            raise ValueError(f"frame_skip must be an integer in [1, {self.max_steps}] (RK4 steps per "
-                             f"decision; at most the episode's {self.max_steps} steps), got {k!r}")
+        object.__setattr__(self, "frame_skip", check_frame_skip(self.frame_skip, self.max_steps))
         if not self.arena_radius > 0:
             raise ValueError(f"arena_radius must be > 0, got {self.arena_radius!r}")
 
