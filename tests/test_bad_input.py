@@ -198,6 +198,7 @@ CONSTRUCTOR_CASES = [
     ({"reward": {"gamma": 2}}, ValueError, ("reward.gamma must be in [0, 1]",)),
     ({"reward": {"gamma": "x"}}, ValueError, ("reward.gamma must be a finite number",)),
     ({"reward": {"liapunov_cap": 0}}, ValueError, ("liapunov_cap > 0",)),
+    ({"reward": {"liapunov_scale": 0}}, ValueError, ("liapunov_scale > 0",)),
     ({"reward": {"success_bonus": float("nan")}}, ValueError, ("reward.success_bonus", "finite")),
     ({"success_tolerance": -1}, ValueError, ("success_tolerance must be a finite number >= 0",)),
     ({"success_tolerance": "big"}, ValueError, ("success_tolerance", "'big'")),

@@ -99,8 +99,8 @@ MEMORY = 4
 #: entries of the config vector built by :meth:`TaskConfig.vector`
 (C_DT, C_EXPERT_WEIGHT, C_RESIDUAL_SCALE, C_SUCCESS_TOL, C_SUCCESS_SPEED, C_ARRIVAL_TOL,
  C_RADIUS, C_SHAPING_WEIGHT, C_GAMMA, C_LIAPUNOV_CAP, C_SUCCESS_BONUS, C_VIOLATION_PENALTY,
- C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT, C_FRAME_SKIP, C_ARENA_RADIUS) = range(17)
-N_CONFIG = 17
+ C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT, C_FRAME_SKIP, C_ARENA_RADIUS, C_LIAPUNOV_SCALE) = range(18)
+N_CONFIG = 18
 
 #: observation layout of each system (documented in the env classes)
 POINT_OBSERVATION = (
@@ -154,6 +154,7 @@ class RewardConfig:
     shaping_weight: float = 1.0
     gamma: float = 1.0
     liapunov_cap: float = 1.0e6
+    liapunov_scale: float = 1.0
     success_bonus: float = 10.0
     violation_penalty: float = 10.0
     control_cost: float = 0.01
@@ -176,9 +177,10 @@ class RewardConfig:
             v = getattr(out, f.name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"reward.{f.name} must be a finite number >= 0, got {v!r}")
-        if not 0 <= out.gamma <= 1 or not out.liapunov_cap > 0:
-            raise ValueError(f"reward.gamma must be in [0, 1] and reward.liapunov_cap > 0, got "
-                             f"{out.gamma} and {out.liapunov_cap}")
+        if not 0 <= out.gamma <= 1 or not out.liapunov_cap > 0 or not out.liapunov_scale > 0:
+            raise ValueError(f"reward.gamma must be in [0, 1], reward.liapunov_cap > 0 and "
+                             f"reward.liapunov_scale > 0, got {out.gamma}, {out.liapunov_cap} "
+                             f"and {out.liapunov_scale}")
         return out
 
 
@@ -222,6 +224,7 @@ class TaskConfig:
         v[C_CONTROL_COST] = r.control_cost
         v[C_OBS_LIMIT] = OBSERVATION_LIMITS[self.system]
         v[C_FRAME_SKIP], v[C_ARENA_RADIUS] = self.frame_skip, self.arena_radius
+        v[C_LIAPUNOV_SCALE] = r.liapunov_scale
         return v
 
 
@@ -356,16 +359,16 @@ def _compile(name: str) -> SimpleNamespace:
     liapunov, barriers, target_distance = mod.liapunov, mod.barriers, mod.target_distance
 
     @integrate.jitable_as(name)
-    def potential(s, p, L, cap):
-        """``-log(1 + min(L, cap))`` for ``L = liapunov(s, p)``; the floor ``-log(1 + cap)``
-        outside the domain."""
+    def potential(s, p, L, cap, scale):
+        """``-log(1 + min(L, cap) / scale)`` for ``L = liapunov(s, p)``; the floor
+        ``-log(1 + cap / scale)`` outside the domain."""
         b = barriers(s, p)
         for j in range(len(b)):
             if not b[j] > 0.0:
-                return -np.log1p(cap)
+                return -np.log1p(cap / scale)
         if not L < cap:  # also catches NaN
-            return -np.log1p(cap)
-        return -np.log1p(L)
+            return -np.log1p(cap / scale)
+        return -np.log1p(L / scale)
 
     @integrate.jitable_as(name)
     def describe(i, s, p, u, cfg, memory, obs, out):
@@ -416,7 +419,7 @@ def _compile(name: str) -> SimpleNamespace:
         u = stage_control(s, p, (0.0, 0.0, 0.0, 0.0), cfg[C_EXPERT_WEIGHT],
                           (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3]))
         code, L = describe(i, s, p, u, cfg, memory, obs, out)
-        memory[i, M_PHI] = potential(s, p, L, cfg[C_LIAPUNOV_CAP])
+        memory[i, M_PHI] = potential(s, p, L, cfg[C_LIAPUNOV_CAP], cfg[C_LIAPUNOV_SCALE])
         for j in range(VIOLATION):  # reward .. success: nothing happened yet
             out[i, j] = 0.0
         out[i, VIOLATION] = -1.0
@@ -445,7 +448,7 @@ def _compile(name: str) -> SimpleNamespace:
         c = 0.25 * cfg[C_CONTROL_COST]
         cost1 = c * (a0 * a0 + a1 * a1)  # per RK4 step: the held action costs k times over k steps
         cost2 = c * (a2 * a2 + a3 * a3)
-        floor = -np.log1p(cfg[C_LIAPUNOV_CAP])
+        floor = -np.log1p(cfg[C_LIAPUNOV_CAP] / cfg[C_LIAPUNOV_SCALE])
         tol, vmax = cfg[C_SUCCESS_TOL], cfg[C_SUCCESS_SPEED]
         reward = shaping_sum = 0.0
         success = terminated = truncated = False
@@ -480,7 +483,8 @@ def _compile(name: str) -> SimpleNamespace:
                 code = len(out[i]) - OUT_BASE  # "non_finite", after the clearances
             # a violation ends the episode at the potential's floor: whatever state it ends in,
             # a violation can never be worth more than staying put (see the module docstring)
-            phi = floor if code >= 0 else potential(s, p, L, cfg[C_LIAPUNOV_CAP])
+            phi = floor if code >= 0 else potential(s, p, L, cfg[C_LIAPUNOV_CAP],
+                                                     cfg[C_LIAPUNOV_SCALE])
             shaping = cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - memory[i, M_PHI])
             memory[i, M_PHI] = phi
             shaping_sum += shaping
