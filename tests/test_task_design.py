@@ -103,28 +103,42 @@ def test_reaching_the_target_raises_the_return(env_id):
 
 
 @pytest.mark.parametrize("env_id", ENVS)
-def test_shaping_telescopes_over_an_episode(env_id):
+@pytest.mark.parametrize("potential", [{}, {"liapunov_scale": 0.01}, {"potential": "distance"},
+                                       {"potential": "distance", "distance_scale": 0.5}])
+def test_shaping_telescopes_over_an_episode(env_id, potential):
     """With the default undiscounted shaping the episode's shaping is Phi(s_T) - Phi(s_0),
-    whatever the policy: the return of random actions minus its control cost, bonus and penalty."""
-    env = gym.make(env_id, reward={"control_cost": 0.0, "success_bonus": 0.0, "violation_penalty": 0.0})
+    whatever the policy and potential: the return of random actions minus its control cost, bonus
+    and penalty. Phi is recomputed here from the system's maths, not read from the env."""
+    env = gym.make(env_id, reward={"control_cost": 0.0, "success_bonus": 0.0,
+                                   "violation_penalty": 0.0, **potential})
     u = env.unwrapped
-    cap = u.config.reward.liapunov_cap
+    r = u.config.reward
+    cap = r.liapunov_cap
+    if r.potential == "distance":
+        floor = -2 * np.log1p(cap)
+    else:
+        floor = -np.log1p(cap / r.liapunov_scale)
 
     def phi(state) -> float:
+        if r.potential == "distance":
+            d = u.system.target_distance(state, u.params)
+            return -sum(np.log1p(min(x * x / (2 * r.distance_scale ** 2), cap)) for x in d)
         inside = (u.system.barriers(state, u.params) > 0).all()
-        return -np.log1p(min(float(u.system.liapunov(state, u.params)), cap)) if inside else -np.log1p(cap)
+        L = float(u.system.liapunov(state, u.params))
+        return -np.log1p(min(L, cap) / r.liapunov_scale) if inside else floor
 
     rng = np.random.default_rng(0)
     for seed in range(3):
         env.reset(seed=seed)
         phi0, total = phi(u.state), 0.0
         for _ in range(60):
-            *_, r, terminated, truncated, info = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
-            total += r
+            *_, rew, terminated, truncated, info = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
+            total += rew
             if terminated or truncated:
                 break
-        phi_t = -np.log1p(cap) if info["violation"] else phi(u.state)
+        phi_t = floor if info["violation"] else phi(u.state)
         assert total == pytest.approx(phi_t - phi0, rel=1e-9, abs=1e-9)
+        assert phi_t >= floor and phi0 >= floor
 
 
 # ---------------------------------------------------------------------- decision interval

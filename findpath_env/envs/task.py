@@ -36,8 +36,14 @@ RK4 steps (the decision interval ``frame_skip * dt``), and after every one of th
 **Reward** (all weights in :class:`RewardConfig`), summed over the RK4 steps of a decision::
 
     r = w (gamma Phi(s') - Phi(s)) + bonus [success] - penalty [violation] - c |a|^2 / 4
-    Phi(s) = -log(1 + min(L(s), L_cap)),   Phi = -log(1 + L_cap) outside the Liapunov domain
-                                           and at a violation
+    Phi(s) = -log(1 + min(L(s), L_cap) / L_0),   Phi = -log(1 + L_cap / L_0) outside the
+                                                 Liapunov domain and at a violation
+
+(``L_0 = liapunov_scale``, default 1). ``potential="distance"`` replaces the Liapunov function by
+the objects' distances to their own targets, ``Phi = -sum_k log(1 + min(d_k^2 / (2 l^2), L_cap))``
+(``l = distance_scale``, floor ``-2 log(1 + L_cap)``): an ablation that keeps the attraction and
+drops the antitarget barriers from the shaping, leaving avoidance to the violation penalty
+(measured on the arms: README, "RL baselines").
 
 *Why it cannot be gamed.* With the default ``gamma = 1`` the shaping terms of an episode
 telescope: whatever the horizon, truncation or termination, their sum is ``Phi(s_T) - Phi(s_0)``,
@@ -99,8 +105,11 @@ MEMORY = 4
 #: entries of the config vector built by :meth:`TaskConfig.vector`
 (C_DT, C_EXPERT_WEIGHT, C_RESIDUAL_SCALE, C_SUCCESS_TOL, C_SUCCESS_SPEED, C_ARRIVAL_TOL,
  C_RADIUS, C_SHAPING_WEIGHT, C_GAMMA, C_LIAPUNOV_CAP, C_SUCCESS_BONUS, C_VIOLATION_PENALTY,
- C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT, C_FRAME_SKIP, C_ARENA_RADIUS, C_LIAPUNOV_SCALE) = range(18)
-N_CONFIG = 18
+ C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT, C_FRAME_SKIP, C_ARENA_RADIUS, C_LIAPUNOV_SCALE,
+ C_POTENTIAL, C_DISTANCE_SCALE) = range(20)
+N_CONFIG = 20
+#: the shaping potentials (``RewardConfig.potential``), coded as ``C_POTENTIAL``
+POTENTIALS = ("liapunov", "distance")
 
 #: observation layout of each system (documented in the env classes)
 POINT_OBSERVATION = (
@@ -155,6 +164,8 @@ class RewardConfig:
     gamma: float = 1.0
     liapunov_cap: float = 1.0e6
     liapunov_scale: float = 1.0
+    potential: str = "liapunov"
+    distance_scale: float = 0.05
     success_bonus: float = 10.0
     violation_penalty: float = 10.0
     control_cost: float = 0.01
@@ -173,14 +184,20 @@ class RewardConfig:
         if unknown:
             raise ValueError(f"unknown reward key(s) {unknown}; allowed: {sorted(allowed)}")
         out = cls(**{**asdict(cls()), **reward})
+        if out.potential not in POTENTIALS:
+            raise ValueError(f"reward.potential must be one of {list(POTENTIALS)}, got {out.potential!r}")
         for f in fields(cls):
+            if f.name == "potential":
+                continue
             v = getattr(out, f.name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
                 raise ValueError(f"reward.{f.name} must be a finite number >= 0, got {v!r}")
-        if not 0 <= out.gamma <= 1 or not out.liapunov_cap > 0 or not out.liapunov_scale > 0:
-            raise ValueError(f"reward.gamma must be in [0, 1], reward.liapunov_cap > 0 and "
-                             f"reward.liapunov_scale > 0, got {out.gamma}, {out.liapunov_cap} "
-                             f"and {out.liapunov_scale}")
+        if (not 0 <= out.gamma <= 1 or not out.liapunov_cap > 0 or not out.liapunov_scale > 0
+                or not out.distance_scale > 0):
+            raise ValueError(f"reward.gamma must be in [0, 1], reward.liapunov_cap > 0, "
+                             f"reward.liapunov_scale > 0 and reward.distance_scale > 0, got "
+                             f"{out.gamma}, {out.liapunov_cap}, {out.liapunov_scale} and "
+                             f"{out.distance_scale}")
         return out
 
 
@@ -225,6 +242,7 @@ class TaskConfig:
         v[C_OBS_LIMIT] = OBSERVATION_LIMITS[self.system]
         v[C_FRAME_SKIP], v[C_ARENA_RADIUS] = self.frame_skip, self.arena_radius
         v[C_LIAPUNOV_SCALE] = r.liapunov_scale
+        v[C_POTENTIAL], v[C_DISTANCE_SCALE] = POTENTIALS.index(r.potential), r.distance_scale
         return v
 
 
@@ -359,16 +377,29 @@ def _compile(name: str) -> SimpleNamespace:
     liapunov, barriers, target_distance = mod.liapunov, mod.barriers, mod.target_distance
 
     @integrate.jitable_as(name)
-    def potential(s, p, L, cap, scale):
-        """``-log(1 + min(L, cap) / scale)`` for ``L = liapunov(s, p)``; the floor
-        ``-log(1 + cap / scale)`` outside the domain."""
+    def potential_floor(cfg):
+        """The lowest value of the configured potential: where a violation ends an episode."""
+        if cfg[C_POTENTIAL] == 0.0:
+            return -np.log1p(cfg[C_LIAPUNOV_CAP] / cfg[C_LIAPUNOV_SCALE])
+        return -2.0 * np.log1p(cfg[C_LIAPUNOV_CAP])
+
+    @integrate.jitable_as(name)
+    def potential(s, p, L, cfg):
+        """``liapunov``: ``-log(1 + min(L, cap) / scale)`` for ``L = liapunov(s, p)``, the floor
+        outside the domain; ``distance``: ``-sum_k log(1 + min(d_k^2 / (2 l^2), cap))`` over the
+        two objects' distances ``d_k`` to their targets, ``l = distance_scale``."""
+        cap = cfg[C_LIAPUNOV_CAP]
+        if cfg[C_POTENTIAL] != 0.0:
+            d = target_distance(s, p)
+            k = 0.5 / (cfg[C_DISTANCE_SCALE] * cfg[C_DISTANCE_SCALE])
+            return -(np.log1p(min(k * d[0] * d[0], cap)) + np.log1p(min(k * d[1] * d[1], cap)))
         b = barriers(s, p)
         for j in range(len(b)):
             if not b[j] > 0.0:
-                return -np.log1p(cap / scale)
+                return potential_floor(cfg)
         if not L < cap:  # also catches NaN
-            return -np.log1p(cap / scale)
-        return -np.log1p(L / scale)
+            return potential_floor(cfg)
+        return -np.log1p(L / cfg[C_LIAPUNOV_SCALE])
 
     @integrate.jitable_as(name)
     def describe(i, s, p, u, cfg, memory, obs, out):
@@ -419,7 +450,7 @@ def _compile(name: str) -> SimpleNamespace:
         u = stage_control(s, p, (0.0, 0.0, 0.0, 0.0), cfg[C_EXPERT_WEIGHT],
                           (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3]))
         code, L = describe(i, s, p, u, cfg, memory, obs, out)
-        memory[i, M_PHI] = potential(s, p, L, cfg[C_LIAPUNOV_CAP], cfg[C_LIAPUNOV_SCALE])
+        memory[i, M_PHI] = potential(s, p, L, cfg)
         for j in range(VIOLATION):  # reward .. success: nothing happened yet
             out[i, j] = 0.0
         out[i, VIOLATION] = -1.0
@@ -448,7 +479,7 @@ def _compile(name: str) -> SimpleNamespace:
         c = 0.25 * cfg[C_CONTROL_COST]
         cost1 = c * (a0 * a0 + a1 * a1)  # per RK4 step: the held action costs k times over k steps
         cost2 = c * (a2 * a2 + a3 * a3)
-        floor = -np.log1p(cfg[C_LIAPUNOV_CAP] / cfg[C_LIAPUNOV_SCALE])
+        floor = potential_floor(cfg)
         tol, vmax = cfg[C_SUCCESS_TOL], cfg[C_SUCCESS_SPEED]
         reward = shaping_sum = 0.0
         success = terminated = truncated = False
@@ -483,8 +514,7 @@ def _compile(name: str) -> SimpleNamespace:
                 code = len(out[i]) - OUT_BASE  # "non_finite", after the clearances
             # a violation ends the episode at the potential's floor: whatever state it ends in,
             # a violation can never be worth more than staying put (see the module docstring)
-            phi = floor if code >= 0 else potential(s, p, L, cfg[C_LIAPUNOV_CAP],
-                                                     cfg[C_LIAPUNOV_SCALE])
+            phi = floor if code >= 0 else potential(s, p, L, cfg)
             shaping = cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - memory[i, M_PHI])
             memory[i, M_PHI] = phi
             shaping_sum += shaping
