@@ -49,7 +49,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from agents.cli import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least, output_dir
 
 POLICIES = ("ppo", "sac", "td3", "residual-ppo", "residual-sac", "residual-td3")
 ENVS = ("FindPath2Point-v0", "FindPath2Arm-v0")
@@ -379,6 +379,7 @@ def report_rows(runs_list: list[Run], runs: Path, out: Path, args) -> tuple[list
 def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int) -> dict:
     """The row of one policy on one env and tier: held-out metrics pooled over its seeds."""
     from agents.metrics import EpisodeTable, summarize
+    from findpath_env.records import atomic_path
 
     first = group[0]
     dirs = [r.dir(runs) for r in group]
@@ -388,8 +389,8 @@ def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int) -> dict:
     best = _best_dir(dirs)
     best_summary = evaluated[dirs.index(best)][0]
     model = out / "models" / f"{first.policy}_{_suffix(first.env, first.tier)}.zip"
-    shutil.copyfile(best / "best_model.zip", model.with_suffix(".tmp"))
-    os.replace(model.with_suffix(".tmp"), model)
+    with atomic_path(model) as tmp:
+        shutil.copyfile(best / "best_model.zip", tmp)
     wall = [json.loads((d / "wall_time.json").read_text())["seconds"]
             if (d / "wall_time.json").exists() else None for d in dirs]
     cfg = _read_yaml(dirs[0] / "config.yml")

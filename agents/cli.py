@@ -13,7 +13,8 @@ import importlib
 import importlib.util
 import os
 import sys
-from pathlib import Path
+
+from agents.user_input import UserError
 
 #: subcommand -> (module, one-line help)
 COMMANDS = {
@@ -25,31 +26,6 @@ COMMANDS = {
     "expert-map": ("agents.expert_map", "map where the expert succeeds, collides or is trapped"),
     "demos": ("agents.demos", "write expert demonstrations as a Minari dataset"),
 }
-
-
-class UserError(Exception):
-    """An error caused by the user's input: printed as one line, exit status 2."""
-
-
-def output_dir(path: str | os.PathLike, flag: str = "--out", create: bool = True) -> Path:
-    """``path`` as a directory (created if missing, unless ``create`` is false); a
-    :class:`UserError` naming ``flag`` if it or one of its parents is a file. Call it before any
-    work, so a bad flag costs nothing."""
-    out = Path(path)
-    if any(p.exists() and not p.is_dir() for p in (out, *out.parents)):
-        raise UserError(f"{flag} {str(out)!r} must be a directory (created if missing), but it "
-                        f"or one of its parents is a file")
-    if create:
-        out.mkdir(parents=True, exist_ok=True)
-    return out
-
-
-def at_least(value: int | float, minimum: int | float, flag: str) -> None:
-    """A :class:`UserError` naming ``flag`` unless ``value`` is finite and ``>= minimum``."""
-    if value != value or abs(value) == float("inf"):
-        raise UserError(f"{flag} must be a finite number, got {value!r}")
-    if not value >= minimum:
-        raise UserError(f"{flag} must be >= {minimum}, got {value!r}")
 
 
 def _available() -> dict[str, tuple[str, str]]:
@@ -97,9 +73,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    # ``python -m agents.cli`` runs this file as ``__main__``, while the subcommand modules raise
-    # ``agents.cli.UserError`` (a second import of this file, a different class): call the
-    # imported module's ``main`` so that ``except UserError`` catches it (else: a traceback)
-    from agents.cli import main as _main
-
-    sys.exit(_main())
+    sys.exit(main())

@@ -49,7 +49,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from agents.cli import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least, output_dir
 
 #: the Minari storage backend (HDF5 needs h5py, not part of this stack)
 DATA_FORMAT = "arrow"

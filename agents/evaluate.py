@@ -38,7 +38,7 @@ from typing import Any, Callable
 import numpy as np
 import yaml
 
-from agents.cli import UserError, at_least
+from agents.user_input import UserError, at_least
 from agents.metrics import TRAP_THRESHOLDS, EpisodeAccumulator, EpisodeTable, summarize
 
 MAX_ENVS = 1000
@@ -100,7 +100,7 @@ def describe_model(policy: str, algo: str | None = None, trust_pickle: bool = Fa
 
     from agents.model_io import META_NAME, POLICY_ALGO, read_meta
     from agents.safe_load import detect_algo, read_data, read_vecnormalize_stats
-    from agents.train import ALGO_NAMES
+    from agents.model_io import ALGO_NAMES
 
     path = Path(policy)
     if not path.exists():
@@ -172,7 +172,7 @@ def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "c
             model = _load_policy_member(file, device, trust_pickle)
         else:
             from agents.safe_load import load_sb3_zip
-            from agents.train import algo_class
+            from agents.model_io import algo_class
 
             model = load_sb3_zip(file, algo_class(meta["algo"]), *spaces, device=device,
                                  trust_pickle=trust_pickle)
@@ -293,7 +293,7 @@ def evaluate(policy: str, env_id: str, scenario: str | None, episodes: int, seed
 # ---------------------------------------------------------------------- caching (benchmark)
 def save_table(path: Path, summary: dict, table: EpisodeTable) -> None:
     """Write an evaluation (summary and per-episode table) atomically to ``path`` (.npz)."""
-    from agents.model_io import atomic_path
+    from findpath_env.records import atomic_path
 
     fields = {f: getattr(table, f) for f in EpisodeTable.__dataclass_fields__
               if f != "clearance_names"}

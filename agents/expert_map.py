@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agents.cli import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least, output_dir
 from agents.metrics import OUTCOMES
 
 #: cell value of a grid point that is not an admissible initial state

@@ -61,7 +61,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from agents.cli import UserError, output_dir
+from agents.user_input import UserError, output_dir
 from agents.train import IMITATION_ALGOS
 
 LOSSES = ("nll", "mse")
@@ -322,7 +322,7 @@ def _save(model, venv, path: Path, ppo_config: dict[str, Any], algo: str, demos:
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
-    from agents.model_io import atomic_path
+    from findpath_env.records import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(data, indent=1))
@@ -332,7 +332,7 @@ def _write_config(out: Path, config: dict[str, Any], ppo_config: dict[str, Any])
     """``out/config.yml``: the resolved imitation and PPO configurations."""
     import yaml
 
-    from agents.model_io import atomic_path
+    from findpath_env.records import atomic_path
 
     with atomic_path(out / "config.yml") as tmp:
         tmp.write_text(yaml.safe_dump({"imitation": config, "ppo": ppo_config}, sort_keys=False))

@@ -190,10 +190,6 @@ class EpisodeAccumulator:
             "row": np.flatnonzero(end),
         })
 
-    @property
-    def n_finished(self) -> int:
-        return sum(len(d["outcome"]) for d in self._done)
-
     def table(self) -> EpisodeTable:
         """The finished episodes so far, in the order they finished."""
         if not self._done:

@@ -10,40 +10,37 @@ Loading never executes code from the file: the model is rebuilt from its weights
 (:mod:`agents.safe_load`), and a checkpoint's ``VecNormalize`` statistics and replay buffer are
 plain ``.npz`` arrays (:func:`save_vecnormalize`, :func:`save_replay_buffer`), not pickles.
 
-Every file is written to a temporary name in its directory and renamed (:func:`atomic_path`).
+Every file is written to a temporary name in its directory and renamed
+(:func:`findpath_env.records.atomic_path`).
 """
 
 from __future__ import annotations
 
-import contextlib
 import io
 import json
 import os
-import tempfile
 import zipfile
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import numpy as np
 
-from agents.cli import UserError
+from agents.user_input import UserError
+from findpath_env.records import atomic_path
 
 META_NAME = "findpath.json"
+#: the SB3 algorithms a model can be (:func:`algo_class`)
+ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
 
 
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike, suffix: str = "") -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success rename it to ``path``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp" + suffix)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 is for the temporary only
-        os.replace(tmp, path)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
+def algo_class(name: str) -> type:
+    """The SB3 class of ``name`` (SB3 is imported here: the CLI parser needs none of it)."""
+    from stable_baselines3 import A2C, PPO, SAC, TD3
+
+    classes = {"ppo": PPO, "sac": SAC, "td3": TD3, "a2c": A2C}
+    if name not in classes:
+        raise UserError(f"unknown algorithm {name!r}; choose from {list(ALGO_NAMES)}")
+    return classes[name]
 
 
 def obs_rms_meta(vecnormalize) -> dict[str, Any] | None:
@@ -133,7 +130,6 @@ def load_model(path: str | os.PathLike, device: str = "cpu", env=None,
     ``trust_pickle``). The spaces are ``env``'s, else ``spaces``, else those of the model's env;
     ``settings`` replaces training settings the JSON cannot carry (a resumed run's own)."""
     from agents.safe_load import load_sb3_zip
-    from agents.train import algo_class
 
     meta = read_meta(path)
     if env is not None:

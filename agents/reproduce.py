@@ -63,7 +63,6 @@ class Trajectory:
     scenario: Scenario
     states: np.ndarray
     controls: np.ndarray
-    mode: str = "closed loop"
 
     @property
     def times(self) -> np.ndarray:
@@ -112,8 +111,7 @@ def zero_order_hold(scenario: Scenario) -> Trajectory:
         controls[k] = system.expert_control(states[k], p)
         new, _ = stepper.step_one(states[k], p, controls[k], 0.0, -_INF4, _INF4, scenario.dt)
         states[k + 1] = new
-    return Trajectory(scenario, states, _with_final_control(scenario, states, controls),
-                      mode="zero-order hold")
+    return Trajectory(scenario, states, _with_final_control(scenario, states, controls))
 
 
 def warm_up() -> float:
@@ -612,7 +610,7 @@ def write_figures(rep: Reproduction, out: Path, prov: dict[str, str],
 
 
 def run(args: argparse.Namespace) -> int:
-    from agents.cli import output_dir
+    from agents.user_input import output_dir
 
     out = output_dir(args.out)
     prov = provenance(out)

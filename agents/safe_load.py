@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.cli import UserError
+from agents.user_input import UserError
 
 TRUST_FLAG = "--trust-pickle"
 #: modules whose classes a file may name (looked up by name, checked by base class)

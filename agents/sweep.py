@@ -24,7 +24,7 @@ import socket
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
-from agents.cli import UserError
+from agents.user_input import UserError
 
 #: the one-line hint when Ray Tune / Optuna are missing
 SWEEP_EXTRA_HINT = "pip install 'findpath[sweep]'"

@@ -44,8 +44,8 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
-import os
 import shlex
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -54,13 +54,13 @@ from typing import Any, Callable
 import numpy as np
 import yaml
 
-from agents.cli import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least, output_dir
 from agents.model_io import (
-    atomic_path, load_model, load_replay_buffer, load_vecnormalize, save_model, save_replay_buffer,
-    save_vecnormalize,
+    ALGO_NAMES, algo_class, load_model, load_replay_buffer, load_vecnormalize, save_model,
+    save_replay_buffer, save_vecnormalize,
 )
+from findpath_env.records import atomic_path
 
-ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
 #: learning from the expert (agents/imitation.py); their models are PPO zips
 IMITATION_ALGOS = ("bc", "dagger", "bc-ppo")
 #: keys of a hyperparameter block that are not arguments of the algorithm's constructor
@@ -72,16 +72,6 @@ RESIDUAL_KEY = "residual"
 DEFAULT_RESIDUAL_SCALE = 0.3
 #: seeds: training sub-envs use seed + i; the EvalCallback's env uses this offset + seed
 EVAL_CALLBACK_SEED_OFFSET = 1_000_000
-
-
-def algo_class(name: str) -> type:
-    """The SB3 class of ``name`` (SB3 is imported here: the CLI parser needs none of it)."""
-    from stable_baselines3 import A2C, PPO, SAC, TD3
-
-    classes = {"ppo": PPO, "sac": SAC, "td3": TD3, "a2c": A2C}
-    if name not in classes:
-        raise UserError(f"unknown algorithm {name!r}; choose from {list(ALGO_NAMES)}")
-    return classes[name]
 
 
 # ---------------------------------------------------------------------- configuration
@@ -275,7 +265,7 @@ def _model_meta(config: dict[str, Any]) -> dict[str, Any]:
 def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
                on_checkpoint: Callable[[int], None] | None = None,
                on_evaluation: Callable[[int, float, float], None] | None = None):
-    from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+    from stable_baselines3.common.callbacks import BaseCallback
 
     from agents.residual import CriticWarmup
 
@@ -302,26 +292,10 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
                     on_checkpoint(int(self.model.num_timesteps))
             return True
 
-    class AtomicEvalLog(BaseCallback):
-        """After every evaluation: move the EvalCallback's log into place atomically."""
-
-        def _on_step(self) -> bool:
-            tmp = out / ".evaluations.tmp.npz"
-            if tmp.exists():
-                os.replace(tmp, out / "evaluations.npz")
-            if on_evaluation is not None:
-                evaluator = self.parent
-                successes = evaluator.evaluations_successes
-                rate = float(np.mean(successes[-1])) if successes else float("nan")
-                on_evaluation(int(self.num_timesteps), rate, float(evaluator.last_mean_reward))
-            return True
-
-    evaluator = EvalCallback(
-        eval_env, n_eval_episodes=config["eval_episodes"],
-        eval_freq=max(config["eval_freq"] // n_envs, 1), log_path=None, best_model_save_path=None,
-        deterministic=True, callback_on_new_best=SaveBest(), callback_after_eval=AtomicEvalLog(),
-        verbose=0)
-    _restore_eval_log(evaluator, out)
+    evaluator = _eval_callback_class()(
+        out, eval_env, on_evaluation, n_eval_episodes=config["eval_episodes"],
+        eval_freq=max(config["eval_freq"] // n_envs, 1), deterministic=True,
+        callback_on_new_best=SaveBest(), verbose=0)
     callbacks = [evaluator, Checkpoint(config["save_freq"])]
     warmup = int(config["hyperparams"].get("critic_warmup", 0) or 0)
     if (config["residual"] or config.get("warm_start")) and warmup > 0:
@@ -329,19 +303,51 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
     return callbacks
 
 
-def _restore_eval_log(evaluator, out: Path) -> None:
-    """Point the EvalCallback's log at a temporary name and reload an earlier log (resume)."""
-    evaluator.log_path = str(out / ".evaluations.tmp")
-    log = out / "evaluations.npz"
-    if log.exists():
-        with np.load(log) as data:
-            evaluator.evaluations_timesteps = list(data["timesteps"])
-            evaluator.evaluations_results = [list(r) for r in data["results"]]
-            evaluator.evaluations_length = [list(r) for r in data["ep_lengths"]]
-            if "successes" in data:
-                evaluator.evaluations_successes = [list(r) for r in data["successes"]]
-            best = np.max(np.mean(data["results"], axis=1)) if len(data["results"]) else -np.inf
-            evaluator.best_mean_reward = float(best)
+def _eval_callback_class():
+    """:class:`RunEvalCallback`, defined on first use (SB3 is imported only for training)."""
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    class RunEvalCallback(EvalCallback):
+        """SB3's ``EvalCallback`` for a run directory ``out``: the log ``out/evaluations.npz``
+        (timesteps, results, ep_lengths, successes) is replaced atomically after every
+        evaluation, an earlier log is continued (resume), and
+        ``on_evaluation(timesteps, success_rate, mean_reward)`` is called after each evaluation.
+
+        SB3 writes its log itself with ``np.savez`` on every evaluation; it writes into the
+        scratch folder ``out/.evaluations/`` (``log_path``), and this class copies it into place
+        through :func:`findpath_env.records.atomic_path`, so a kill mid-write leaves the last
+        complete log."""
+
+        def __init__(self, out: Path, eval_env,
+                     on_evaluation: Callable[[int, float, float], None] | None = None, **kwargs):
+            super().__init__(eval_env, log_path=str(out / ".evaluations"),
+                             best_model_save_path=None, **kwargs)
+            self.log_file = out / "evaluations.npz"
+            self.on_evaluation = on_evaluation
+            if self.log_file.exists():  # resume: continue the earlier log and its best reward
+                with np.load(self.log_file) as data:
+                    self.evaluations_timesteps = list(data["timesteps"])
+                    self.evaluations_results = [list(r) for r in data["results"]]
+                    self.evaluations_length = [list(r) for r in data["ep_lengths"]]
+                    if "successes" in data:
+                        self.evaluations_successes = [list(r) for r in data["successes"]]
+                    results = data["results"]
+                    self.best_mean_reward = float(np.max(np.mean(results, axis=1))) \
+                        if len(results) else -np.inf
+
+        def _on_step(self) -> bool:
+            n_evaluations = len(self.evaluations_timesteps)
+            continue_training = super()._on_step()
+            if len(self.evaluations_timesteps) > n_evaluations:  # it evaluated in this step
+                with atomic_path(self.log_file) as tmp:
+                    shutil.copyfile(f"{self.log_path}.npz", tmp)
+                if self.on_evaluation is not None:
+                    successes = self.evaluations_successes
+                    rate = float(np.mean(successes[-1])) if successes else float("nan")
+                    self.on_evaluation(int(self.num_timesteps), rate, float(self.last_mean_reward))
+            return continue_training
+
+    return RunEvalCallback
 
 
 def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:

@@ -38,7 +38,7 @@ from typing import Any, Callable
 
 import yaml
 
-from agents.cli import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least, output_dir
 
 #: successive halving keeps the best 1/REDUCTION_FACTOR of the trials at each rung
 REDUCTION_FACTOR = 3
@@ -351,7 +351,7 @@ def write_outputs(settings: dict[str, Any], out: Path, records: list[dict[str, A
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from agents.sweep import add_address_argument
 
-    from agents.train import ALGO_NAMES
+    from agents.model_io import ALGO_NAMES
 
     parser.add_argument("--algo", required=True, help=f"one of {', '.join(ALGO_NAMES)}")
     parser.add_argument("--env", required=True, help="env id")
@@ -376,7 +376,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def build_settings(args: argparse.Namespace) -> dict[str, Any]:
     """Every flag checked, before anything is started or written; what each trial needs."""
     from agents.benchmark import resolve_tier, tier_slug
-    from agents.train import algo_class, check_values, parse_overrides, resolve_config
+    from agents.model_io import algo_class
+    from agents.train import check_values, parse_overrides, resolve_config
     from agents.vec_adapter import check_env_id, check_scenario, make_vector
 
     for flag, value in (("--trials", args.trials), ("--budget", args.budget),

@@ -9,9 +9,8 @@ Conventions bridged:
   the same (``info["final_obs"]``); in ``NextStep`` / ``Disabled`` mode the adapter resets the
   finished rows at once with ``reset(options={"reset_mask": done})``.
 * Gymnasium's dict-of-arrays ``info`` (with ``_key`` masks) becomes SB3's list of per-env dicts.
-  SB3 reads infos only at episode ends (``is_success``, ``episode``), so by default only the rows
-  that finished get their info (``full_info=True``: every row, every step); ``TimeLimit.truncated``
-  is set for truncations.
+  SB3 reads infos only at episode ends (``is_success``, ``episode``), so only the rows that
+  finished get their info; ``TimeLimit.truncated`` is set for truncations.
 * ``seed(s)`` (called by SB3's ``set_random_seed``) seeds the next ``reset`` with ``s, s+1, ...``.
 """
 
@@ -49,9 +48,8 @@ def split_info(info: dict[str, Any], n: int, rows: np.ndarray | None = None) -> 
 class GymnasiumVecEnv(VecEnv):
     """SB3 ``VecEnv`` over a Gymnasium vector env (see the module docstring)."""
 
-    def __init__(self, env: gym.vector.VectorEnv, full_info: bool = False):
+    def __init__(self, env: gym.vector.VectorEnv):
         self.env = env
-        self.full_info = full_info
         super().__init__(env.num_envs, env.single_observation_space, env.single_action_space)
         self.mode = AutoresetMode(env.metadata.get("autoreset_mode", AutoresetMode.NEXT_STEP))
         self._actions: np.ndarray | None = None
@@ -77,24 +75,20 @@ class GymnasiumVecEnv(VecEnv):
         reward = np.asarray(reward)
         term, trunc = np.asarray(term, dtype=bool), np.asarray(trunc, dtype=bool)
         done = term | trunc
-        if not self.full_info and not done.any():  # the common step: nothing to report
+        if not done.any():  # the common step: nothing to report
             return obs, reward.astype(np.float32, copy=False), done, [{} for _ in range(self.num_envs)]
-        rows = None if self.full_info else done
+        infos = split_info(info, self.num_envs, done)
         if self.mode is AutoresetMode.SAME_STEP:
-            infos = split_info(info, self.num_envs, rows)
-            if done.any():
-                final = split_info(info["final_info"], self.num_envs, done) \
-                    if "final_info" in info else [{} for _ in range(self.num_envs)]
-                for i in np.flatnonzero(done):
-                    infos[i] = {**final[i], "terminal_observation": info["final_obs"][i]}
+            final = split_info(info["final_info"], self.num_envs, done) \
+                if "final_info" in info else [{} for _ in range(self.num_envs)]
+            for i in np.flatnonzero(done):
+                infos[i] = {**final[i], "terminal_observation": info["final_obs"][i]}
         else:
-            infos = split_info(info, self.num_envs, rows)
-            if done.any():
-                terminal = obs[done].copy()
-                obs = np.array(obs, copy=True)
-                obs[done] = self._reset_rows(done)[done]
-                for i, t in zip(np.flatnonzero(done), terminal):
-                    infos[i]["terminal_observation"] = t
+            terminal = obs[done].copy()
+            obs = np.array(obs, copy=True)
+            obs[done] = self._reset_rows(done)[done]
+            for i, t in zip(np.flatnonzero(done), terminal):
+                infos[i]["terminal_observation"] = t
         for i in np.flatnonzero(trunc & ~term):
             infos[i]["TimeLimit.truncated"] = True
         return obs, reward.astype(np.float32, copy=False), done, infos

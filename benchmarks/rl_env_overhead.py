@@ -31,7 +31,8 @@ def _timed(obj, name: str, bucket: list[float]) -> None:
 
 
 def measure(algo: str, env_id: str, steps: int) -> dict:
-    from agents.train import algo_class, algo_kwargs, make_sb3_env, one_thread, resolve_config
+    from agents.model_io import algo_class
+    from agents.train import algo_kwargs, make_sb3_env, one_thread, resolve_config
 
     one_thread()
     block = resolve_config(algo, env_id, False, None, {})

@@ -1,19 +1,22 @@
 """Provenance of results (command, commit, machine, date) and atomic writes.
 
 Everything written to ``results/`` says what produced it (:func:`provenance`, :func:`footer`) and
-is written through a temporary file in the same directory and a rename (:func:`atomic_write_with`
-and its text / bytes forms), so an interrupted run never leaves a half-written file.
+is written through a temporary file in the same directory and a rename (:func:`atomic_path`,
+and its forms :func:`atomic_write_with`, :func:`atomic_write_bytes`, :func:`atomic_write`), so an
+interrupted run never leaves a half-written file. Models and checkpoints (``agents``) are written
+through the same :func:`atomic_path`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import os
 import platform
 import subprocess
 import tempfile
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 _REPO = Path(__file__).resolve().parents[1]
 
@@ -79,20 +82,31 @@ def footer(prov: dict[str, str]) -> str:
     return f"{prov['command']} | commit {prov['commit']} | {prov['machine']} | {prov['date']}"
 
 
-def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None]) -> None:
-    """Call ``write(tmp_path)`` on a temporary file next to ``path``, then rename it to ``path``
-    (``os.replace`` is atomic on one file system). The temporary file is removed on failure."""
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[Path]:
+    """Yield a temporary path in ``path``'s directory; when the block succeeds, rename it to
+    ``path`` (``os.replace`` is atomic on one file system), else remove it. The one way this
+    repository writes a file. The temporary name ends with ``suffix`` (default ``path``'s own),
+    for writers that append one when it is missing (``np.savez``: ``.npz``, SB3's ``save``:
+    ``.zip``)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix or ".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.",
+                               suffix=".tmp" + (path.suffix if suffix is None else suffix))
     os.close(fd)
     try:
-        write(tmp)
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; results are shared files
+        yield Path(tmp)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; results and models are shared files
         os.replace(tmp, path)
-    except BaseException:
+    finally:
         Path(tmp).unlink(missing_ok=True)
-        raise
+
+
+def atomic_write_with(path: str | os.PathLike, write: Callable[[str], None]) -> None:
+    """Call ``write(tmp_path)`` on a temporary file next to ``path``, then rename it to ``path``
+    (:func:`atomic_path`)."""
+    with atomic_path(path) as tmp:
+        write(str(tmp))
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:

@@ -33,7 +33,6 @@ class System:
     def __init__(self, module: ModuleType):
         self.module = module
         self.name: str = module.NAME
-        self.state_names: tuple[str, ...] = module.STATE
         self.control_names: tuple[str, ...] = module.CONTROLS
         self.param_names: tuple[str, ...] = module.PARAMS
         self.barrier_names: tuple[str, ...] = module.BARRIERS
