@@ -47,15 +47,11 @@ def grid_states(system: str, base_state: np.ndarray, nx: int, ny: int,
 
 
 def admissible(scenario, states: np.ndarray) -> np.ndarray:
-    """Boolean ``(...)``: inside the Liapunov domain and clear on real geometry."""
-    from findpath_env.geometry import CLEARANCES, clearances
-    from findpath_env.systems import get_system
+    """Boolean ``(...)`` of ``states`` ``(..., 8)``: :func:`findpath_env.scenario.admissible`
+    under ``scenario``'s parameters and safety radius."""
+    from findpath_env.scenario import admissible as admissible_states
 
-    system = get_system(scenario.system)
-    ok = np.all(system.barriers(states, scenario.params) > 0, axis=-1)
-    radius = float(scenario.safety[CLEARANCES[scenario.system][2]])
-    ok &= np.all(clearances(scenario.system, states, scenario.params, radius) > 0, axis=-1)
-    return ok
+    return admissible_states(scenario.system, states, scenario.params, scenario.safety_radius)
 
 
 def expert_map(env_id: str, scenario_name: str, nx: int, ny: int,

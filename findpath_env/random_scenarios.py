@@ -38,9 +38,9 @@ import numpy as np
 from numba import njit
 
 from findpath_env._numba import MATHS_STAMP
-from findpath_env.geometry import CLEARANCES
 from findpath_env.scenario import (
-    Scenario, ScenarioError, _mapping, _numbers, _unknown, config_dir, load_scenario, load_yaml,
+    ADMISSIBILITY, Scenario, ScenarioError, check_known_keys, check_mapping, check_numbers, config_dir,
+    load_scenario, load_yaml,
 )
 from findpath_env.systems import SYSTEMS, get_system
 
@@ -109,23 +109,23 @@ class RandomScenario:
                             f"rounds; widen the sample boxes or move them away from the antitargets")
 
     def admissible(self, states: np.ndarray, params: np.ndarray) -> np.ndarray:
-        """Boolean ``(n,)`` for states ``(n, 8)`` and parameters ``(n, P)``: inside the Liapunov
-        domain, clear on real geometry, targets disjoint and (arms) reachable."""
+        """Boolean ``(n,)`` for states ``(n, 8)`` and parameters ``(n, P)``:
+        :func:`findpath_env.scenario.admissible` with this distribution's safety radius (inside
+        the Liapunov domain, clear on real geometry, targets disjoint and, arms, reachable), on
+        a compiled kernel."""
         states = np.ascontiguousarray(states, dtype=np.float64)
         params = np.ascontiguousarray(params, dtype=np.float64)
         ok = np.empty(states.shape[0], dtype=np.bool_)
-        _, _, key = CLEARANCES[self.system]
-        _ADMISSIBLE[self.system](states, params, float(self.base.safety[key]), ok)
+        _ADMISSIBLE[self.system](states, params, self.base.safety_radius, ok)
         return ok
 
 
 def _compile_admissible(name: str):
-    """The admissibility test of one system as a serial numba kernel: the autoreset of a vector
-    env tests a few dozen candidates per step, where NumPy's per-call overhead on tiny arrays
-    would cost more than the test itself. The maths are the systems' and geometry's own."""
-    barriers = SYSTEMS[name].module.barriers
-    clearances = CLEARANCES[name][1]
-    reachable_only = name == "arm"
+    """:func:`findpath_env.scenario.admissible` of one system as a serial numba kernel over rows:
+    the autoreset of a vector env tests a few dozen candidates per step, where NumPy's per-call
+    overhead on tiny arrays would cost more than the test itself. It compiles the same
+    :class:`~findpath_env.scenario.Admissibility` margins as the NumPy function."""
+    margins = ADMISSIBILITY[name].margins
     tag = f"{name}_{MATHS_STAMP}"  # in the closure: keys the numba cache on the maths (_numba.py)
 
     @njit(cache=True)
@@ -135,16 +135,9 @@ def _compile_admissible(name: str):
         for i in range(states.shape[0]):
             s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
                  states[i, 4], states[i, 5], states[i, 6], states[i, 7])
-            p = params[i]
-            good = np.hypot(p[0] - p[2], p[1] - p[3]) - p[4] - p[5] > 0.0  # disjoint targets
-            for b in barriers(s, p):
-                good = good and b > 0.0
-            for c in clearances(s, p, radius):
-                good = good and c > 0.0
-            if reachable_only:  # each target within its arm's extension limits p[37]..p[38]
-                for target, base in ((0, 6), (2, 8)):
-                    reach = np.hypot(p[target] - p[base], p[target + 1] - p[base + 1])
-                    good = good and p[37] < reach < p[38]
+            good = True
+            for m in margins(s, params[i], radius):
+                good = good and m > 0.0
             ok[i] = good
 
     return admissible_rows
@@ -154,13 +147,13 @@ _ADMISSIBLE = {name: _compile_admissible(name) for name in SYSTEMS}
 
 
 def _box(raw: Any, n: int, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    raw = _mapping(raw, where)
-    _unknown(raw, {"low", "high"}, where)
+    raw = check_mapping(raw, where)
+    check_known_keys(raw, {"low", "high"}, where)
     for key in ("low", "high"):
         if key not in raw:
             raise ScenarioError(f"{where}.{key} is required ({n} numbers)")
-    low = _numbers(raw["low"], n, f"{where}.low")
-    high = _numbers(raw["high"], n, f"{where}.high")
+    low = check_numbers(raw["low"], n, f"{where}.low")
+    high = check_numbers(raw["high"], n, f"{where}.high")
     for i, (a, b) in enumerate(zip(low, high)):
         if not a <= b:
             raise ScenarioError(f"{where}: low[{i}] = {a} must be <= high[{i}] = {b}")
@@ -169,8 +162,8 @@ def _box(raw: Any, n: int, where: str) -> tuple[tuple[float, ...], tuple[float, 
 
 def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random scenario") -> RandomScenario:
     """Validate a random-distribution mapping (the YAML) and build the :class:`RandomScenario`."""
-    data = _mapping(data, source)
-    _unknown(data, TOP_LEVEL, source)
+    data = check_mapping(data, source)
+    check_known_keys(data, TOP_LEVEL, source)
     for key in ("name", "system", "base", "sample"):
         if key not in data:
             raise ScenarioError(f"{source}: missing required key {key!r}")
@@ -182,22 +175,22 @@ def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random sce
         raise ScenarioError(f"base {data['base']!r} is a {base.system!r} scenario but system is "
                             f"{data['system']!r}")
     if "t_final" in data:
-        base = base.replace(t_final=_numbers(data["t_final"], 1, "t_final", "pos")[0])
+        base = base.replace(t_final=check_numbers(data["t_final"], 1, "t_final", "pos")[0])
     if "control_bound" in data:
-        base = base.replace(control_bound=list(_numbers(data["control_bound"], 4, "control_bound",
+        base = base.replace(control_bound=list(check_numbers(data["control_bound"], 4, "control_bound",
                                                         "pos")))
     if "frame_skip" in data:
         base = base.replace(frame_skip=data["frame_skip"])  # validated by Scenario.from_dict
     if "parameters" in data:  # fixed (not sampled) parameters of the base, validated by it
-        base = base.replace(parameters=dict(_mapping(data["parameters"], "parameters")))
-    sample = _mapping(data["sample"], "sample")
-    _unknown(sample, {"parameters", "initial_state"}, "sample")
+        base = base.replace(parameters=dict(check_mapping(data["parameters"], "parameters")))
+    sample = check_mapping(data["sample"], "sample")
+    check_known_keys(sample, {"parameters", "initial_state"}, "sample")
     if "initial_state" not in sample:
         raise ScenarioError("sample.initial_state is required (low and high, 8 numbers each)")
     s_low, s_high = _box(sample["initial_state"], 8, "sample.initial_state")
     p_low, p_high = base.params.copy(), base.params.copy()
-    sampled = _mapping(sample.get("parameters", {}), "sample.parameters")
-    _unknown(sampled, SAMPLED_FIELDS, "sample.parameters")
+    sampled = check_mapping(sample.get("parameters", {}), "sample.parameters")
+    check_known_keys(sampled, SAMPLED_FIELDS, "sample.parameters")
     for field, idx in SAMPLED_FIELDS.items():
         if field in sampled:
             low, high = _box(sampled[field], len(idx), f"sample.parameters.{field}")

@@ -33,8 +33,10 @@ from typing import Any, Mapping
 
 import numpy as np
 import yaml
+from numba.extending import register_jitable
 
-from findpath_env.systems import get_system
+from findpath_env.geometry import CLEARANCES
+from findpath_env.systems import SYSTEMS, get_system
 
 
 class ScenarioError(ValueError):
@@ -83,7 +85,8 @@ REQUIRED = {"name", "system", "t_final", "dt", "arrival_tolerance", "initial_sta
             "control_bound"}
 
 
-def _number(value: Any, where: str) -> float:
+def check_number(value: Any, where: str) -> float:
+    """``value`` as a finite float, else a :class:`ScenarioError` naming ``where``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScenarioError(f"{where} must be a number, got {type(value).__name__} {value!r}")
     if not math.isfinite(value):
@@ -91,13 +94,16 @@ def _number(value: Any, where: str) -> float:
     return float(value)
 
 
-def _numbers(value: Any, n: int, where: str, constraint: str = "any") -> tuple[float, ...]:
+def check_numbers(value: Any, n: int, where: str, constraint: str = "any") -> tuple[float, ...]:
+    """``value`` as ``n`` finite floats (one number if ``n == 1``, else a list of ``n``), each
+    ``> 0`` (``constraint="pos"``), ``>= 0`` (``"nonneg"``) or anything (``"any"``); else a
+    :class:`ScenarioError` naming ``where`` (and the index)."""
     if n == 1:
-        values = (_number(value, where),)
+        values = (check_number(value, where),)
     else:
         if not isinstance(value, (list, tuple)) or len(value) != n:
             raise ScenarioError(f"{where} must be a list of {n} numbers, got {value!r}")
-        values = tuple(_number(v, f"{where}[{i}]") for i, v in enumerate(value))
+        values = tuple(check_number(v, f"{where}[{i}]") for i, v in enumerate(value))
     for i, v in enumerate(values):
         label = where if n == 1 else f"{where}[{i}]"
         if constraint == "pos" and not v > 0:
@@ -122,13 +128,16 @@ def check_frame_skip(frame_skip: Any, n_steps: int) -> int:
     return int(frame_skip)
 
 
-def _mapping(value: Any, where: str) -> Mapping:
+def check_mapping(value: Any, where: str) -> Mapping:
+    """``value`` if it is a mapping, else a :class:`ScenarioError` naming ``where``."""
     if not isinstance(value, Mapping):
         raise ScenarioError(f"{where} must be a mapping, got {type(value).__name__}")
     return value
 
 
-def _unknown(keys, allowed, where: str) -> None:
+def check_known_keys(keys, allowed, where: str) -> None:
+    """A :class:`ScenarioError` naming the keys of ``keys`` not in ``allowed`` (and listing
+    ``allowed``), if there are any."""
     extra = sorted(set(keys) - set(allowed))
     if extra:
         raise ScenarioError(f"unknown key(s) {extra} in {where}; allowed: {sorted(allowed)}")
@@ -155,14 +164,14 @@ def _param_vector(system: str, prm: Mapping[str, Any]) -> np.ndarray:
 def _parameters(system: str, raw: Mapping) -> dict[str, Any]:
     fields = POINT_FIELDS if system == "point" else ARM_FIELDS
     allowed = set(fields) | (set(ARM_DEFAULTS) if system == "arm" else set())
-    _unknown(raw, allowed, "parameters")
+    check_known_keys(raw, allowed, "parameters")
     prm: dict[str, Any] = dict(ARM_DEFAULTS) if system == "arm" else {}
     prm.update(raw)
     out: dict[str, Any] = {}
     for name, (n, constraint) in fields.items():
         if name not in prm:
             raise ScenarioError(f"parameters.{name} is required ({n} number(s))")
-        vals = _numbers(prm[name], n, f"parameters.{name}", constraint)
+        vals = check_numbers(prm[name], n, f"parameters.{name}", constraint)
         out[name] = vals[0] if n == 1 else vals
     if system == "arm":
         if prm["link_centre"] not in LINK_CENTRES:
@@ -181,6 +190,119 @@ def _parameters(system: str, raw: Mapping) -> dict[str, Any]:
         raise ScenarioError(f"parameters.p1/p2: targets overlap (centre distance minus radii = "
                             f"{gap:.6g}); the target disks must be disjoint")
     return out
+
+
+# ---------------------------------------------------------------------- admissibility
+@register_jitable
+def _point_target_margins(p):
+    """``(targets_disjoint,)``: the target disks' centre distance minus their radii."""
+    return (np.hypot(p[0] - p[2], p[1] - p[3]) - p[4] - p[5],)
+
+
+@register_jitable
+def _arm_target_margins(p):
+    """``targets_disjoint`` and, per arm, its target centre's distance from its base beyond the
+    extension limits ``min_extension`` (``p[37]``) and ``max_extension`` (``p[38]``)."""
+    reach1 = np.hypot(p[0] - p[6], p[1] - p[7])
+    reach2 = np.hypot(p[2] - p[8], p[3] - p[9])
+    return (np.hypot(p[0] - p[2], p[1] - p[3]) - p[4] - p[5],
+            reach1 - p[37], p[38] - reach1, reach2 - p[37], p[38] - reach2)
+
+
+#: system -> (names, labels, jitable ``fn(params) -> tuple``) of the conditions on the targets
+TARGET_CONDITIONS = {
+    "point": (("targets_disjoint",),
+              {"targets_disjoint": "centre distance of T1 and T2 minus their radii"},
+              _point_target_margins),
+    "arm": (("targets_disjoint", "reach1_min", "reach1_max", "reach2_min", "reach2_max"),
+            {"targets_disjoint": "centre distance of T1 and T2 minus their radii",
+             "reach1_min": "distance of T1 from base 1 minus min_extension",
+             "reach1_max": "max_extension minus distance of T1 from base 1",
+             "reach2_min": "distance of T2 from base 2 minus min_extension",
+             "reach2_max": "max_extension minus distance of T2 from base 2"},
+            _arm_target_margins),
+}
+
+
+@dataclass(frozen=True)
+class Admissibility:
+    """What makes a (state, parameters) pair admissible for one system: every margin of
+    ``margins(s, p, radius)`` is ``> 0``. In order: the Liapunov antitarget functions
+    (``kind`` "domain", :func:`findpath_env.systems.System.barriers`), the real-geometry
+    clearances ("geometry", :mod:`findpath_env.geometry`; ``radius`` is the scenario's
+    ``safety`` radius) and the conditions on the targets ("targets": disjoint and, for arms,
+    within reach). ``margins`` is jitable and takes component tuples or arrays (the house style
+    of :mod:`findpath_env.systems`), so the sampler's numba kernel and the NumPy checks run the
+    same source."""
+
+    names: tuple[str, ...]
+    kinds: tuple[str, ...]
+    labels: Mapping[str, str]
+    margins: Any
+
+    @classmethod
+    def of(cls, system: str) -> "Admissibility":
+        module = get_system(system).module
+        barriers, clearances = module.barriers, CLEARANCES[system][1]
+        clearance_names = CLEARANCES[system][0]
+        target_names, target_labels, targets = TARGET_CONDITIONS[system]
+
+        @register_jitable
+        def margins(s, p, radius):
+            return barriers(s, p) + clearances(s, p, radius) + targets(p)
+
+        return cls(
+            names=(*module.BARRIERS, *clearance_names, *target_names),
+            kinds=("domain",) * len(module.BARRIERS) + ("geometry",) * len(clearance_names)
+            + ("targets",) * len(target_names),
+            labels=MappingProxyType({**module.BARRIER_LABELS, **target_labels}),
+            margins=margins)
+
+
+#: system name -> its :class:`Admissibility`
+ADMISSIBILITY = {name: Admissibility.of(name) for name in SYSTEMS}
+
+
+def admissibility_margins(system: str, states, params, radius: float) -> np.ndarray:
+    """The margins ``(..., k)`` of :class:`Admissibility` (``ADMISSIBILITY[system].names``
+    order) for ``states`` ``(..., 8)`` and ``params`` ``(P,)`` or ``(..., P)``."""
+    rule = ADMISSIBILITY[get_system(system).name]
+    s = np.moveaxis(np.asarray(states, dtype=np.float64), -1, 0)
+    p = np.moveaxis(np.asarray(params, dtype=np.float64), -1, 0)
+    if s.shape[0] != 8 or p.shape[0] != len(get_system(system).param_names):
+        raise ValueError(f"states must have shape (..., 8) and params (..., "
+                         f"{len(get_system(system).param_names)}), got {np.shape(states)} and "
+                         f"{np.shape(params)}")
+    return np.stack(np.broadcast_arrays(*rule.margins(s, p, float(radius))), axis=-1)
+
+
+def admissible(system: str, states, params, radius: float) -> np.ndarray:
+    """Boolean ``(...)``: ``states`` ``(..., 8)`` are admissible initial states under ``params``
+    (``(P,)`` or ``(..., P)``): inside the Liapunov domain, clear on real geometry (``radius``:
+    the scenario's ``safety`` radius), the targets disjoint and (arms) within reach. The one
+    definition: episode resets, the random tiers' sampler (its numba kernel compiles the same
+    :class:`Admissibility` margins) and ``findpath expert-map`` use it."""
+    return np.all(admissibility_margins(system, states, params, radius) > 0, axis=-1)
+
+
+def check_admissible(system: str, state: np.ndarray, params: np.ndarray, radius: float,
+                     where: str = "state") -> None:
+    """A :class:`ScenarioError` naming the first condition of :func:`admissible` that the state
+    ``(8,)`` fails under ``params`` ``(P,)``: the antitarget (with its label), the real-geometry
+    clearance or the target condition, its value and that it must be > 0."""
+    rule = ADMISSIBILITY[system]
+    values = admissibility_margins(system, state, params, radius)
+    for name, kind, v in zip(rule.names, rule.kinds, values.tolist()):
+        if v > 0:
+            continue
+        if kind == "domain":
+            raise ScenarioError(f"{where} is outside the domain: {name} ({rule.labels[name]}) = "
+                                f"{v:.6g}, must be > 0")
+        if kind == "geometry":
+            raise ScenarioError(f"{where} violates the real geometry: clearance {name!r} = "
+                                f"{v:.6g}, must be > 0")
+        raise ScenarioError(f"parameters: the targets are not admissible: {name} "
+                            f"({rule.labels[name]}) = {v:.6g}, must be > 0")
 
 
 @dataclass(frozen=True)
@@ -211,8 +333,8 @@ class Scenario:
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], *, source: str = "scenario") -> "Scenario":
         """Validate ``data`` (the YAML mapping) and build the scenario."""
-        data = _mapping(data, source)
-        _unknown(data, TOP_LEVEL, source)
+        data = check_mapping(data, source)
+        check_known_keys(data, TOP_LEVEL, source)
         missing = sorted(REQUIRED - set(data))
         if missing:
             raise ScenarioError(f"{source}: missing required key(s) {missing}")
@@ -222,24 +344,24 @@ class Scenario:
         system = data["system"]
         if system not in ("point", "arm"):
             raise ScenarioError(f"system must be 'point' or 'arm', got {system!r}")
-        t_final = _numbers(data["t_final"], 1, "t_final", "pos")[0]
-        dt = _numbers(data["dt"], 1, "dt", "pos")[0]
+        t_final = check_numbers(data["t_final"], 1, "t_final", "pos")[0]
+        dt = check_numbers(data["dt"], 1, "dt", "pos")[0]
         if dt > t_final:
             raise ScenarioError(f"dt must be <= t_final ({t_final}), got {dt}")
-        tol = _numbers(data["arrival_tolerance"], 1, "arrival_tolerance", "pos")[0]
-        prm = _parameters(system, _mapping(data["parameters"], "parameters"))
-        bound = _numbers(data["control_bound"], 4, "control_bound", "pos")
+        tol = check_numbers(data["arrival_tolerance"], 1, "arrival_tolerance", "pos")[0]
+        prm = _parameters(system, check_mapping(data["parameters"], "parameters"))
+        bound = check_numbers(data["control_bound"], 4, "control_bound", "pos")
         frame_skip = check_frame_skip(data.get("frame_skip", 1), _n_steps(t_final, dt))
-        safety_raw = _mapping(data.get("safety", {}), "safety")
-        _unknown(safety_raw, SAFETY_FIELDS[system], "safety")
+        safety_raw = check_mapping(data.get("safety", {}), "safety")
+        check_known_keys(safety_raw, SAFETY_FIELDS[system], "safety")
         safety = dict(SAFETY_FIELDS[system])
         for key, value in safety_raw.items():
-            safety[key] = _numbers(value, 1, f"safety.{key}", "nonneg")[0]
+            safety[key] = check_numbers(value, 1, f"safety.{key}", "nonneg")[0]
         description = data.get("description", "")
         if not isinstance(description, str):
             raise ScenarioError(f"description must be a string, got {type(description).__name__}")
-        paper = dict(_mapping(data.get("paper", {}), "paper"))
-        state = _numbers(data["initial_state"], 8, "initial_state")
+        paper = dict(check_mapping(data.get("paper", {}), "paper"))
+        state = check_numbers(data["initial_state"], 8, "initial_state")
         scenario = cls(
             name=name, system=system, t_final=t_final, dt=dt, arrival_tolerance=tol,
             initial_state=state, parameters=MappingProxyType(prm), control_bound=bound,
@@ -277,13 +399,20 @@ class Scenario:
         return _n_steps(self.t_final, self.dt)
 
     @property
+    def safety_radius(self) -> float:
+        """The ``safety`` radius the real-geometry clearances use (``object_radius`` of point
+        masses, ``link_radius`` of arms: :data:`findpath_env.geometry.CLEARANCES`)."""
+        return float(self.safety[CLEARANCES[self.system][2]])
+
+    @property
     def times(self) -> np.ndarray:
         """Sample times ``k dt``, ``k = 0..n_steps``."""
         return np.arange(self.n_steps + 1) * self.dt
 
     def check_state(self, state, where: str = "state") -> np.ndarray:
         """``state`` as a float64 ``(8,)`` array, or a ``ScenarioError`` naming the first
-        antitarget (or joint/speed limit) it lies in."""
+        condition of :func:`admissible` it fails (the antitarget or joint/speed limit it lies
+        in, the real-geometry clearance it violates, or the targets' condition)."""
         try:
             s = np.asarray(state, dtype=np.float64)
         except (TypeError, ValueError):
@@ -292,13 +421,7 @@ class Scenario:
             raise ScenarioError(f"{where} must have 8 components (x1..x4, y1..y4), got shape {s.shape}")
         if not np.all(np.isfinite(s)):
             raise ScenarioError(f"{where} must be finite, got {s.tolist()}")
-        system = get_system(self.system)
-        values = system.barriers(s, self.params)
-        for name, v in zip(system.barrier_names, values):
-            if not v > 0:
-                raise ScenarioError(
-                    f"{where} is outside the domain: {name} ({system.barrier_labels[name]}) = "
-                    f"{v:.6g}, must be > 0")
+        check_admissible(self.system, s, self.params, self.safety_radius, where)
         return s
 
 

@@ -165,3 +165,37 @@ def test_check_state_names_the_constraint():
         scenario.check_state(s)
     with pytest.raises(ScenarioError, match="8 components"):
         scenario.check_state(s[:5])
+
+
+@pytest.mark.parametrize("system", ["point", "arm"])
+def test_one_admissibility_for_the_sampler_resets_and_expert_map(system):
+    """The sampler's compiled test, :func:`admissible` (expert-map) and
+    :meth:`Scenario.check_state` (episode resets) agree row by row, on candidates of which some
+    leave the domain or move the targets onto each other or out of reach (the real-geometry
+    message: tests/test_bad_input.py)."""
+    from agents.expert_map import admissible as expert_map_admissible
+    from findpath_env.envs.base import scenario_state
+    from findpath_env.random_scenarios import load_random_scenario
+    from findpath_env.scenario import admissible
+
+    random = load_random_scenario(system)
+    rng = np.random.default_rng(5)
+    params, states = random._candidates(rng.random((400, random.param_low.size + 8)))
+    states = states + rng.normal(0.0, 1.0, states.shape) * (random.state_high - random.state_low + 0.1)
+    params[::5, 2:4] = params[::5, 0:2] + rng.normal(0.0, 1.5, (len(params[::5]), 2))
+    radius = random.base.safety_radius
+    ok = admissible(system, states, params, radius)
+    assert 0.05 < ok.mean() < 0.95
+    assert np.array_equal(random.admissible(states, params), ok)
+    base = random.base
+    assert np.array_equal(expert_map_admissible(base, states), admissible(system, states, base.params, radius))
+    disjoint = params[:, 4] + params[:, 5] < np.hypot(*(params[:, :2] - params[:, 2:4]).T)
+    assert not disjoint.all()  # (overlapping targets: Scenario.from_dict refuses them first)
+    for k in np.flatnonzero(disjoint):
+        try:
+            scenario_state(base, params[k], states[k], "state")
+            accepted = True
+        except ScenarioError as exc:
+            accepted = False
+            assert "must be > 0" in str(exc)
+        assert accepted == ok[k], k

@@ -18,9 +18,8 @@ from findpath_env.envs.task import (
     TaskConfig,
     get_task,
 )
-from findpath_env.geometry import CLEARANCES
 from findpath_env.random_scenarios import RandomScenario, resolve_scenario
-from findpath_env.scenario import Scenario, ScenarioError
+from findpath_env.scenario import Scenario
 from findpath_env.systems import get_system
 
 
@@ -39,7 +38,7 @@ def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residu
         success_tolerance = defaults[0]
     return TaskConfig(
         system=system, dt=base.dt, max_steps=base.n_steps, arrival_tolerance=base.arrival_tolerance,
-        safety_radius=float(base.safety[CLEARANCES[system][2]]),
+        safety_radius=base.safety_radius,
         success_tolerance=success_tolerance,
         success_speed=defaults[1] if success_speed is None else success_speed,
         expert_in_the_loop=bool(expert_in_the_loop), residual_scale=residual_scale,
@@ -50,17 +49,12 @@ def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residu
 
 def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.ndarray:
     """``state`` validated against the episode's parameters (``base`` with the episode's targets)
-    with :meth:`Scenario.check_state`, and clear on real geometry."""
+    by :meth:`Scenario.check_state` (:func:`findpath_env.scenario.admissible`: the Liapunov
+    domain, real geometry and the targets)."""
     if not np.array_equal(params, base.params):
         base = base.replace(parameters={"p1": [float(params[0]), float(params[1])],
                                         "p2": [float(params[2]), float(params[3])]})
-    s = base.check_state(state, where)
-    names, fn, key = CLEARANCES[base.system]
-    for name, c in zip(names, fn(s, base.params, float(base.safety[key]))):
-        if not c > 0:
-            raise ScenarioError(f"{where} violates the real geometry: clearance {name!r} = {c:.6g}, "
-                                f"must be > 0")
-    return s
+    return base.check_state(state, where)
 
 
 #: the keyword arguments of :class:`FindPathEnv` (and of the vector env besides ``num_envs``)
