@@ -119,10 +119,10 @@ def heldout_name(episodes: int, seed: int) -> str:
 
 def train_namespace(**values: Any) -> argparse.Namespace:
     """``findpath train``'s arguments: its parser's defaults, then ``values``."""
-    from agents import train
+    from agents import train_command
 
     parser = argparse.ArgumentParser()
-    train.add_arguments(parser)
+    train_command.add_arguments(parser)
     args = parser.parse_args([])
     for key, value in values.items():
         if not hasattr(args, key):

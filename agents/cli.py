@@ -19,7 +19,7 @@ from agents.user_input import UserError
 #: subcommand -> (module, one-line help)
 COMMANDS = {
     "reproduce": ("agents.reproduce", "run the paper's four examples and write results/paper/"),
-    "train": ("agents.train", "train an SB3 agent (optionally residual on the expert), or BC / DAgger / BC + PPO from it"),
+    "train": ("agents.train_command", "train an SB3 agent (optionally residual on the expert), or BC / DAgger / BC + PPO from it"),
     "eval": ("agents.evaluate", "evaluate the expert or a saved model"),
     "benchmark": ("agents.benchmark", "train and evaluate every baseline; write results/benchmark.*"),
     "tune": ("agents.tune", "search an algorithm's hyperparameters with Optuna (on Ray Tune)"),

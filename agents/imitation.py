@@ -45,7 +45,7 @@ policy is trained again on all of it (continuing from its weights, ``n_epochs`` 
 
 **BC + PPO.** BC into ``OUT/bc/``, then ``findpath train``'s PPO run in ``OUT`` whose model starts
 from the BC policy's weights and the demonstrations' normalisation statistics
-(:func:`warm_start`). PPO's value network knows nothing yet, and the first policy updates would
+(:func:`agents.train.warm_start`). PPO's value network knows nothing yet, and the first policy updates would
 follow the advantages of a random critic away from the expert's behaviour: ``critic_warmup``
 (:class:`agents.residual.CriticWarmup`) keeps the actor at its BC weights while only the value
 function learns, for the first ``critic_warmup`` steps. The exploration noise is the BC policy's
@@ -385,31 +385,6 @@ def train_imitation(config: dict[str, Any], ppo_config: dict[str, Any], out: Pat
     return path
 
 
-def warm_start(model, env, source: dict[str, Any]) -> None:
-    """Start PPO ``model`` (and its ``VecNormalize`` ``env``) at the BC model ``source["model"]``:
-    its policy weights and observation statistics, and ``log_std`` set to ``source["log_std"]``
-    unless that is None (bc-ppo; see the module docstring)."""
-    import torch as th
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    from agents.model_io import load_model
-
-    bc, meta = load_model(source["model"], device=model.device)
-    try:
-        model.policy.load_state_dict(bc.policy.state_dict())
-    except RuntimeError as exc:
-        raise UserError(f"BC model {source['model']!r} does not fit the PPO policy: "
-                        f"{exc}".splitlines()[0]) from None
-    stats = meta.get("obs_normalization")
-    if isinstance(env, VecNormalize) and stats is not None:
-        env.obs_rms.mean = np.asarray(stats["mean"], dtype=np.float64)
-        env.obs_rms.var = np.asarray(stats["var"], dtype=np.float64)
-        env.obs_rms.count = float(stats["count"])
-    if source.get("log_std") is not None:
-        with th.no_grad():
-            model.policy.log_std.fill_(float(source["log_std"]))
-
-
 def run_bc_ppo(config: dict[str, Any], ppo_config: dict[str, Any], out: Path,
                progress: bool = True):
     """BC into ``out/bc``, then PPO from it in ``out`` (``findpath train``'s layout)."""
@@ -426,7 +401,7 @@ def run_bc_ppo(config: dict[str, Any], ppo_config: dict[str, Any], out: Path,
 
 
 def run(args: argparse.Namespace) -> int:
-    """``findpath train --algo bc|dagger|bc-ppo`` (called by :func:`agents.train.run`)."""
+    """``findpath train --algo bc|dagger|bc-ppo`` (called by :func:`agents.train_command.run`)."""
     from agents.vec_adapter import check_env_id, check_scenario
 
     if args.algo not in IMITATION_ALGOS:

@@ -1,4 +1,5 @@
-"""``findpath train``: train an SB3 agent on a findpath env, rl-baselines3-zoo style.
+"""Training an SB3 agent on a findpath env, rl-baselines3-zoo style: what ``findpath train`` runs
+(its arguments and the dispatch to :mod:`agents.imitation` are :mod:`agents.train_command`).
 
     findpath train --algo sac --env FindPath2Arm-v0 -n 20000 --seed 0 --out runs/sac_arm
     findpath train --algo td3 --env FindPath2Arm-v0 --residual --out runs/rtd3_arm
@@ -54,9 +55,9 @@ from typing import Any, Callable
 import numpy as np
 import yaml
 
-from agents.user_input import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least
 from agents.model_io import (
-    ALGO_NAMES, algo_class, load_model, load_replay_buffer, load_vecnormalize, save_model,
+    algo_class, load_model, load_replay_buffer, load_vecnormalize, save_model,
     save_replay_buffer, save_vecnormalize,
 )
 from findpath_env.records import atomic_path
@@ -462,8 +463,6 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
         if config["residual"]:
             zero_init_actor(model)
         if config.get("warm_start"):
-            from agents.imitation import warm_start
-
             warm_start(model, env, config["warm_start"])
     vecnorm = env if isinstance(env, VecNormalize) else None
     remaining = config["n_timesteps"] - model.num_timesteps
@@ -479,6 +478,29 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
     env.close()
     eval_env.close()
     return model
+
+
+def warm_start(model, env, source: dict[str, Any]) -> None:
+    """Start PPO ``model`` (and its ``VecNormalize`` ``env``) at the BC model ``source["model"]``:
+    its policy weights and observation statistics, and ``log_std`` set to ``source["log_std"]``
+    unless that is None (bc-ppo; see the module docstring)."""
+    import torch as th
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    bc, meta = load_model(source["model"], device=model.device)
+    try:
+        model.policy.load_state_dict(bc.policy.state_dict())
+    except RuntimeError as exc:
+        raise UserError(f"BC model {source['model']!r} does not fit the PPO policy: "
+                        f"{exc}".splitlines()[0]) from None
+    stats = meta.get("obs_normalization")
+    if isinstance(env, VecNormalize) and stats is not None:
+        env.obs_rms.mean = np.asarray(stats["mean"], dtype=np.float64)
+        env.obs_rms.var = np.asarray(stats["var"], dtype=np.float64)
+        env.obs_rms.count = float(stats["count"])
+    if source.get("log_std") is not None:
+        with th.no_grad():
+            model.policy.log_std.fill_(float(source["log_std"]))
 
 
 def _record_wall_time(out: Path, seconds: float) -> None:
@@ -501,61 +523,3 @@ def read_config(out: Path) -> dict[str, Any]:
         raise UserError(f"cannot resume: {str(out)!r} has no config.yml and checkpoint.json "
                         "(no checkpoint was written yet)")
     return load_yaml(out / "config.yml", "run configuration")
-
-
-# ---------------------------------------------------------------------- CLI
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--algo", default="ppo",
-                        help=f"one of {', '.join(ALGO_NAMES + IMITATION_ALGOS)} (the last three "
-                             "learn from the expert: agents/imitation.py)")
-    parser.add_argument("--demos", default=None,
-                        help="bc/dagger/bc-ppo: Minari dataset of 'findpath demos' (default: "
-                             "collect demo_episodes expert episodes into OUT/demos)")
-    parser.add_argument("--env", default="FindPath2Arm-v0", help="env id")
-    parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
-    parser.add_argument("-n", "--timesteps", type=int, default=None, help="overrides n_timesteps")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--n-envs", type=int, default=None, help="overrides n_envs")
-    parser.add_argument("--out", default=None, help="output directory (default runs/<algo>_<env>_<seed>)")
-    parser.add_argument("--hyperparams", nargs="+", metavar="K=V", help="override hyperparameters")
-    parser.add_argument("--conf-file", default=None, help="hyperparameter YAML (default configs/hyperparams/<algo>.yml)")
-    parser.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations")
-    parser.add_argument("--eval-episodes", type=int, default=20)
-    parser.add_argument("--save-freq", type=int, default=None, help="env steps between checkpoints")
-    parser.add_argument("--device", default="cpu")
-    parser.add_argument("--residual", action="store_true", help="learn a residual on the expert")
-    parser.add_argument("--resume", action="store_true",
-                        help="continue the run in --out from its last checkpoint (-n extends it)")
-    parser.add_argument("--no-progress-bar", action="store_true")
-    parser.add_argument("--trust-pickle", action="store_true",
-                        help="--resume: allow a checkpoint of an older findpath, which kept "
-                             "pickles (runs code from them: only for your own runs)")
-
-
-def run(args: argparse.Namespace) -> int:
-    if args.algo in IMITATION_ALGOS and not args.resume:
-        from agents.imitation import run as run_imitation
-
-        return run_imitation(args)
-    if args.demos is not None:
-        raise UserError(f"--demos is for --algo {'/'.join(IMITATION_ALGOS)}, not {args.algo}")
-    if args.resume:
-        if not args.out:
-            raise UserError("--resume needs --out DIR of the run to continue")
-        out = Path(args.out)
-        config = read_config(out)
-        if args.timesteps:
-            config["n_timesteps"] = int(args.timesteps)
-            write_config(config, out)
-    else:
-        config = build_config(args)
-        tag = ("r" if config["residual"] else "") + config["algo"]
-        out = Path(args.out or f"runs/{tag}_{config['env']}_{config['seed']}")
-        if (out / "checkpoint.json").exists():
-            raise UserError(f"{str(out)!r} already holds a run; use --resume or another --out")
-        out = output_dir(out)
-        write_config(config, out)
-    model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar,
-                  trust_pickle=args.trust_pickle)
-    print(f"trained {config['algo']} on {config['env']} for {model.num_timesteps} steps -> {out}")
-    return 0

@@ -79,7 +79,8 @@ def test_residual_training_records_its_mode(tmp_path, capsys):
 def test_residual_training_starts_at_the_expert(tmp_path):
     """Through ``train()``: the first actions residual TD3 takes (no exploration noise) are exactly
     zero, i.e. the expert itself, because the actor starts zero-initialised."""
-    from agents.train import add_arguments, build_config
+    from agents.train import build_config
+    from agents.train_command import add_arguments
     from agents.train import train as train_run
 
     parser = argparse.ArgumentParser()

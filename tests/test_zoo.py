@@ -14,7 +14,8 @@ import pytest
 import yaml
 
 from agents.cli import main
-from agents.train import ALGO_NAMES, RESIDUAL_KEY, algo_class
+from agents.model_io import ALGO_NAMES, algo_class
+from agents.train import RESIDUAL_KEY
 from findpath_env.scenario import config_dir
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,0 +1,71 @@
+"""The ``findpath train`` subcommand: its arguments, and the dispatch of ``--algo`` to SB3 training
+(:mod:`agents.train`) or to learning from the expert (:mod:`agents.imitation`, ``bc``,
+``dagger``, ``bc-ppo``). A module of its own because both of those import :mod:`agents.train`:
+the command that chooses between them sits above both (no import cycle).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from agents.model_io import ALGO_NAMES
+from agents.train import IMITATION_ALGOS, build_config, read_config, train, write_config
+from agents.user_input import UserError, output_dir
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--algo", default="ppo",
+                        help=f"one of {', '.join(ALGO_NAMES + IMITATION_ALGOS)} (the last three "
+                             "learn from the expert: agents/imitation.py)")
+    parser.add_argument("--demos", default=None,
+                        help="bc/dagger/bc-ppo: Minari dataset of 'findpath demos' (default: "
+                             "collect demo_episodes expert episodes into OUT/demos)")
+    parser.add_argument("--env", default="FindPath2Arm-v0", help="env id")
+    parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
+    parser.add_argument("-n", "--timesteps", type=int, default=None, help="overrides n_timesteps")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--n-envs", type=int, default=None, help="overrides n_envs")
+    parser.add_argument("--out", default=None, help="output directory (default runs/<algo>_<env>_<seed>)")
+    parser.add_argument("--hyperparams", nargs="+", metavar="K=V", help="override hyperparameters")
+    parser.add_argument("--conf-file", default=None, help="hyperparameter YAML (default configs/hyperparams/<algo>.yml)")
+    parser.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations")
+    parser.add_argument("--eval-episodes", type=int, default=20)
+    parser.add_argument("--save-freq", type=int, default=None, help="env steps between checkpoints")
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--residual", action="store_true", help="learn a residual on the expert")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue the run in --out from its last checkpoint (-n extends it)")
+    parser.add_argument("--no-progress-bar", action="store_true")
+    parser.add_argument("--trust-pickle", action="store_true",
+                        help="--resume: allow a checkpoint of an older findpath, which kept "
+                             "pickles (runs code from them: only for your own runs)")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.algo in IMITATION_ALGOS and not args.resume:
+        from agents.imitation import run as run_imitation
+
+        return run_imitation(args)
+    if args.demos is not None:
+        raise UserError(f"--demos is for --algo {'/'.join(IMITATION_ALGOS)}, not {args.algo}")
+    if args.resume:
+        if not args.out:
+            raise UserError("--resume needs --out DIR of the run to continue")
+        out = Path(args.out)
+        config = read_config(out)
+        if args.timesteps:
+            config["n_timesteps"] = int(args.timesteps)
+            write_config(config, out)
+    else:
+        config = build_config(args)
+        tag = ("r" if config["residual"] else "") + config["algo"]
+        out = Path(args.out or f"runs/{tag}_{config['env']}_{config['seed']}")
+        if (out / "checkpoint.json").exists():
+            raise UserError(f"{str(out)!r} already holds a run; use --resume or another --out")
+        out = output_dir(out)
+        write_config(config, out)
+    model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar,
+                  trust_pickle=args.trust_pickle)
+    print(f"trained {config['algo']} on {config['env']} for {model.num_timesteps} steps -> {out}")
+    return 0
