@@ -25,21 +25,21 @@ from typing import Any
 import numpy as np
 import torch as th
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.vec_env import VecEnv
 
+from findpath_env.envs.base import FindPathEnv
 from findpath_env.envs.task import expert_actions
+from findpath_env.envs.vector import template_env
 from findpath_env.systems import get_system
 
 
-def _findpath_env(env: Any):
-    """The underlying findpath env of a gymnasium env, a gymnasium vector env or an SB3 VecEnv."""
-    if hasattr(env, "get_attr"):  # SB3 VecEnv: ask the first sub-env
-        return env.get_attr("unwrapped", [0])[0]
-    unwrapped = getattr(env, "unwrapped", env)
-    if hasattr(unwrapped, "template"):  # findpath's native vector env
-        return unwrapped.template
-    if hasattr(unwrapped, "envs"):  # gymnasium Sync/AsyncVectorEnv
-        return unwrapped.envs[0].unwrapped
-    return unwrapped
+def findpath_env_of(env: Any) -> FindPathEnv:
+    """The single findpath env that describes ``env``: for an SB3 ``VecEnv`` (and its wrappers)
+    its sub-env 0, else :func:`findpath_env.envs.vector.template_env` (a single env, the native
+    vector env's template, a ``SyncVectorEnv``'s first sub-env); a ``ValueError`` otherwise."""
+    if isinstance(env, VecEnv):
+        env = env.get_attr("unwrapped", [0])[0]
+    return template_env(env)
 
 
 class LiapunovExpert(BasePolicy):
@@ -51,10 +51,10 @@ class LiapunovExpert(BasePolicy):
     """
 
     def __init__(self, env: Any):
-        inner = _findpath_env(env)
-        if not hasattr(inner, "system_name") or not hasattr(inner, "control_bound"):
-            raise ValueError(f"LiapunovExpert needs a FindPath2Point-v0 / FindPath2Arm-v0 env, got "
-                             f"{type(inner).__name__}")
+        try:
+            inner = findpath_env_of(env)
+        except ValueError as exc:
+            raise ValueError(f"LiapunovExpert {exc}") from None
         super().__init__(inner.observation_space, inner.action_space)
         self.system = get_system(inner.system_name)
         self.expert_in_the_loop = bool(inner.expert_in_the_loop)

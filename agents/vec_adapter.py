@@ -20,13 +20,14 @@ from typing import Any, Sequence
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.vector import AutoresetMode
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from stable_baselines3.common.vec_env import VecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvStepReturn
 
 # re-exported: they lived here; agents.envs holds them now, so commands that need no SB3 (the
 # expert's evaluation, expert-map) do not import torch
 from agents.envs import check_env_id, check_scenario, make_vector  # noqa: F401
+from findpath_env.envs.vector import FindPathVectorEnv
 
 
 def split_info(info: dict[str, Any], n: int, rows: np.ndarray | None = None) -> list[dict[str, Any]]:
@@ -111,12 +112,14 @@ class GymnasiumVecEnv(VecEnv):
 
     # ------------------------------------------------------------------ attributes
     def _target(self, i: int) -> Any:
-        """What sub-env ``i``'s attributes are read from: a Python sub-env (sync/async vector
-        envs), else the native vector env's single-env ``template`` (findpath), else the env."""
+        """What sub-env ``i``'s attributes are read from: a Gymnasium ``SyncVectorEnv``'s Python
+        sub-env, else the native vector env's single-env ``template`` (findpath), else the env."""
         u = self.env.unwrapped
-        if hasattr(u, "envs"):
+        if isinstance(u, SyncVectorEnv):
             return u.envs[i]
-        return getattr(u, "template", u)
+        if isinstance(u, FindPathVectorEnv):
+            return u.template
+        return u
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         return [getattr(self._target(i), attr_name) for i in self._get_indices(indices)]

@@ -176,12 +176,25 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             self._action[0] = a
         except (TypeError, ValueError):
             raise ValueError(f"action must be 4 numbers, got {action!r}") from None
-        return self._advance()
+        return self.advance()
 
-    def _advance(self):
-        """``step`` on the action already in the action buffer ``_action`` (the PettingZoo env
-        writes its agents' validated actions there and steps through here); the step's task
-        output, as a list, is kept in ``_last_out``."""
+    @property
+    def action_buffer(self) -> np.ndarray:
+        """The action ``(4,)`` float64 that :meth:`advance` applies, a writable live view (what
+        :meth:`step` writes its validated action into)."""
+        return self._action[0]
+
+    @property
+    def last_output(self) -> list[float]:
+        """The task output row of the last :meth:`step` / :meth:`advance` as Python floats
+        (columns: the constants of :mod:`findpath_env.envs.task`, then the clearances)."""
+        return self._last_out
+
+    def advance(self):
+        """:meth:`step` on the action already in :attr:`action_buffer`, for a caller that wrote
+        it there itself (the PettingZoo env writes its agents' actions, each validated, and
+        steps through here); a non-finite action is still a ``ValueError``. Returns what
+        :meth:`step` returns; :attr:`last_output` is the step's task output."""
         self._task.step_one(self._states, self._params, self._action, self._bound, self._cfg,
                             self._memory, self._obs, self._out)
         out = self._last_out = self._out[0].tolist()

@@ -31,15 +31,16 @@ from typing import Any
 
 import numpy as np
 from gymnasium.utils import seeding
-from gymnasium.vector import AutoresetMode, VectorEnv
+import gymnasium as gym
+from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from findpath_env.envs.arm import FindPath2ArmEnv
 from findpath_env.envs.base import FindPathEnv, scenario_state
 from findpath_env.envs.point import FindPath2PointEnv
 from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, REWARD, SUBSTEPS, SUCCESS, TERMINATED,
-    TIME, TRUNCATED, VIOLATION,
+    ARRIVAL_1, ARRIVAL_2, LIAPUNOV, LIAPUNOV_RATE, OBJECT_NAMES, OUT_BASE, REWARD, SUBSTEPS, SUCCESS,
+    TERMINATED, TIME, TRUNCATED, VIOLATION, get_task,
 )
 from findpath_env.random_scenarios import RandomScenario
 from findpath_env.scenario import Scenario
@@ -77,7 +78,8 @@ class FindPathVectorEnv(VectorEnv):
         if render_mode is not None:
             raise ValueError("the native vector env does not render; use a single env or "
                              "vectorization_mode='sync' for render_mode")
-        # one single env holds the validated configuration, the spaces and the scenario
+        #: one single env (public): it validates the configuration and holds the spaces and the
+        #: scenario; :func:`template_env` finds it
         self.template = self.single_env_class(scenario, **kwargs)
         t = self.template
         self.num_envs = num_envs
@@ -90,17 +92,19 @@ class FindPathVectorEnv(VectorEnv):
         self.single_action_space = t.action_space
         self.observation_space = batch_space(t.observation_space, num_envs)
         self.action_space = batch_space(t.action_space, num_envs)
-        self._task = t._task
+        # the same kernels and config vector as the single env, built by the same public calls
+        self._task = get_task(t.system_name)
         b = self._task.buffers(num_envs, len(self.system.param_names))
         self._b = b
         b.bound[:] = self.control_bound
         b.params[:] = self.scenario.params
-        self._cfg = t._cfg
+        self._cfg = self.config.vector()
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._autoreset = np.zeros(num_envs, dtype=np.bool_)
         self._all = np.ones(num_envs, dtype=np.bool_)
-        self._violation_names = np.array(t._violation_names, dtype=object)
-        self._no_violation = np.full(num_envs, t._violation_names[0], dtype=object)
+        self._violation_names = np.array(("",) + self._task.violation_names, dtype=object)
+        self._no_violation = np.full(num_envs, "", dtype=object)  # index = code + 1
+        self._objects = OBJECT_NAMES[t.system_name]
 
     @property
     def state(self) -> np.ndarray:
@@ -209,9 +213,9 @@ class FindPathVectorEnv(VectorEnv):
         """The rows' info in Gymnasium's vector layout (every row has every key); the arrays
         are views of this call's ``out``, which no later call writes."""
         out, n = self._b.out, self.num_envs
-        o1, o2 = self.template._objects
+        o1, o2 = self._objects
 
-        names = self.template._clearance_names
+        names = self._task.clearance_names
         rows = iter(np.ones((10 + len(names), n), dtype=np.bool_))  # one allocation, 10 + k masks
 
         def mask() -> np.ndarray:
@@ -245,6 +249,22 @@ class FindPathVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self.template.close()
+
+
+def template_env(env: Any) -> FindPathEnv:
+    """The single :class:`FindPathEnv` that describes ``env`` (its scenario, configuration and
+    spaces): ``env`` itself for a (wrapped) single env, the ``template`` of a (wrapped) native
+    :class:`FindPathVectorEnv`, sub-env 0 of a Gymnasium ``SyncVectorEnv``; a ``ValueError``
+    for anything else."""
+    inner = env.unwrapped if isinstance(env, (gym.Env, VectorEnv)) else env
+    if isinstance(inner, FindPathVectorEnv):
+        inner = inner.template
+    elif isinstance(inner, SyncVectorEnv):
+        inner = inner.envs[0].unwrapped
+    if not isinstance(inner, FindPathEnv):
+        raise ValueError(f"needs a FindPath2Point-v0 / FindPath2Arm-v0 env (single, native vector "
+                         f"or SyncVectorEnv), got {type(inner).__name__}")
+    return inner
 
 
 class FindPath2PointVectorEnv(FindPathVectorEnv):

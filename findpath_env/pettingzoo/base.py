@@ -177,7 +177,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         self._central_obs = self.centralised.observation_buffer
         # the centralised env's action buffer: _set_actions validates and writes the agents'
         # actions there, and step() advances the env without validating them a second time
-        self._action = self.centralised._action[0]
+        self._action = self.centralised.action_buffer
         self._index = {a: k for k, a in enumerate(self.possible_agents)}
         self._column = {a: 2 * k for k, a in enumerate(self.possible_agents)}  # in the 4 controls
         self._experts = [AgentExpert(self, a) for a in self.possible_agents]
@@ -224,9 +224,9 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
                 raise RuntimeError("the episode is over (no live agents); call reset()")
             return {}, {}, {}, {}, {}
         self._set_actions(actions)
-        obs, _, _, _, info = self.centralised._advance()
+        obs, _, _, _, info = self.centralised.advance()
         self._steps += 1
-        out = self.centralised._last_out
+        out = self.centralised.last_output
         violation = out[VIOLATION] >= 0.0
         team_done = out[TERMINATED] > 0.0
         truncate = self._steps >= self.max_cycles
