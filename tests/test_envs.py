@@ -212,3 +212,22 @@ def test_human_render_opens_a_window(monkeypatch):
     assert env.unwrapped._window is not None
     env.close()
     assert env.unwrapped._window is None
+
+
+def test_advance_steps_on_the_action_buffer_as_step_does():
+    """The public entry of the PettingZoo env: ``action_buffer`` + ``advance()`` is ``step``
+    on the same action, ``last_output`` the step's task output, and a non-finite action in the
+    buffer is still refused."""
+    stepped, advanced = gym.make("FindPath2Point-v0").unwrapped, gym.make("FindPath2Point-v0").unwrapped
+    stepped.reset(seed=4)
+    advanced.reset(seed=4)
+    action = np.array([0.3, -0.2, 0.1, 0.5])
+    for _ in range(3):
+        expected = stepped.step(action)
+        advanced.action_buffer[:] = action
+        got = advanced.advance()
+        assert np.array_equal(got[0], expected[0]) and got[1:4] == expected[1:4]
+        assert advanced.last_output == stepped.task_output.tolist()
+    advanced.action_buffer[0] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        advanced.advance()

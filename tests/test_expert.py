@@ -92,3 +92,25 @@ def test_in_the_loop_expert_is_zero_residual():
     env = gym.make("FindPath2Point-v0", expert_in_the_loop=True)
     obs, _ = env.reset(seed=0)
     assert not LiapunovExpert(env).predict(obs)[0].any()
+
+
+def test_the_expert_finds_the_env_it_reads_by_type():
+    """``findpath_env_of``: the describing single env of every kind of findpath env (wrapped,
+    native vector, Gymnasium sync vector, SB3 VecEnv over either), and a ValueError naming what
+    it needs for anything else."""
+    from agents.expert import findpath_env_of
+    from agents.vec_adapter import GymnasiumVecEnv
+    from findpath_env.envs.base import FindPathEnv
+
+    scenario = "example3"
+    native = gym.make_vec("FindPath2Arm-v0", num_envs=2, scenario=scenario)
+    sync = gym.make_vec("FindPath2Arm-v0", num_envs=2, vectorization_mode="sync",
+                        vector_kwargs={}, scenario=scenario)
+    for env in (gym.make("FindPath2Arm-v0", scenario=scenario), native, sync,
+                GymnasiumVecEnv(native), make_vec_env("FindPath2Arm-v0", n_envs=2,
+                                                       env_kwargs={"scenario": scenario})):
+        inner = findpath_env_of(env)
+        assert isinstance(inner, FindPathEnv) and inner.system_name == "arm"
+        assert inner.scenario.name == scenario
+    with pytest.raises(ValueError, match="FindPath2Point-v0 / FindPath2Arm-v0 env.*CartPoleEnv"):
+        LiapunovExpert(gym.make("CartPole-v1"))
