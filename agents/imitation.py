@@ -316,9 +316,9 @@ def dagger_rollout(venv, policy_act: Callable[[np.ndarray], np.ndarray],
 # ---------------------------------------------------------------------- runs
 def _save(model, venv, path: Path, ppo_config: dict[str, Any], algo: str, demos: str) -> None:
     from agents.model_io import save_model
-    from agents.train import _model_meta
+    from agents.train import model_meta
 
-    save_model(model, path, {**_model_meta(ppo_config), "imitation": algo, "demos": demos}, venv)
+    save_model(model, path, {**model_meta(ppo_config), "imitation": algo, "demos": demos}, venv)
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:

@@ -134,7 +134,9 @@ def _schedule(value):
     return value
 
 
-def _policy_kwargs(value) -> dict[str, Any]:
+def parse_policy_kwargs(value) -> dict[str, Any]:
+    """A block's ``policy_kwargs`` as a dict: a dict as is, zoo's string form evaluated with no
+    builtins and only ``dict``, ``nn`` and ``th`` in scope; a :class:`UserError` otherwise."""
     if value is None:
         return {}
     if isinstance(value, dict):
@@ -190,7 +192,7 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
     if unknown:
         raise UserError(f"unknown hyperparameter(s) {unknown} for {algo}")
     kwargs.setdefault("policy", "MlpPolicy")
-    kwargs["policy_kwargs"] = _policy_kwargs(kwargs.get("policy_kwargs"))
+    kwargs["policy_kwargs"] = parse_policy_kwargs(kwargs.get("policy_kwargs"))
     for key in ("learning_rate", "clip_range"):
         if key in kwargs:
             kwargs[key] = _schedule(kwargs[key])
@@ -232,7 +234,7 @@ def _normalize_kwargs(value) -> dict[str, Any] | None:
     if value is True:
         return {}
     if isinstance(value, str):
-        return _policy_kwargs(value)
+        return parse_policy_kwargs(value)
     return dict(value)
 
 
@@ -254,7 +256,8 @@ def make_sb3_env(config: dict[str, Any], n_envs: int, seed: int, training: bool 
 
 
 # ---------------------------------------------------------------------- callbacks
-def _model_meta(config: dict[str, Any]) -> dict[str, Any]:
+def model_meta(config: dict[str, Any]) -> dict[str, Any]:
+    """The ``findpath.json`` of a model trained with ``config`` (:mod:`agents.model_io`)."""
     meta = {"algo": config["algo"], "env": config["env"], "scenario": config.get("scenario"),
             "residual": config["residual"], "env_options": env_options(config),
             "seed": config["seed"]}
@@ -276,7 +279,7 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
         """Called by the EvalCallback on a new best: save the model atomically."""
 
         def _on_step(self) -> bool:
-            save_model(self.model, out / "best_model.zip", _model_meta(config), vecnorm)
+            save_model(self.model, out / "best_model.zip", model_meta(config), vecnorm)
             return True
 
     class Checkpoint(BaseCallback):
@@ -356,7 +359,7 @@ def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
     steps = int(model.num_timesteps)
     ckpt = out / "checkpoints"
     entry: dict[str, Any] = {"timesteps": steps, "model": f"checkpoints/model_{steps}.zip"}
-    save_model(model, out / entry["model"], _model_meta(config), vecnorm)
+    save_model(model, out / entry["model"], model_meta(config), vecnorm)
     if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
         entry["replay_buffer"] = f"checkpoints/replay_buffer_{steps}.npz"
         save_replay_buffer(model.replay_buffer, out / entry["replay_buffer"])
@@ -472,9 +475,9 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
                                                    on_evaluation),
                     reset_num_timesteps=not resume, tb_log_name="run", progress_bar=progress_bar)
         _record_wall_time(out, time.perf_counter() - start)
-    save_model(model, out / "final_model.zip", _model_meta(config), vecnorm)
+    save_model(model, out / "final_model.zip", model_meta(config), vecnorm)
     if not (out / "best_model.zip").exists():
-        save_model(model, out / "best_model.zip", _model_meta(config), vecnorm)
+        save_model(model, out / "best_model.zip", model_meta(config), vecnorm)
     env.close()
     eval_env.close()
     return model

@@ -86,12 +86,12 @@ def zoo_block(base: dict[str, Any], sampled: dict[str, Any], params: dict[str, A
     sampled arguments, then ``overrides``. ``policy_kwargs`` are merged into the base's and
     written as a string; an action-noise object as the zoo's ``noise_type``/``noise_std``
     (taken from the raw parameters ``params``)."""
-    from agents.train import _policy_kwargs
+    from agents.train import parse_policy_kwargs
 
     block = {k: v for k, v in base.items() if k != "residual"}
     for key, value in sampled.items():
         if key == "policy_kwargs":
-            block[key] = _python({**_policy_kwargs(base.get(key)), **value})
+            block[key] = _python({**parse_policy_kwargs(base.get(key)), **value})
         elif key == "action_noise":
             block["noise_type"], block["noise_std"] = params["noise_type"], float(params["noise_std"])
         elif callable(value):

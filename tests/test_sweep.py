@@ -319,7 +319,7 @@ def test_every_zoo_sample_is_a_block_findpath_train_accepts(algo):
     (policy_kwargs through its string, action noise through noise_type / noise_std)."""
     import optuna
 
-    from agents.train import _policy_kwargs, algo_kwargs, check_values, resolve_config
+    from agents.train import parse_policy_kwargs, algo_kwargs, check_values, resolve_config
     from agents.tune import sample, zoo_block
 
     base = resolve_config(algo, POINT, False, None, {})
@@ -331,7 +331,7 @@ def test_every_zoo_sample_is_a_block_findpath_train_accepts(algo):
         yaml.safe_load(yaml.safe_dump(block))  # plain YAML values only
         check_values(block)
         kwargs = algo_kwargs(algo, block, 4)
-        expected = {**_policy_kwargs(base.get("policy_kwargs")), **sampled["policy_kwargs"]}
+        expected = {**parse_policy_kwargs(base.get("policy_kwargs")), **sampled["policy_kwargs"]}
         assert kwargs["policy_kwargs"] == expected
         if "action_noise" in sampled:
             assert type(kwargs["action_noise"]) is type(sampled["action_noise"])
