@@ -1,4 +1,5 @@
-"""``findpath train``: train an SB3 agent on a findpath env, rl-baselines3-zoo style.
+"""Training an SB3 agent on a findpath env, rl-baselines3-zoo style: what ``findpath train`` runs
+(its arguments and the dispatch to :mod:`agents.imitation` are :mod:`agents.train_command`).
 
     findpath train --algo sac --env FindPath2Arm-v0 -n 20000 --seed 0 --out runs/sac_arm
     findpath train --algo td3 --env FindPath2Arm-v0 --residual --out runs/rtd3_arm
@@ -44,8 +45,8 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
-import os
 import shlex
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -54,13 +55,13 @@ from typing import Any, Callable
 import numpy as np
 import yaml
 
-from agents.cli import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least
 from agents.model_io import (
-    atomic_path, load_model, load_replay_buffer, load_vecnormalize, save_model, save_replay_buffer,
-    save_vecnormalize,
+    algo_class, load_model, load_replay_buffer, load_vecnormalize, save_model,
+    save_replay_buffer, save_vecnormalize,
 )
+from findpath_env.records import atomic_path
 
-ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
 #: learning from the expert (agents/imitation.py); their models are PPO zips
 IMITATION_ALGOS = ("bc", "dagger", "bc-ppo")
 #: keys of a hyperparameter block that are not arguments of the algorithm's constructor
@@ -72,16 +73,6 @@ RESIDUAL_KEY = "residual"
 DEFAULT_RESIDUAL_SCALE = 0.3
 #: seeds: training sub-envs use seed + i; the EvalCallback's env uses this offset + seed
 EVAL_CALLBACK_SEED_OFFSET = 1_000_000
-
-
-def algo_class(name: str) -> type:
-    """The SB3 class of ``name`` (SB3 is imported here: the CLI parser needs none of it)."""
-    from stable_baselines3 import A2C, PPO, SAC, TD3
-
-    classes = {"ppo": PPO, "sac": SAC, "td3": TD3, "a2c": A2C}
-    if name not in classes:
-        raise UserError(f"unknown algorithm {name!r}; choose from {list(ALGO_NAMES)}")
-    return classes[name]
 
 
 # ---------------------------------------------------------------------- configuration
@@ -143,7 +134,9 @@ def _schedule(value):
     return value
 
 
-def _policy_kwargs(value) -> dict[str, Any]:
+def parse_policy_kwargs(value) -> dict[str, Any]:
+    """A block's ``policy_kwargs`` as a dict: a dict as is, zoo's string form evaluated with no
+    builtins and only ``dict``, ``nn`` and ``th`` in scope; a :class:`UserError` otherwise."""
     if value is None:
         return {}
     if isinstance(value, dict):
@@ -199,7 +192,7 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
     if unknown:
         raise UserError(f"unknown hyperparameter(s) {unknown} for {algo}")
     kwargs.setdefault("policy", "MlpPolicy")
-    kwargs["policy_kwargs"] = _policy_kwargs(kwargs.get("policy_kwargs"))
+    kwargs["policy_kwargs"] = parse_policy_kwargs(kwargs.get("policy_kwargs"))
     for key in ("learning_rate", "clip_range"):
         if key in kwargs:
             kwargs[key] = _schedule(kwargs[key])
@@ -241,7 +234,7 @@ def _normalize_kwargs(value) -> dict[str, Any] | None:
     if value is True:
         return {}
     if isinstance(value, str):
-        return _policy_kwargs(value)
+        return parse_policy_kwargs(value)
     return dict(value)
 
 
@@ -263,7 +256,8 @@ def make_sb3_env(config: dict[str, Any], n_envs: int, seed: int, training: bool 
 
 
 # ---------------------------------------------------------------------- callbacks
-def _model_meta(config: dict[str, Any]) -> dict[str, Any]:
+def model_meta(config: dict[str, Any]) -> dict[str, Any]:
+    """The ``findpath.json`` of a model trained with ``config`` (:mod:`agents.model_io`)."""
     meta = {"algo": config["algo"], "env": config["env"], "scenario": config.get("scenario"),
             "residual": config["residual"], "env_options": env_options(config),
             "seed": config["seed"]}
@@ -275,7 +269,7 @@ def _model_meta(config: dict[str, Any]) -> dict[str, Any]:
 def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
                on_checkpoint: Callable[[int], None] | None = None,
                on_evaluation: Callable[[int, float, float], None] | None = None):
-    from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
+    from stable_baselines3.common.callbacks import BaseCallback
 
     from agents.residual import CriticWarmup
 
@@ -285,7 +279,7 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
         """Called by the EvalCallback on a new best: save the model atomically."""
 
         def _on_step(self) -> bool:
-            save_model(self.model, out / "best_model.zip", _model_meta(config), vecnorm)
+            save_model(self.model, out / "best_model.zip", model_meta(config), vecnorm)
             return True
 
     class Checkpoint(BaseCallback):
@@ -302,26 +296,10 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
                     on_checkpoint(int(self.model.num_timesteps))
             return True
 
-    class AtomicEvalLog(BaseCallback):
-        """After every evaluation: move the EvalCallback's log into place atomically."""
-
-        def _on_step(self) -> bool:
-            tmp = out / ".evaluations.tmp.npz"
-            if tmp.exists():
-                os.replace(tmp, out / "evaluations.npz")
-            if on_evaluation is not None:
-                evaluator = self.parent
-                successes = evaluator.evaluations_successes
-                rate = float(np.mean(successes[-1])) if successes else float("nan")
-                on_evaluation(int(self.num_timesteps), rate, float(evaluator.last_mean_reward))
-            return True
-
-    evaluator = EvalCallback(
-        eval_env, n_eval_episodes=config["eval_episodes"],
-        eval_freq=max(config["eval_freq"] // n_envs, 1), log_path=None, best_model_save_path=None,
-        deterministic=True, callback_on_new_best=SaveBest(), callback_after_eval=AtomicEvalLog(),
-        verbose=0)
-    _restore_eval_log(evaluator, out)
+    evaluator = _eval_callback_class()(
+        out, eval_env, on_evaluation, n_eval_episodes=config["eval_episodes"],
+        eval_freq=max(config["eval_freq"] // n_envs, 1), deterministic=True,
+        callback_on_new_best=SaveBest(), verbose=0)
     callbacks = [evaluator, Checkpoint(config["save_freq"])]
     warmup = int(config["hyperparams"].get("critic_warmup", 0) or 0)
     if (config["residual"] or config.get("warm_start")) and warmup > 0:
@@ -329,19 +307,51 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
     return callbacks
 
 
-def _restore_eval_log(evaluator, out: Path) -> None:
-    """Point the EvalCallback's log at a temporary name and reload an earlier log (resume)."""
-    evaluator.log_path = str(out / ".evaluations.tmp")
-    log = out / "evaluations.npz"
-    if log.exists():
-        with np.load(log) as data:
-            evaluator.evaluations_timesteps = list(data["timesteps"])
-            evaluator.evaluations_results = [list(r) for r in data["results"]]
-            evaluator.evaluations_length = [list(r) for r in data["ep_lengths"]]
-            if "successes" in data:
-                evaluator.evaluations_successes = [list(r) for r in data["successes"]]
-            best = np.max(np.mean(data["results"], axis=1)) if len(data["results"]) else -np.inf
-            evaluator.best_mean_reward = float(best)
+def _eval_callback_class():
+    """:class:`RunEvalCallback`, defined on first use (SB3 is imported only for training)."""
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    class RunEvalCallback(EvalCallback):
+        """SB3's ``EvalCallback`` for a run directory ``out``: the log ``out/evaluations.npz``
+        (timesteps, results, ep_lengths, successes) is replaced atomically after every
+        evaluation, an earlier log is continued (resume), and
+        ``on_evaluation(timesteps, success_rate, mean_reward)`` is called after each evaluation.
+
+        SB3 writes its log itself with ``np.savez`` on every evaluation; it writes into the
+        scratch folder ``out/.evaluations/`` (``log_path``), and this class copies it into place
+        through :func:`findpath_env.records.atomic_path`, so a kill mid-write leaves the last
+        complete log."""
+
+        def __init__(self, out: Path, eval_env,
+                     on_evaluation: Callable[[int, float, float], None] | None = None, **kwargs):
+            super().__init__(eval_env, log_path=str(out / ".evaluations"),
+                             best_model_save_path=None, **kwargs)
+            self.log_file = out / "evaluations.npz"
+            self.on_evaluation = on_evaluation
+            if self.log_file.exists():  # resume: continue the earlier log and its best reward
+                with np.load(self.log_file) as data:
+                    self.evaluations_timesteps = list(data["timesteps"])
+                    self.evaluations_results = [list(r) for r in data["results"]]
+                    self.evaluations_length = [list(r) for r in data["ep_lengths"]]
+                    if "successes" in data:
+                        self.evaluations_successes = [list(r) for r in data["successes"]]
+                    results = data["results"]
+                    self.best_mean_reward = float(np.max(np.mean(results, axis=1))) \
+                        if len(results) else -np.inf
+
+        def _on_step(self) -> bool:
+            n_evaluations = len(self.evaluations_timesteps)
+            continue_training = super()._on_step()
+            if len(self.evaluations_timesteps) > n_evaluations:  # it evaluated in this step
+                with atomic_path(self.log_file) as tmp:
+                    shutil.copyfile(f"{self.log_path}.npz", tmp)
+                if self.on_evaluation is not None:
+                    successes = self.evaluations_successes
+                    rate = float(np.mean(successes[-1])) if successes else float("nan")
+                    self.on_evaluation(int(self.num_timesteps), rate, float(self.last_mean_reward))
+            return continue_training
+
+    return RunEvalCallback
 
 
 def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
@@ -349,7 +359,7 @@ def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
     steps = int(model.num_timesteps)
     ckpt = out / "checkpoints"
     entry: dict[str, Any] = {"timesteps": steps, "model": f"checkpoints/model_{steps}.zip"}
-    save_model(model, out / entry["model"], _model_meta(config), vecnorm)
+    save_model(model, out / entry["model"], model_meta(config), vecnorm)
     if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
         entry["replay_buffer"] = f"checkpoints/replay_buffer_{steps}.npz"
         save_replay_buffer(model.replay_buffer, out / entry["replay_buffer"])
@@ -456,8 +466,6 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
         if config["residual"]:
             zero_init_actor(model)
         if config.get("warm_start"):
-            from agents.imitation import warm_start
-
             warm_start(model, env, config["warm_start"])
     vecnorm = env if isinstance(env, VecNormalize) else None
     remaining = config["n_timesteps"] - model.num_timesteps
@@ -467,12 +475,35 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
                                                    on_evaluation),
                     reset_num_timesteps=not resume, tb_log_name="run", progress_bar=progress_bar)
         _record_wall_time(out, time.perf_counter() - start)
-    save_model(model, out / "final_model.zip", _model_meta(config), vecnorm)
+    save_model(model, out / "final_model.zip", model_meta(config), vecnorm)
     if not (out / "best_model.zip").exists():
-        save_model(model, out / "best_model.zip", _model_meta(config), vecnorm)
+        save_model(model, out / "best_model.zip", model_meta(config), vecnorm)
     env.close()
     eval_env.close()
     return model
+
+
+def warm_start(model, env, source: dict[str, Any]) -> None:
+    """Start PPO ``model`` (and its ``VecNormalize`` ``env``) at the BC model ``source["model"]``:
+    its policy weights and observation statistics, and ``log_std`` set to ``source["log_std"]``
+    unless that is None (bc-ppo; see the module docstring)."""
+    import torch as th
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    bc, meta = load_model(source["model"], device=model.device)
+    try:
+        model.policy.load_state_dict(bc.policy.state_dict())
+    except RuntimeError as exc:
+        raise UserError(f"BC model {source['model']!r} does not fit the PPO policy: "
+                        f"{exc}".splitlines()[0]) from None
+    stats = meta.get("obs_normalization")
+    if isinstance(env, VecNormalize) and stats is not None:
+        env.obs_rms.mean = np.asarray(stats["mean"], dtype=np.float64)
+        env.obs_rms.var = np.asarray(stats["var"], dtype=np.float64)
+        env.obs_rms.count = float(stats["count"])
+    if source.get("log_std") is not None:
+        with th.no_grad():
+            model.policy.log_std.fill_(float(source["log_std"]))
 
 
 def _record_wall_time(out: Path, seconds: float) -> None:
@@ -495,61 +526,3 @@ def read_config(out: Path) -> dict[str, Any]:
         raise UserError(f"cannot resume: {str(out)!r} has no config.yml and checkpoint.json "
                         "(no checkpoint was written yet)")
     return load_yaml(out / "config.yml", "run configuration")
-
-
-# ---------------------------------------------------------------------- CLI
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--algo", default="ppo",
-                        help=f"one of {', '.join(ALGO_NAMES + IMITATION_ALGOS)} (the last three "
-                             "learn from the expert: agents/imitation.py)")
-    parser.add_argument("--demos", default=None,
-                        help="bc/dagger/bc-ppo: Minari dataset of 'findpath demos' (default: "
-                             "collect demo_episodes expert episodes into OUT/demos)")
-    parser.add_argument("--env", default="FindPath2Arm-v0", help="env id")
-    parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
-    parser.add_argument("-n", "--timesteps", type=int, default=None, help="overrides n_timesteps")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--n-envs", type=int, default=None, help="overrides n_envs")
-    parser.add_argument("--out", default=None, help="output directory (default runs/<algo>_<env>_<seed>)")
-    parser.add_argument("--hyperparams", nargs="+", metavar="K=V", help="override hyperparameters")
-    parser.add_argument("--conf-file", default=None, help="hyperparameter YAML (default configs/hyperparams/<algo>.yml)")
-    parser.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations")
-    parser.add_argument("--eval-episodes", type=int, default=20)
-    parser.add_argument("--save-freq", type=int, default=None, help="env steps between checkpoints")
-    parser.add_argument("--device", default="cpu")
-    parser.add_argument("--residual", action="store_true", help="learn a residual on the expert")
-    parser.add_argument("--resume", action="store_true",
-                        help="continue the run in --out from its last checkpoint (-n extends it)")
-    parser.add_argument("--no-progress-bar", action="store_true")
-    parser.add_argument("--trust-pickle", action="store_true",
-                        help="--resume: allow a checkpoint of an older findpath, which kept "
-                             "pickles (runs code from them: only for your own runs)")
-
-
-def run(args: argparse.Namespace) -> int:
-    if args.algo in IMITATION_ALGOS and not args.resume:
-        from agents.imitation import run as run_imitation
-
-        return run_imitation(args)
-    if args.demos is not None:
-        raise UserError(f"--demos is for --algo {'/'.join(IMITATION_ALGOS)}, not {args.algo}")
-    if args.resume:
-        if not args.out:
-            raise UserError("--resume needs --out DIR of the run to continue")
-        out = Path(args.out)
-        config = read_config(out)
-        if args.timesteps:
-            config["n_timesteps"] = int(args.timesteps)
-            write_config(config, out)
-    else:
-        config = build_config(args)
-        tag = ("r" if config["residual"] else "") + config["algo"]
-        out = Path(args.out or f"runs/{tag}_{config['env']}_{config['seed']}")
-        if (out / "checkpoint.json").exists():
-            raise UserError(f"{str(out)!r} already holds a run; use --resume or another --out")
-        out = output_dir(out)
-        write_config(config, out)
-    model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar,
-                  trust_pickle=args.trust_pickle)
-    print(f"trained {config['algo']} on {config['env']} for {model.num_timesteps} steps -> {out}")
-    return 0

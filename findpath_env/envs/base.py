@@ -18,9 +18,8 @@ from findpath_env.envs.task import (
     TaskConfig,
     get_task,
 )
-from findpath_env.geometry import CLEARANCES
 from findpath_env.random_scenarios import RandomScenario, resolve_scenario
-from findpath_env.scenario import Scenario, ScenarioError
+from findpath_env.scenario import Scenario
 from findpath_env.systems import get_system
 
 
@@ -39,7 +38,7 @@ def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residu
         success_tolerance = defaults[0]
     return TaskConfig(
         system=system, dt=base.dt, max_steps=base.n_steps, arrival_tolerance=base.arrival_tolerance,
-        safety_radius=float(base.safety[CLEARANCES[system][2]]),
+        safety_radius=base.safety_radius,
         success_tolerance=success_tolerance,
         success_speed=defaults[1] if success_speed is None else success_speed,
         expert_in_the_loop=bool(expert_in_the_loop), residual_scale=residual_scale,
@@ -50,17 +49,12 @@ def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residu
 
 def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.ndarray:
     """``state`` validated against the episode's parameters (``base`` with the episode's targets)
-    with :meth:`Scenario.check_state`, and clear on real geometry."""
+    by :meth:`Scenario.check_state` (:func:`findpath_env.scenario.admissible`: the Liapunov
+    domain, real geometry and the targets)."""
     if not np.array_equal(params, base.params):
         base = base.replace(parameters={"p1": [float(params[0]), float(params[1])],
                                         "p2": [float(params[2]), float(params[3])]})
-    s = base.check_state(state, where)
-    names, fn, key = CLEARANCES[base.system]
-    for name, c in zip(names, fn(s, base.params, float(base.safety[key]))):
-        if not c > 0:
-            raise ScenarioError(f"{where} violates the real geometry: clearance {name!r} = {c:.6g}, "
-                                f"must be > 0")
-    return s
+    return base.check_state(state, where)
 
 
 #: the keyword arguments of :class:`FindPathEnv` (and of the vector env besides ``num_envs``)
@@ -182,12 +176,25 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             self._action[0] = a
         except (TypeError, ValueError):
             raise ValueError(f"action must be 4 numbers, got {action!r}") from None
-        return self._advance()
+        return self.advance()
 
-    def _advance(self):
-        """``step`` on the action already in the action buffer ``_action`` (the PettingZoo env
-        writes its agents' validated actions there and steps through here); the step's task
-        output, as a list, is kept in ``_last_out``."""
+    @property
+    def action_buffer(self) -> np.ndarray:
+        """The action ``(4,)`` float64 that :meth:`advance` applies, a writable live view (what
+        :meth:`step` writes its validated action into)."""
+        return self._action[0]
+
+    @property
+    def last_output(self) -> list[float]:
+        """The task output row of the last :meth:`step` / :meth:`advance` as Python floats
+        (columns: the constants of :mod:`findpath_env.envs.task`, then the clearances)."""
+        return self._last_out
+
+    def advance(self):
+        """:meth:`step` on the action already in :attr:`action_buffer`, for a caller that wrote
+        it there itself (the PettingZoo env writes its agents' actions, each validated, and
+        steps through here); a non-finite action is still a ``ValueError``. Returns what
+        :meth:`step` returns; :attr:`last_output` is the step's task output."""
         self._task.step_one(self._states, self._params, self._action, self._bound, self._cfg,
                             self._memory, self._obs, self._out)
         out = self._last_out = self._out[0].tolist()
