@@ -1,0 +1,159 @@
+"""N point masses (findpath_env.systems.npoint, integrate_npoint): gradient, Liapunov decrease,
+N = 2 against the two-point system bit for bit, compiled kernels against NumPy, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from findpath_env.integrate import get_stepper
+from findpath_env.integrate_npoint import rk4_closed_loop, rollouts, simulate
+from findpath_env.integrate_npoint import SUCCESS as OUT_SUCCESS
+from findpath_env.integrate_npoint import O_OUTCOME, O_TIME
+from findpath_env.scenario import load_scenario
+from findpath_env.systems import POINT
+from findpath_env.systems.npoint import (
+    NPointSystem, beta_index, check_num_objects, damping_index, n_params,
+)
+
+NS = range(2, 9)
+
+
+def _random_params(n: int, rng: np.random.Generator) -> np.ndarray:
+    """One parameter vector: targets on a ring, every radius, beta and damping drawn."""
+    p = np.empty(n_params(n))
+    angle = 2 * np.pi * np.arange(n) / n + rng.uniform(-0.2, 0.2, n)
+    ring = 10.0 + 3.0 * n
+    p[0:2 * n:2], p[1:2 * n:2] = ring * np.cos(angle), ring * np.sin(angle)
+    p[2 * n:4 * n] = rng.uniform(2.0, 4.0, 2 * n)  # rp, rap
+    for i in range(n):
+        for j in range(n):
+            if j != i:
+                p[beta_index(n, i, j):beta_index(n, i, j) + 2] = rng.uniform(1.0, 5.0, 2)
+        p[damping_index(n, i):damping_index(n, i) + 2] = rng.uniform(1.0, 5.0, 2)
+    return p
+
+
+def _admissible_states(system: NPointSystem, params, k: int, rng, margin: float = 1.0) -> np.ndarray:
+    """``k`` random states ``(k, 4N)`` with every barrier above ``margin``."""
+    n = system.num_objects
+    out = np.empty((0, 4 * n))
+    while len(out) < k:
+        s = rng.uniform(-40.0, 40.0, (20 * k, 4 * n))
+        s[:, 1::2] = rng.normal(0.0, 2.0, (20 * k, 2 * n))  # velocities
+        ok = np.all(system.barriers(s, params) > margin, axis=-1)
+        out = np.concatenate([out, s[ok]])
+    return out[:k]
+
+
+@pytest.mark.parametrize("n", NS)
+def test_gradient_matches_central_differences(n):
+    rng = np.random.default_rng(n)
+    system = NPointSystem(n)
+    params = _random_params(n, rng)
+    states = _admissible_states(system, params, 30, rng)
+    grad = system.gradient(states, params)
+    scale = np.maximum(np.linalg.norm(grad, axis=-1), 1.0)
+    for j in range(4 * n):
+        h = 1e-5 * np.maximum(1.0, np.abs(states[:, j]))
+        shifted = []
+        for k in (2, 1, -1, -2):
+            s = states.copy()
+            s[:, j] += k * h
+            shifted.append(system.liapunov(s, params))
+        fd = (-shifted[0] + 8 * shifted[1] - 8 * shifted[2] + shifted[3]) / (12 * h)
+        rel = np.abs(fd - grad[:, j]) / scale
+        assert rel.max() < 1e-6, (j, rel.max())
+
+
+@pytest.mark.parametrize("n", NS)
+def test_liapunov_decreases_along_closed_loop_at_minus_damping(n):
+    rng = np.random.default_rng(100 + n)
+    system = NPointSystem(n)
+    params = _random_params(n, rng)
+    start = _admissible_states(system, params, 1, rng, margin=5.0)[0]
+    traj = simulate(n, start, params, h=0.005, n_steps=400)
+    assert np.all(np.isfinite(traj))
+    controls = system.expert_control(traj, params)
+    rate = system.liapunov_rate(traj, controls, params)
+    damping = np.array([params[damping_index(n, i) + c] for i in range(n) for c in (0, 1)])
+    expected = -np.sum(damping * traj[:, 1::2] ** 2, axis=-1)
+    # grad L . f cancels products of size |grad L| |f|: compare relative to those
+    size = np.sum(np.abs(system.gradient(traj, params) * system.dynamics(traj, controls)), axis=-1)
+    np.testing.assert_array_less(np.abs(rate - expected), 1e-10 * np.maximum(size, 1.0))
+    assert expected.min() < -1e-3  # the trajectory moves: the check is not about a state at rest
+    L = system.liapunov(traj, params)
+    assert np.all(np.diff(L) <= 1e-9 * L[0]), np.diff(L).max()
+    assert L[-1] < L[0]
+
+
+def test_two_objects_equal_the_two_point_system_bit_for_bit():
+    scenario = load_scenario("example1")
+    rng = np.random.default_rng(7)
+    system = NPointSystem(2)
+    params = np.tile(scenario.params, (500, 1))
+    params[:, :4] += rng.uniform(-3.0, 3.0, (500, 4))  # random targets, same radii
+    params[:, 8:] *= rng.uniform(0.5, 2.0, (500, 8))   # random beta and damping
+    states = np.concatenate([_admissible_states(system, params[k], 1, rng) for k in range(500)])
+    for name in ("liapunov", "gradient", "expert_control", "barriers", "margins", "target_distance"):
+        np.testing.assert_array_equal(getattr(system, name)(states, params),
+                                      getattr(POINT, name)(states, params), err_msg=name)
+
+
+@pytest.mark.parametrize("bound", [np.inf, 15.0])
+def test_two_object_closed_loop_equals_the_two_point_stepper_bit_for_bit(bound):
+    scenario = load_scenario("example1")
+    ref, _ = get_stepper("point").simulate(scenario.initial_state, scenario.params, scenario.dt,
+                                           scenario.n_steps, lo=np.full(4, -bound),
+                                           hi=np.full(4, bound))
+    traj = simulate(2, scenario.initial_state, scenario.params, scenario.dt, scenario.n_steps,
+                    bound=bound)
+    np.testing.assert_array_equal(traj, ref)
+
+
+@pytest.mark.parametrize("n", [3, 8])
+def test_compiled_rk4_equals_the_numpy_run_of_the_same_source(n):
+    rng = np.random.default_rng(n)
+    system = NPointSystem(n)
+    params = _random_params(n, rng)
+    states = _admissible_states(system, params, 50, rng)
+    lo, hi = np.full(2 * n, -15.0), np.full(2 * n, 15.0)
+    compiled = np.stack([simulate(n, s, params, 0.03, 1, bound=15.0)[1] for s in states])
+    s = states.T  # components first: the NumPy form of the same functions
+    out = np.empty_like(s)
+    rk4_closed_loop(s, params[:, None], lo[:, None], hi[:, None], 0.03,
+                    np.empty((7,) + s.shape), out)
+    np.testing.assert_array_equal(compiled, out.T)
+
+
+def test_rollout_of_example1_arrives_at_the_papers_time():
+    scenario = load_scenario("example1")
+    out = rollouts(2, np.array(scenario.initial_state)[None], scenario.params[None],
+                   h=scenario.dt, n_steps=scenario.n_steps, frame_skip=10, bound=150.0,
+                   radius=0.5, arena_radius=45.0, success_tolerance=1.4, success_speed=1.0,
+                   trap_speed=0.05, trap_duration=3.0)
+    assert out[0, O_OUTCOME] == OUT_SUCCESS
+    assert 24.5 < out[0, O_TIME] < 24.7  # both within 1.4 of their centres: the paper's 24.6
+
+
+@pytest.mark.parametrize("bad", [1, 9, 0, -3, 2.0, 4.5, "3", True, None])
+def test_num_objects_outside_the_range_is_a_value_error(bad):
+    with pytest.raises(ValueError, match=r"num_objects must be an integer in 2\.\.8"):
+        check_num_objects(bad)
+    with pytest.raises(ValueError, match=r"2\.\.8"):
+        NPointSystem(bad)
+
+
+def test_wrong_sized_state_is_a_clear_error():
+    system = NPointSystem(3)
+    params = _random_params(3, np.random.default_rng(0))
+    with pytest.raises(ValueError, match=r"states must have shape \(\.\.\., 12\) for num_objects=3"):
+        system.gradient(np.zeros((5, 8)), params)
+    with pytest.raises(ValueError, match=r"params must have shape \(\.\.\., 30\)"):
+        system.liapunov(np.zeros(12), params[:-1])
+    with pytest.raises(ValueError, match=r"state must have shape \(1, 12\)"):
+        simulate(3, np.zeros(8), params, 0.01, 3)
+    with pytest.raises(ValueError, match=r"states must have shape \(4, 12\)"):
+        rollouts(3, np.zeros((4, 16)), np.tile(params, (4, 1)), h=0.01, n_steps=3, frame_skip=1,
+                 bound=1.0, radius=0.5, arena_radius=10.0, success_tolerance=1.0,
+                 success_speed=1.0, trap_speed=0.05, trap_duration=3.0)
