@@ -146,3 +146,41 @@ def test_a_yaml_override_file(tmp_path):
     dist = nps.load_npoint_distribution(8, path)
     assert dist.name == "wide"
     assert dist.ring_radius == pytest.approx((6.0 + 5.0) / np.sin(np.pi / 8))
+
+
+def test_two_object_episodes_end_as_in_findpath2point_with_the_expert_in_the_loop():
+    """The N-point episode kernel against the two-point env on the same scenarios: the same
+    outcome at the same time (the env's expert-in-the-loop mode with a zero residual)."""
+    import gymnasium as gym
+
+    import findpath_env  # noqa: F401  (registers the envs)
+    from agents.metrics import TRAP_THRESHOLDS
+    from findpath_env.integrate_npoint import O_OUTCOME, O_TIME, O_VIOLATION, SUCCESS, VIOLATION, rollouts
+
+    dist = nps.load_npoint_distribution(2, {"t_final": 21.0})  # some episodes end by truncation
+    params, states = dist.sample(np.random.default_rng(11), 8)
+    trap = TRAP_THRESHOLDS["point"]
+    out = rollouts(2, states, params, h=dist.dt, n_steps=dist.n_steps, frame_skip=dist.frame_skip,
+                   bound=dist.control_bound, radius=dist.object_radius,
+                   arena_radius=dist.arena_radius, success_tolerance=dist.success_tolerance,
+                   success_speed=dist.success_speed, trap_speed=trap.speed,
+                   trap_duration=trap.duration)
+    base = load_scenario("example1").replace(t_final=dist.t_final, control_bound=[dist.control_bound] * 4,
+                                             frame_skip=dist.frame_skip)
+    outcomes = set()
+    for k in range(len(states)):
+        scenario = base.replace(initial_state=states[k].tolist(),
+                                parameters={"p1": params[k, 0:2].tolist(), "p2": params[k, 2:4].tolist()})
+        env = gym.make("FindPath2Point-v0", scenario=scenario, expert_in_the_loop=True)
+        env.reset(seed=0)
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.zeros(4, dtype=np.float32))
+            done = terminated or truncated
+        env.close()
+        assert info["time"] == out[k, O_TIME]
+        assert info["is_success"] == (out[k, O_OUTCOME] == SUCCESS)
+        assert (info["violation"] != "") == (out[k, O_OUTCOME] == VIOLATION)
+        assert out[k, O_VIOLATION] == -1 or info["violation"] != ""
+        outcomes.add(bool(info["is_success"]))
+    assert outcomes == {True, False}  # both kinds of ending were compared

@@ -1,0 +1,168 @@
+"""The Liapunov expert's closed-loop outcome rates against the number of objects N (2..8): the
+paper's open local-minimum problem (§3.5, Remark) measured as N grows (docs/npoint.md).
+
+    python benchmarks/expert_npoint.py --episodes 1000 --seed 5000000
+
+For every N, ``--episodes`` scenarios are drawn from ``configs/scenarios/npoint_random.yaml``
+(:mod:`findpath_env.npoint_scenarios`, seed ``seed + N``), and each runs as one closed-loop
+episode in numba (:func:`findpath_env.integrate_npoint.rollouts`): the law recomputed in every
+RK4 stage and clipped to the control bound, as ``expert`` in ``benchmarks/expert_tiers.py``
+(FindPath2Point-v0's expert-in-the-loop mode with a zero residual). Outcomes are those of
+:mod:`agents.metrics` for two objects, with its point-mass trap thresholds (``TRAP_THRESHOLDS``):
+success, violation, trap (an object slower than 0.05 for 3 time units outside its target
+disk), timeout. Writes ``results/expert_npoint.json``, ``.md`` and ``.png``, each with its
+command, commit and machine. Rates carry 95 % percentile-bootstrap CIs over episodes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+import numpy as np  # noqa: E402
+from tqdm import tqdm  # noqa: E402
+
+from agents.metrics import TRAP_THRESHOLDS, bootstrap_ci  # noqa: E402
+from findpath_env.integrate_npoint import (  # noqa: E402
+    O_OUTCOME, O_TIME, O_VIOLATION, OUTCOMES, SUCCESS, VIOLATIONS, rollouts,
+)
+from findpath_env.npoint_scenarios import NPointDistribution, npoint_distribution_from_dict  # noqa: E402
+from findpath_env.records import atomic_write, atomic_write_with, footer, provenance  # noqa: E402
+from findpath_env.scenario import load_yaml  # noqa: E402
+from findpath_env.systems.npoint import MAX_OBJECTS, MIN_OBJECTS  # noqa: E402
+
+#: the checkout's file (what the wheel packages), not an editable install's other checkout
+CONFIG = REPO / "configs" / "scenarios" / "npoint_random.yaml"
+
+
+def run(dist: NPointDistribution, episodes: int, seed: int, chunk: int, bar: tqdm) -> np.ndarray:
+    """Outcome rows ``(episodes, N_OUT)`` of ``episodes`` closed-loop episodes."""
+    params, states = dist.sample(np.random.default_rng(seed), episodes)
+    trap = TRAP_THRESHOLDS["point"]
+    out = []
+    for start in range(0, episodes, chunk):
+        rows = slice(start, min(start + chunk, episodes))
+        out.append(rollouts(
+            dist.num_objects, states[rows], params[rows], h=dist.dt, n_steps=dist.n_steps,
+            frame_skip=dist.frame_skip, bound=dist.control_bound, radius=dist.object_radius,
+            arena_radius=dist.arena_radius, success_tolerance=dist.success_tolerance,
+            success_speed=dist.success_speed, trap_speed=trap.speed, trap_duration=trap.duration))
+        bar.update(rows.stop - rows.start)
+    return np.concatenate(out)
+
+
+def summarize(n: int, dist: NPointDistribution, out: np.ndarray, seed: int, seconds: float) -> dict:
+    rng = np.random.default_rng(seed)
+    outcome = out[:, O_OUTCOME].astype(int)
+    row = {"num_objects": n, "episodes": len(out), "ring_radius": dist.ring_radius,
+           "arena_radius": dist.arena_radius, "seconds": round(seconds, 2)}
+    for code, name in enumerate(OUTCOMES):
+        hit = (outcome == code).astype(float)
+        row[f"{name}_rate"] = float(hit.mean())
+        row[f"{name}_rate_ci"] = list(bootstrap_ci(hit, rng))
+    violation = out[:, O_VIOLATION].astype(int)
+    row["violation_rate_by_type"] = {name: float(np.mean(violation == k))
+                                     for k, name in enumerate(VIOLATIONS) if np.any(violation == k)}
+    success = outcome == SUCCESS
+    row["time_to_target"] = float(out[success, O_TIME].mean()) if success.any() else None
+    return row
+
+
+def write(rows: list[dict], dist: NPointDistribution, args, prov: dict) -> list[str]:
+    """The json, md and png of ``rows``; ``dist`` is one of the distributions (the settings
+    shared by every N). Returns the md's lines."""
+    stem = args.out / "expert_npoint"
+    trap = TRAP_THRESHOLDS["point"]
+    atomic_write(stem.with_suffix(".json"), json.dumps({"provenance": prov, "rows": rows}, indent=1))
+    lines = [
+        "# The expert against the number of objects", "",
+        f"{args.episodes} closed-loop episodes per N, scenarios from "
+        "`configs/scenarios/npoint_random.yaml` (targets on a ring of radius R, every object's "
+        "straight path blocked by the target opposite its own; N = 2 is the FindPath2Point-v0 "
+        f"`random` tier's distribution), seeds `{args.seed} + N`. The law is recomputed in every "
+        f"RK4 stage (dt = {dist.dt:g}) and clipped to the bound {dist.control_bound:g} (`expert` in "
+        "`results/expert_tiers.md`). Outcomes as `agents/metrics.py`: violation = real-geometry "
+        "collision, an object's centre in another's target, out of the arena or non-finite; trap = "
+        f"an object slower than {trap.speed:g} for {trap.duration:g} time units outside its target "
+        f"disk; timeout = still moving at t = {dist.t_final:g} (docs/npoint.md). R: ring radius.", "",
+        "| N | R | success [95 % CI] | violation | trap [95 % CI] | timeout | violation types | "
+        "time to target | seconds |",
+        "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        s_lo, s_hi = r["success_rate_ci"]
+        t_lo, t_hi = r["trap_rate_ci"]
+        types = ", ".join(f"{k} {v:.3f}" for k, v in r["violation_rate_by_type"].items()) or "-"
+        ttt = "-" if r["time_to_target"] is None else f"{r['time_to_target']:.1f}"
+        lines.append(f"| {r['num_objects']} | {r['ring_radius']:.1f} | {r['success_rate']:.3f} "
+                     f"[{s_lo:.3f}, {s_hi:.3f}] | {r['violation_rate']:.3f} | {r['trap_rate']:.3f} "
+                     f"[{t_lo:.3f}, {t_hi:.3f}] | {r['timeout_rate']:.3f} | {types} | {ttt} | "
+                     f"{r['seconds']:.1f} |")
+    lines += ["", prov["markdown"]]
+    atomic_write(stem.with_suffix(".md"), "\n".join(lines) + "\n")
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    x = [r["num_objects"] for r in rows]
+    for name, marker in zip(OUTCOMES, "osv^"):
+        y = np.array([r[f"{name}_rate"] for r in rows])
+        ci = np.array([r[f"{name}_rate_ci"] for r in rows])
+        ax.errorbar(x, y, yerr=[y - ci[:, 0], ci[:, 1] - y], marker=marker, capsize=3, label=name)
+    ax.set_xlabel("number of objects N")
+    ax.set_ylabel(f"rate over {args.episodes} episodes (95 % CI)")
+    ax.set_title("Liapunov expert, closed loop, against N")
+    ax.set_ylim(-0.03, 1.03)
+    ax.set_xticks(x)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.text(0.5, 0.005, footer(prov), ha="center", va="bottom", fontsize=5, color="0.4")
+    fig.tight_layout(rect=(0, 0.02, 1, 1))
+    atomic_write_with(stem.with_suffix(".png"), lambda tmp: fig.savefig(tmp, format="png", dpi=110))
+    plt.close(fig)
+    return lines
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--episodes", type=int, default=1000)
+    ap.add_argument("--seed", type=int, default=5_000_000)
+    ap.add_argument("--num-objects", type=int, nargs="+",
+                    default=list(range(MIN_OBJECTS, MAX_OBJECTS + 1)))
+    ap.add_argument("--chunk", type=int, default=50, help="episodes per kernel call (progress bar step)")
+    ap.add_argument("--threads", type=int, default=1, help="numba threads (the machine is shared)")
+    ap.add_argument("--config", type=Path, default=CONFIG)
+    ap.add_argument("--out", type=Path, default=REPO / "results")
+    args = ap.parse_args(argv)
+    if args.episodes < 1 or args.chunk < 1:
+        ap.error("--episodes and --chunk must be >= 1")
+    import numba
+
+    numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
+    raw = load_yaml(args.config, "npoint distribution file")
+    try:
+        dists = {n: npoint_distribution_from_dict(n, raw, str(args.config)) for n in args.num_objects}
+    except ValueError as exc:
+        ap.error(str(exc))
+    rows = []
+    with tqdm(total=args.episodes * len(dists), desc="expert vs N", unit="ep") as bar:
+        for n, dist in dists.items():
+            bar.set_postfix(N=n)
+            start = time.perf_counter()
+            out = run(dist, args.episodes, args.seed + n, args.chunk, bar)
+            rows.append(summarize(n, dist, out, args.seed + n, time.perf_counter() - start))
+    prov = provenance(" ".join(["python", "benchmarks/expert_npoint.py", *(sys.argv[1:] if argv is None else argv)]))
+    print("\n".join(write(rows, dist, args, prov)))
+
+
+if __name__ == "__main__":
+    main()
