@@ -20,6 +20,7 @@ import argparse
 import json
 import os
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -32,7 +33,7 @@ from tqdm import tqdm  # noqa: E402
 
 from agents.metrics import TRAP_THRESHOLDS, bootstrap_ci  # noqa: E402
 from findpath_env.integrate_npoint import (  # noqa: E402
-    O_OUTCOME, O_TIME, O_VIOLATION, OUTCOMES, SUCCESS, VIOLATIONS, rollouts,
+    O_HOME, O_OUTCOME, O_TIME, O_VIOLATION, OUTCOMES, SUCCESS, TRAP, VIOLATIONS, rollouts,
 )
 from findpath_env.npoint_scenarios import NPointDistribution, npoint_distribution_from_dict  # noqa: E402
 from findpath_env.records import atomic_write, atomic_write_with, footer, provenance  # noqa: E402
@@ -73,6 +74,8 @@ def summarize(n: int, dist: NPointDistribution, out: np.ndarray, seed: int, seco
                                      for k, name in enumerate(VIOLATIONS) if np.any(violation == k)}
     success = outcome == SUCCESS
     row["time_to_target"] = float(out[success, O_TIME].mean()) if success.any() else None
+    trapped = outcome == TRAP  # how many objects had made it home when the others stalled
+    row["home_when_trapped"] = float(out[trapped, O_HOME].mean()) if trapped.any() else None
     return row
 
 
@@ -92,18 +95,21 @@ def write(rows: list[dict], dist: NPointDistribution, args, prov: dict) -> list[
         "`results/expert_tiers.md`). Outcomes as `agents/metrics.py`: violation = real-geometry "
         "collision, an object's centre in another's target, out of the arena or non-finite; trap = "
         f"an object slower than {trap.speed:g} for {trap.duration:g} time units outside its target "
-        f"disk; timeout = still moving at t = {dist.t_final:g} (docs/npoint.md). R: ring radius.", "",
+        f"disk; timeout = still moving at t = {dist.t_final:g} (docs/npoint.md). R: ring radius. "
+        "Time to target: mean over successes. Objects home in a trap: mean number of objects "
+        "inside their own target disk at the end of the trapped episodes.", "",
         "| N | R | success [95 % CI] | violation | trap [95 % CI] | timeout | violation types | "
-        "time to target | seconds |",
-        "|---|---|---|---|---|---|---|---|---|"]
+        "time to target | objects home in a trap | seconds |",
+        "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         s_lo, s_hi = r["success_rate_ci"]
         t_lo, t_hi = r["trap_rate_ci"]
         types = ", ".join(f"{k} {v:.3f}" for k, v in r["violation_rate_by_type"].items()) or "-"
         ttt = "-" if r["time_to_target"] is None else f"{r['time_to_target']:.1f}"
+        home = "-" if r["home_when_trapped"] is None else f"{r['home_when_trapped']:.1f} of {r['num_objects']}"
         lines.append(f"| {r['num_objects']} | {r['ring_radius']:.1f} | {r['success_rate']:.3f} "
                      f"[{s_lo:.3f}, {s_hi:.3f}] | {r['violation_rate']:.3f} | {r['trap_rate']:.3f} "
-                     f"[{t_lo:.3f}, {t_hi:.3f}] | {r['timeout_rate']:.3f} | {types} | {ttt} | "
+                     f"[{t_lo:.3f}, {t_hi:.3f}] | {r['timeout_rate']:.3f} | {types} | {ttt} | {home} | "
                      f"{r['seconds']:.1f} |")
     lines += ["", prov["markdown"]]
     atomic_write(stem.with_suffix(".md"), "\n".join(lines) + "\n")
@@ -125,8 +131,9 @@ def write(rows: list[dict], dist: NPointDistribution, args, prov: dict) -> list[
     ax.set_xticks(x)
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.text(0.5, 0.005, footer(prov), ha="center", va="bottom", fontsize=5, color="0.4")
-    fig.tight_layout(rect=(0, 0.02, 1, 1))
+    fig.text(0.5, 0.005, textwrap.fill(footer(prov), 150), ha="center", va="bottom", fontsize=5,
+             color="0.4")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     atomic_write_with(stem.with_suffix(".png"), lambda tmp: fig.savefig(tmp, format="png", dpi=110))
     plt.close(fig)
     return lines

@@ -44,9 +44,10 @@ OUTCOMES = ("success", "violation", "trap", "timeout")
 SUCCESS, VIOLATION, TRAP, TIMEOUT = range(4)
 #: violation codes of :func:`rollouts`
 VIOLATIONS = ("collision", "target", "out_of_bounds", "non_finite")
-#: columns of :func:`rollouts`' output: outcome, violation code (-1: none), end time, RK4 steps
-O_OUTCOME, O_VIOLATION, O_TIME, O_STEPS = range(4)
-N_OUT = 4
+#: columns of :func:`rollouts`' output: outcome, violation code (-1: none), end time, RK4 steps,
+#: objects inside their own target disk at the end
+O_OUTCOME, O_VIOLATION, O_TIME, O_STEPS, O_HOME = range(5)
+N_OUT = 5
 
 
 @register_jitable
@@ -193,6 +194,11 @@ def _build():
             out[e, O_VIOLATION] = code
             out[e, O_TIME] = step * h
             out[e, O_STEPS] = step
+            home = 0
+            for i in range(n):
+                home += ((s[4 * i] - p[2 * i]) ** 2 + (s[4 * i + 2] - p[2 * i + 1]) ** 2) ** 0.5 \
+                    < p[2 * n + i]
+            out[e, O_HOME] = home
 
     return simulate, rollouts
 
@@ -232,7 +238,7 @@ def rollouts(num_objects: int, states, params, *, h: float, n_steps: int, frame_
              bound, radius: float, arena_radius: float, success_tolerance: float,
              success_speed: float, trap_speed: float, trap_duration: float) -> np.ndarray:
     """Closed-loop episodes from ``states`` ``(E, 4N)`` with ``params`` ``(E, P)``: an
-    ``(E, N_OUT)`` array (columns ``O_OUTCOME``, ``O_VIOLATION``, ``O_TIME``, ``O_STEPS``).
+    ``(E, N_OUT)`` array (columns ``O_OUTCOME``, ``O_VIOLATION``, ``O_TIME``, ``O_STEPS``, ``O_HOME``).
     Rows are independent, so the result does not depend on numba's thread count."""
     n = check_num_objects(num_objects)
     states = np.asarray(states)

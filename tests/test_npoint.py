@@ -9,7 +9,7 @@ import pytest
 from findpath_env.integrate import get_stepper
 from findpath_env.integrate_npoint import rk4_closed_loop, rollouts, simulate
 from findpath_env.integrate_npoint import SUCCESS as OUT_SUCCESS
-from findpath_env.integrate_npoint import O_OUTCOME, O_TIME
+from findpath_env.integrate_npoint import O_HOME, O_OUTCOME, O_TIME
 from findpath_env.scenario import load_scenario
 from findpath_env.systems import POINT
 from findpath_env.systems.npoint import (
@@ -134,6 +134,7 @@ def test_rollout_of_example1_arrives_at_the_papers_time():
                    trap_speed=0.05, trap_duration=3.0)
     assert out[0, O_OUTCOME] == OUT_SUCCESS
     assert 24.5 < out[0, O_TIME] < 24.7  # both within 1.4 of their centres: the paper's 24.6
+    assert out[0, O_HOME] == 2
 
 
 @pytest.mark.parametrize("bad", [1, 9, 0, -3, 2.0, 4.5, "3", True, None])

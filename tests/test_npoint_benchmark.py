@@ -23,6 +23,7 @@ def test_expert_npoint_writes_table_json_and_plot(tmp_path):
         assert r["episodes"] == 6
         rates = [r[f"{k}_rate"] for k in ("success", "violation", "trap", "timeout")]
         assert abs(sum(rates) - 1.0) < 1e-12
+        assert r["home_when_trapped"] is None or 0 <= r["home_when_trapped"] < r["num_objects"]
     assert "expert_npoint.py --episodes 6" in data["provenance"]["command"]
     md = (tmp_path / "expert_npoint.md").read_text()
     assert "| 3 | 12.0 |" in md and "Command: `python benchmarks/expert_npoint.py" in md
