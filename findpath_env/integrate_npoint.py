@@ -59,28 +59,28 @@ def _control(s, p, lo, hi, grad, u):
 
 
 @register_jitable
+def _stage(s, p, lo, hi, h, k, grad, u, st, out):
+    """``out = f(st, clip(expert(st)))`` for ``st = s + h k`` (``k = None``: ``st = s``)."""
+    if k is None:
+        st[:] = s
+    else:
+        for j in range(len(s)):
+            st[j] = s[j] + h * k[j]
+    _control(st, p, lo, hi, grad, u)
+    dynamics_into(st, u, out)
+
+
+@register_jitable
 def rk4_closed_loop(s, p, lo, hi, h, work, out):
     """One closed-loop RK4 step from ``s`` (``4N``) into ``out``; ``work`` is ``(7, 4N)``
     scratch (rows: gradient, control, k1..k4, stage state)."""
     grad, u, k1, k2, k3, k4, st = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
-    m = len(s)
-    half = 0.5 * h
-    _control(s, p, lo, hi, grad, u)
-    dynamics_into(s, u, k1)
-    for j in range(m):
-        st[j] = s[j] + half * k1[j]
-    _control(st, p, lo, hi, grad, u)
-    dynamics_into(st, u, k2)
-    for j in range(m):
-        st[j] = s[j] + half * k2[j]
-    _control(st, p, lo, hi, grad, u)
-    dynamics_into(st, u, k3)
-    for j in range(m):
-        st[j] = s[j] + h * k3[j]
-    _control(st, p, lo, hi, grad, u)
-    dynamics_into(st, u, k4)
+    _stage(s, p, lo, hi, 0.0, None, grad, u, st, k1)
+    _stage(s, p, lo, hi, 0.5 * h, k1, grad, u, st, k2)
+    _stage(s, p, lo, hi, 0.5 * h, k2, grad, u, st, k3)
+    _stage(s, p, lo, hi, h, k3, grad, u, st, k4)
     c = h / 6.0
-    for j in range(m):
+    for j in range(len(s)):
         out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 

@@ -109,23 +109,23 @@ def attraction(s, p, i):
 
 
 @register_jitable
+def _outside(ax, ay, bx, by, r):
+    """``(|a - b|^2 - r^2) / 2``: positive exactly when ``a`` is outside the disk ``(b, r)``."""
+    dx = ax - bx
+    dy = ay - by
+    return 0.5 * (dx * dx + dy * dy - r * r)
+
+
+@register_jitable
 def target_barrier(s, p, i, j):
     """``T_ij = (|x_i - p_j|^2 - rp_j^2) / 2`` (> 0 outside j's target)."""
-    n = len(s) // 4
-    dx = s[4 * i] - p[2 * j]
-    dy = s[4 * i + 2] - p[2 * j + 1]
-    rp = p[2 * n + j]
-    return 0.5 * (dx * dx + dy * dy - rp * rp)
+    return _outside(s[4 * i], s[4 * i + 2], p[2 * j], p[2 * j + 1], p[2 * (len(s) // 4) + j])
 
 
 @register_jitable
 def object_barrier(s, p, i, j):
     """``O_ij = (|x_i - x_j|^2 - rap_j^2) / 2`` (> 0 outside j's avoidance disk)."""
-    n = len(s) // 4
-    dx = s[4 * i] - s[4 * j]
-    dy = s[4 * i + 2] - s[4 * j + 2]
-    rap = p[3 * n + j]
-    return 0.5 * ((dx * dx + dy * dy) - rap * rap)
+    return _outside(s[4 * i], s[4 * i + 2], s[4 * j], s[4 * j + 2], p[3 * (len(s) // 4) + j])
 
 
 @register_jitable
