@@ -158,3 +158,47 @@ def test_wrong_sized_state_is_a_clear_error():
         rollouts(3, np.zeros((4, 16)), np.tile(params, (4, 1)), h=0.01, n_steps=3, frame_skip=1,
                  bound=1.0, radius=0.5, arena_radius=10.0, success_tolerance=1.0,
                  success_speed=1.0, trap_speed=0.05, trap_duration=3.0)
+
+
+def _three_object_case():
+    """Example 1's radii, beta and damping for three objects, targets on a ring of 12."""
+    rng = np.random.default_rng(0)
+    params = _random_params(3, rng)
+    angle = 2 * np.pi * np.arange(3) / 3
+    params[0:6:2], params[1:6:2] = 12 * np.cos(angle), 12 * np.sin(angle)
+    params[6:12] = 3.0
+    return params
+
+
+def _rollout(states, params, bound, n_steps=400):
+    return rollouts(3, states, params, h=0.03, n_steps=n_steps, frame_skip=10, bound=bound,
+                    radius=0.5, arena_radius=40.0, success_tolerance=1.4, success_speed=1.0,
+                    trap_speed=0.05, trap_duration=3.0)
+
+
+def test_rollout_outcomes_violation_trap_and_timeout():
+    from findpath_env.integrate_npoint import O_VIOLATION, TIMEOUT, TRAP, VIOLATION, VIOLATIONS
+
+    params = _three_object_case()
+    at_rest = np.zeros(12)
+    at_rest[[0, 2]], at_rest[[4, 6]], at_rest[[8, 10]] = (-20.0, 0.0), (20.0, 10.0), (0.0, -25.0)
+    # colliding: objects 0 and 1 rush at each other, the bound too small to brake
+    collide = at_rest.copy()
+    collide[[0, 2, 4, 6]] = -5.0, 30.0, 5.0, 30.0
+    collide[[1, 5]] = 20.0, -20.0
+    # leaving: object 2 flies out of the arena
+    leave = at_rest.copy()
+    leave[11] = -20.0
+    # drifting: every object moves at 0.2 (faster than the trap speed 0.05) and never arrives
+    creep = at_rest.copy()
+    creep[[1, 5, 9]] = 0.2, -0.2, 0.2
+    out = _rollout(np.stack([at_rest, collide, leave, creep]), np.tile(params, (4, 1)), bound=1e-6)
+    names = [VIOLATIONS[int(c)] if c >= 0 else "" for c in out[:, O_VIOLATION]]
+    assert out[0, O_OUTCOME] == TRAP and names[0] == ""  # at rest, away from the targets
+    assert out[1, O_OUTCOME] == VIOLATION and names[1] == "collision"
+    assert out[2, O_OUTCOME] == VIOLATION and names[2] == "out_of_bounds"
+    assert out[3, O_OUTCOME] == TIMEOUT and out[3, O_TIME] == pytest.approx(400 * 0.03)
+    assert out[0, O_TIME] == pytest.approx(400 * 0.03)  # a trap runs to the end, as in metrics
+    # the same states under the real law's bound: nobody collides or leaves
+    free = _rollout(np.stack([at_rest]), params[None], bound=15.0, n_steps=1333)
+    assert free[0, O_VIOLATION] == -1
