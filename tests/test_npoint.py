@@ -202,3 +202,17 @@ def test_rollout_outcomes_violation_trap_and_timeout():
     # the same states under the real law's bound: nobody collides or leaves
     free = _rollout(np.stack([at_rest]), params[None], bound=15.0, n_steps=1333)
     assert free[0, O_VIOLATION] == -1
+
+
+def test_the_kernels_cache_keys_carry_the_maths_stamp():
+    """As tests/test_kernel_cache.py for the two-object kernels: an edit of systems/npoint.py
+    must not keep running the old compiled maths from numba's on-disk cache."""
+    from numba.core.serialize import dumps
+
+    from findpath_env import integrate_npoint
+    from findpath_env._numba import MATHS_STAMP
+
+    for kernel in (integrate_npoint._simulate, integrate_npoint._rollouts):
+        assert kernel._cache.__class__.__name__ == "FunctionCache"
+        cells = tuple(c.cell_contents for c in kernel.py_func.__closure__ or ())
+        assert MATHS_STAMP.encode() in dumps(cells)
