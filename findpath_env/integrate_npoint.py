@@ -225,9 +225,10 @@ def simulate(num_objects: int, state, params, h: float, n_steps: int, bound=np.i
     """Closed-loop trajectory: states ``(n_steps + 1, 4N)`` at ``t = k h`` from ``state``
     ``(4N,)`` under the law clipped to ``[-bound, bound]`` (a number or ``(2N,)``)."""
     n = check_num_objects(num_objects)
-    s = _rows(np.reshape(state, (1, -1)) if np.ndim(state) == 1 else state, 1, 4 * n, "state", n)[0]
-    p = _rows(np.reshape(params, (1, -1)) if np.ndim(params) == 1 else params, 1, n_params(n),
-              "params", n)[0]
+    s, p = (np.ascontiguousarray(a, dtype=np.float64) for a in (state, params))
+    for a, width, name in ((s, 4 * n, "state"), (p, n_params(n), "params")):
+        if a.shape != (width,):
+            raise ValueError(f"{name} must have shape ({width},) for num_objects={n}, got {a.shape}")
     lo, hi = _bounds(bound, n)
     out = np.empty((int(n_steps) + 1, 4 * n))
     _simulate(s, p, lo, hi, float(h), out)

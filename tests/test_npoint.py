@@ -152,7 +152,7 @@ def test_wrong_sized_state_is_a_clear_error():
         system.gradient(np.zeros((5, 8)), params)
     with pytest.raises(ValueError, match=r"params must have shape \(\.\.\., 30\)"):
         system.liapunov(np.zeros(12), params[:-1])
-    with pytest.raises(ValueError, match=r"state must have shape \(1, 12\)"):
+    with pytest.raises(ValueError, match=r"state must have shape \(12,\) for num_objects=3, got \(8,\)"):
         simulate(3, np.zeros(8), params, 0.01, 3)
     with pytest.raises(ValueError, match=r"states must have shape \(4, 12\)"):
         rollouts(3, np.zeros((4, 16)), np.tile(params, (4, 1)), h=0.01, n_steps=3, frame_skip=1,
