@@ -129,6 +129,20 @@ def object_barrier(s, p, i, j):
 
 
 @register_jitable
+def barrier_sum(s, p, i, start):
+    """``start + sum_{j != i} (bT_ij / T_ij + bO_ij / O_ij)``, summed in that order (``start``
+    0 for L, 1 for its gradient: each as the two-point source adds it)."""
+    n = len(s) // 4
+    total = start
+    for j in range(n):
+        if j != i:
+            k = beta_index(n, i, j)
+            total = total + p[k] / target_barrier(s, p, i, j)
+            total = total + p[k + 1] / object_barrier(s, p, i, j)
+    return total
+
+
+@register_jitable
 def liapunov(s, p):
     """``L`` (defined where every ``T_ij, O_ij > 0``)."""
     n = len(s) // 4
@@ -136,13 +150,7 @@ def liapunov(s, p):
     for i in range(n):
         F = attraction(s, p, i)
         L = L + (F + 0.5 * (s[4 * i + 1] * s[4 * i + 1] + s[4 * i + 3] * s[4 * i + 3]))
-        S = 0.0
-        for j in range(n):
-            if j != i:
-                k = beta_index(n, i, j)
-                S = S + p[k] / target_barrier(s, p, i, j)
-                S = S + p[k + 1] / object_barrier(s, p, i, j)
-        L = L + F * S
+        L = L + F * barrier_sum(s, p, i, 0.0)
     return L
 
 
@@ -160,12 +168,7 @@ def gradient_into(s, p, out):
         xi = s[4 * i]
         yi = s[4 * i + 2]
         F = attraction(s, p, i)
-        weight = 1.0
-        for j in range(n):
-            if j != i:
-                k = beta_index(n, i, j)
-                weight = weight + p[k] / target_barrier(s, p, i, j)
-                weight = weight + p[k + 1] / object_barrier(s, p, i, j)
+        weight = barrier_sum(s, p, i, 1.0)
         gx = (xi - p[2 * i]) * weight
         gy = (yi - p[2 * i + 1]) * weight
         for j in range(n):
