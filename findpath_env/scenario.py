@@ -113,7 +113,7 @@ def check_numbers(value: Any, n: int, where: str, constraint: str = "any") -> tu
     return values
 
 
-def _n_steps(t_final: float, dt: float) -> int:
+def step_count(t_final: float, dt: float) -> int:
     """RK4 steps of ``dt`` in ``[0, t_final]`` (the last one ends at or before ``t_final``)."""
     return int(math.floor(t_final / dt + 1e-9))
 
@@ -351,7 +351,7 @@ class Scenario:
         tol = check_numbers(data["arrival_tolerance"], 1, "arrival_tolerance", "pos")[0]
         prm = _parameters(system, check_mapping(data["parameters"], "parameters"))
         bound = check_numbers(data["control_bound"], 4, "control_bound", "pos")
-        frame_skip = check_frame_skip(data.get("frame_skip", 1), _n_steps(t_final, dt))
+        frame_skip = check_frame_skip(data.get("frame_skip", 1), step_count(t_final, dt))
         safety_raw = check_mapping(data.get("safety", {}), "safety")
         check_known_keys(safety_raw, SAFETY_FIELDS[system], "safety")
         safety = dict(SAFETY_FIELDS[system])
@@ -396,7 +396,7 @@ class Scenario:
     @property
     def n_steps(self) -> int:
         """Number of RK4 steps in ``[0, t_final]`` (the last one ends at or before t_final)."""
-        return _n_steps(self.t_final, self.dt)
+        return step_count(self.t_final, self.dt)
 
     @property
     def safety_radius(self) -> float:
