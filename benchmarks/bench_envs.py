@@ -4,7 +4,10 @@
 
 Measures, in one process: µs per wrapped ``step`` of single envs made by ``gymnasium.make``
 (Pendulum-v1, FindPath2Point-v0, FindPath2Arm-v0), and env-steps/s of native vector envs
-(CartPole-v1 at N=1024, FindPath2Point-v0 / FindPath2Arm-v0 at N=8192, autoreset included). Each
+(CartPole-v1 at N=1024, FindPath2Point-v0 / FindPath2Arm-v0 at N=8192, autoreset included).
+Each findpath env is timed twice: with its default decision interval (one step = ``frame_skip``
+RK4 steps: 10 for the points, 5 for the arms) and with ``frame_skip=1`` (one RK4 step per env
+step, the unit of the speed targets). Each
 group is timed in alternating rounds and every ratio is the median of the per-round ratios,
 because on this shared 2-core machine speeds drift by up to 1.5x within a run.
 Writes ``results/bench_envs.json`` and ``results/bench_envs.md`` with command, commit, machine.
@@ -32,9 +35,9 @@ class SingleTimer:
     """µs per wrapped ``step`` of one ``gymnasium.make`` env (resets excluded), one round at a
     time."""
 
-    def __init__(self, env_id: str, n_steps: int):
+    def __init__(self, env_id: str, n_steps: int, **kwargs):
         self.n_steps = n_steps
-        self.env = gym.make(env_id)
+        self.env = gym.make(env_id, **kwargs)
         self.env.reset(seed=0)
         self.actions = [self.env.action_space.sample() for _ in range(256)]
 
@@ -54,9 +57,10 @@ class VectorTimer:
     """Env-steps/s of one ``gymnasium.make_vec`` env (native vector entry point), one round at a
     time, so that several envs can be timed in alternating rounds."""
 
-    def __init__(self, env_id: str, num_envs: int, n_steps: int):
+    def __init__(self, env_id: str, num_envs: int, n_steps: int, **kwargs):
         self.num_envs, self.n_steps = num_envs, n_steps
-        self.env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+        self.env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
+                                **kwargs)
         self.env.reset(seed=0)
         self.actions = [self.env.action_space.sample() for _ in range(8)]
         for a in self.actions:
@@ -86,15 +90,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke run)")
     args = parser.parse_args(argv)
     n_single, n_vec, rounds = (2000, 20, 3) if args.quick else (20000, 200, 9)
-    single_us = alternate_rounds({env_id: SingleTimer(env_id, n_single) for env_id in
-                                  ("Pendulum-v1", "FindPath2Point-v0", "FindPath2Arm-v0")},
-                                 rounds, "single-env rounds")
+    one = {"frame_skip": 1}
+    single_us = alternate_rounds({
+        "Pendulum-v1": SingleTimer("Pendulum-v1", n_single),
+        "FindPath2Point-v0": SingleTimer("FindPath2Point-v0", n_single, **one),
+        "FindPath2Arm-v0": SingleTimer("FindPath2Arm-v0", n_single, **one),
+        "FindPath2Point-v0 default frame_skip": SingleTimer("FindPath2Point-v0", n_single // 4),
+        "FindPath2Arm-v0 default frame_skip": SingleTimer("FindPath2Arm-v0", n_single // 4),
+    }, rounds, "single-env rounds")
     single = {name: float(np.median(v)) for name, v in single_us.items()}
     pend_rounds = np.array(single_us["Pendulum-v1"])
     timers = {
         "CartPole-v1 N=1024": VectorTimer("CartPole-v1", 1024, n_vec * 4),
-        "FindPath2Point-v0 N=8192": VectorTimer("FindPath2Point-v0", 8192, n_vec),
-        "FindPath2Arm-v0 N=8192": VectorTimer("FindPath2Arm-v0", 8192, n_vec),
+        "FindPath2Point-v0 N=8192": VectorTimer("FindPath2Point-v0", 8192, n_vec, **one),
+        "FindPath2Arm-v0 N=8192": VectorTimer("FindPath2Arm-v0", 8192, n_vec, **one),
+        "FindPath2Point-v0 N=8192 default frame_skip": VectorTimer("FindPath2Point-v0", 8192, max(n_vec // 4, 2)),
+        "FindPath2Arm-v0 N=8192 default frame_skip": VectorTimer("FindPath2Arm-v0", 8192, max(n_vec // 4, 2)),
     }
     rates = alternate_rounds(timers, rounds, "vector rounds")
     vector = {name: float(np.median(r)) for name, r in rates.items()}
@@ -115,7 +126,8 @@ def main(argv: list[str] | None = None) -> int:
     atomic_write(RESULTS / "bench_envs.json", json.dumps(record, indent=2) + "\n")
     lines = ["# Environment speed", ""]
     lines += [record["markdown"]]
-    lines += ["", f"| single env (gymnasium.make) | µs / step, median of {rounds} rounds | min - max |",
+    lines += ["", "Rows without \"default frame_skip\" run at `frame_skip=1` (one RK4 step per env step).",
+              "", f"| single env (gymnasium.make) | µs / step, median of {rounds} rounds | min - max |",
               "|---|---|---|"]
     lines += [f"| {k} | {v:.2f} | {min(single_us[k]):.2f} - {max(single_us[k]):.2f} |"
               for k, v in single.items()]
