@@ -46,7 +46,7 @@ constant offset ``c`` on all four actions is applied as ``0.3 * c * bound`` extr
 and near its target the expert's restoring force is about 0.7 per unit of distance. At bound 150
 an offset of 0.05 (2.25 acceleration units) already held every object outside its 1.4 success
 disk, and ``residual_scale * bound = 45`` exceeded the expert's whole control authority (its
-peak use is about 30), so an off-policy actor whose mean drifted a few hundredths -- which the
+peak use is 0.23-0.28 of the bound, 35-42), so an off-policy actor whose mean drifted a few hundredths -- which the
 critic's bootstrapped targets allow before it has seen a success -- lost every episode, and the
 lost episodes then taught the critic nothing. The measured bound is now 15: the same relative
 offsets cost ten times less. ``python benchmarks/residual_offset.py`` measures it on the current
