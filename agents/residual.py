@@ -40,19 +40,19 @@ Why residual SAC and TD3 collapsed on the points, and what changed
 ------------------------------------------------------------------
 On the first version of the task (point bound 150, one RK4 step per decision, a reward that paid
 for hovering) residual SAC reached 97.5 % at 30k steps and then fell to 0 %, with the entropy
-coefficient falling to 1e-3 and the residual saturating. What broke it is the actor's *mean*,
-not its noise: a zero-mean noise on the residual leaves the expert's success intact, while a
-constant offset ``c`` on all four actions is applied as ``0.3 * c * bound`` extra acceleration,
-and near its target the expert's restoring force is about 0.7 per unit of distance. At bound 150
-an offset of 0.05 (2.25 acceleration units) already held every object outside its 1.4 success
-disk, and ``residual_scale * bound = 45`` exceeded the expert's whole control authority (its
-peak use is 0.23-0.28 of the bound, 35-42), so an off-policy actor whose mean drifted a few hundredths -- which the
-critic's bootstrapped targets allow before it has seen a success -- lost every episode, and the
+coefficient falling to 1e-3 and the residual saturating. What broke it is the actor's *mean*, not
+its noise: a zero-mean noise on the residual leaves the expert's success intact, while a constant
+offset ``c`` on all four actions is applied as ``0.3 * c * bound`` extra acceleration, and near its
+target the expert's restoring force is about 0.7 per unit of distance. At bound 150 an offset of
+0.05 (2.25 acceleration units) already held every object outside its 1.4 success disk, and
+``residual_scale * bound = 45`` exceeded the expert's whole control authority (its peak use is
+0.23-0.28 of the bound, 35-42), so an off-policy actor whose mean drifted a few hundredths -- which
+the critic's bootstrapped targets allow before it has seen a success -- lost every episode, and the
 lost episodes then taught the critic nothing. The measured bound is now 15: the same relative
 offsets cost ten times less. ``python benchmarks/residual_offset.py`` measures it on the current
-defaults (``results/residual_offset.md``): the points keep 100 % up to an offset of 0.2 (0.9
-units) and fail only at 0.4; the arms keep 98.6-99.0 % up to 0.4. The reward no longer pays for
-hovering either (:mod:`findpath_env.envs.task`). The README ("RL baselines") has the runs.
+defaults (``results/residual_offset.md``): the points keep 100 % up to an offset of 0.2 (0.9 units)
+and fail only at 0.4; the arms keep 98.6-99.0 % up to 0.4. The reward no longer pays for hovering
+either (:mod:`findpath_env.envs.task`). The README ("RL baselines") has the runs.
 """
 
 from __future__ import annotations
