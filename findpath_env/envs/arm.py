@@ -50,7 +50,10 @@ Liapunov potential shaping plus success bonus, violation penalty and control cos
 ## Starting state
 
 ``scenario="random"`` (default): targets and initial state drawn from
-``configs/scenarios/arm_random.yaml`` (around Example 3, every sample admissible);
+``configs/scenarios/arm_random.yaml`` (Example 3's bases and targets, both arms starting at any
+angle, every sample admissible); ``"random-swap"``: only Example 3's crossing (both arms start
+pointing away from the middle); ``"random-hard"``: the crossing with targets jittered by ±0.2 m,
+where the expert is trapped in about half the episodes;
 ``"example3"``/``"example4"`` or a YAML path: the scenario's fixed initial state.
 ``reset(options={"state": s})`` starts from the paper-ordered state ``s``; on the random scenario
 the targets are still drawn (seeded) and ``s`` replaces only the drawn initial state, validated
