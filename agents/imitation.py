@@ -61,6 +61,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from agents.run_config import RunConfig
 from agents.user_input import UserError, output_dir
 from agents.train import IMITATION_ALGOS
 
@@ -136,7 +137,7 @@ def check_block(block: dict[str, Any]) -> None:
                             f"got {block[key]!r}")
 
 
-def build_configs(args: argparse.Namespace) -> tuple[dict[str, Any], dict[str, Any]]:
+def build_configs(args: argparse.Namespace) -> tuple[dict[str, Any], RunConfig]:
     """``(imitation config, PPO config)`` of a fresh run from the command line; the PPO config is
     what ``findpath train --algo ppo`` would resolve, with bc.yml's ``ppo:`` overrides."""
     from agents.train import build_config, resolve_config
@@ -152,7 +153,7 @@ def build_configs(args: argparse.Namespace) -> tuple[dict[str, Any], dict[str, A
         block["n_envs"] = int(args.n_envs)
     config = {"algo": args.algo, "env": args.env, "scenario": args.scenario,
               "seed": int(args.seed), "demos": args.demos, "hyperparams": block,
-              "command": ppo_config["command"]}
+              "command": ppo_config.command}
     return config, ppo_config
 
 
@@ -187,17 +188,17 @@ def demonstrations(config: dict[str, Any], out: Path, progress: bool = True
 
 
 # ---------------------------------------------------------------------- the learner
-def make_learner(ppo_config: dict[str, Any]):
+def make_learner(ppo_config: RunConfig):
     """``(model, venv)``: the PPO model whose policy is learnt and its SB3 VecEnv (a
     ``VecNormalize`` if ppo.yml normalises; its statistics are set by :func:`set_obs_stats`)."""
     from stable_baselines3 import PPO
 
     from agents.train import algo_kwargs, make_sb3_env
 
-    venv = make_sb3_env(ppo_config, ppo_config["n_envs"], ppo_config["seed"])
-    kwargs = algo_kwargs("ppo", ppo_config["hyperparams"], venv.action_space.shape[0])
+    venv = make_sb3_env(ppo_config, ppo_config.n_envs, ppo_config.seed)
+    kwargs = algo_kwargs("ppo", ppo_config.hyperparams, venv.action_space.shape[0])
     try:
-        model = PPO(env=venv, seed=ppo_config["seed"], device=ppo_config["device"], verbose=0,
+        model = PPO(env=venv, seed=ppo_config.seed, device=ppo_config.device, verbose=0,
                     **kwargs)
     except (TypeError, ValueError, AssertionError, KeyError) as exc:
         raise UserError(f"bad hyperparameters for the PPO policy: {exc}".splitlines()[0]) from None
@@ -314,7 +315,7 @@ def dagger_rollout(venv, policy_act: Callable[[np.ndarray], np.ndarray],
 
 
 # ---------------------------------------------------------------------- runs
-def _save(model, venv, path: Path, ppo_config: dict[str, Any], algo: str, demos: str) -> None:
+def _save(model, venv, path: Path, ppo_config: RunConfig, algo: str, demos: str) -> None:
     from agents.model_io import save_model
     from agents.train import model_meta
 
@@ -328,17 +329,18 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
         tmp.write_text(json.dumps(data, indent=1))
 
 
-def _write_config(out: Path, config: dict[str, Any], ppo_config: dict[str, Any]) -> None:
+def _write_config(out: Path, config: dict[str, Any], ppo_config: RunConfig) -> None:
     """``out/config.yml``: the resolved imitation and PPO configurations."""
     import yaml
 
     from findpath_env.records import atomic_path
 
     with atomic_path(out / "config.yml") as tmp:
-        tmp.write_text(yaml.safe_dump({"imitation": config, "ppo": ppo_config}, sort_keys=False))
+        tmp.write_text(yaml.safe_dump({"imitation": config, "ppo": ppo_config.to_dict()},
+                                      sort_keys=False))
 
 
-def train_imitation(config: dict[str, Any], ppo_config: dict[str, Any], out: Path,
+def train_imitation(config: dict[str, Any], ppo_config: RunConfig, out: Path,
                     progress: bool = True) -> Path:
     """BC (``config["algo"] == "bc"``) or DAgger into ``out``: ``final_model.zip`` (a PPO zip)
     and ``imitation_log.json`` (losses per epoch; DAgger: per round samples, beta, success of the
@@ -385,7 +387,7 @@ def train_imitation(config: dict[str, Any], ppo_config: dict[str, Any], out: Pat
     return path
 
 
-def run_bc_ppo(config: dict[str, Any], ppo_config: dict[str, Any], out: Path,
+def run_bc_ppo(config: dict[str, Any], ppo_config: RunConfig, out: Path,
                progress: bool = True):
     """BC into ``out/bc``, then PPO from it in ``out`` (``findpath train``'s layout)."""
     from agents.train import train, write_config
@@ -394,8 +396,8 @@ def run_bc_ppo(config: dict[str, Any], ppo_config: dict[str, Any], out: Path,
     bc_config = {**config, "algo": "bc"}
     _write_config(bc_out, bc_config, ppo_config)
     source = train_imitation(bc_config, ppo_config, bc_out, progress)
-    ppo_config = {**ppo_config, "warm_start": {
-        "model": str(source), "log_std": config["hyperparams"].get("warm_start_log_std")}}
+    ppo_config = ppo_config.replace(warm_start={
+        "model": str(source), "log_std": config["hyperparams"].get("warm_start_log_std")})
     write_config(ppo_config, out)
     return train(ppo_config, out, progress_bar=progress)
 

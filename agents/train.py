@@ -50,12 +50,13 @@ import shutil
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import numpy as np
 import yaml
 
 from agents.user_input import UserError, at_least
+from agents.run_config import RunConfig
 from agents.model_io import (
     algo_class, load_model, load_replay_buffer, load_vecnormalize, save_model,
     save_replay_buffer, save_vecnormalize,
@@ -212,19 +213,19 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
 
 
 # ---------------------------------------------------------------------- environments
-def env_options(config: dict[str, Any]) -> dict[str, Any]:
+def env_options(config: RunConfig) -> dict[str, Any]:
     """Keyword arguments of ``gymnasium.make_vec`` for a resolved config: ``env_kwargs``, the
     scenario and the residual mode. The env's shaping is an undiscounted potential difference by
     default, whatever the agent's ``gamma`` (:mod:`findpath_env.envs.task`, "Why it cannot be
     gamed"), so nothing of the agent's discount is passed to the env."""
     from agents.envs import residual_env_kwargs
 
-    kwargs = dict(config["hyperparams"].get("env_kwargs") or {})
-    if config.get("scenario"):
-        kwargs["scenario"] = config["scenario"]
-    if config["residual"]:
+    kwargs = dict(config.hyperparams.get("env_kwargs") or {})
+    if config.scenario:
+        kwargs["scenario"] = config.scenario
+    if config.residual:
         kwargs.update(residual_env_kwargs(
-            config["hyperparams"].get("residual_scale", DEFAULT_RESIDUAL_SCALE)))
+            config.hyperparams.get("residual_scale", DEFAULT_RESIDUAL_SCALE)))
     return kwargs
 
 
@@ -238,16 +239,16 @@ def _normalize_kwargs(value) -> dict[str, Any] | None:
     return dict(value)
 
 
-def make_sb3_env(config: dict[str, Any], n_envs: int, seed: int, training: bool = True):
+def make_sb3_env(config: RunConfig, n_envs: int, seed: int, training: bool = True):
     """SB3 VecEnv over the native vector env: monitored (SB3 logs ``is_success``) and, if configured,
     ``VecNormalize`` (not updated and reward not normalised when ``training`` is False)."""
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from agents.vec_adapter import GymnasiumVecEnv, make_vector
 
-    venv = VecMonitor(GymnasiumVecEnv(make_vector(config["env"], n_envs, **env_options(config))))
+    venv = VecMonitor(GymnasiumVecEnv(make_vector(config.env, n_envs, **env_options(config))))
     venv.seed(seed)
-    norm = _normalize_kwargs(config["hyperparams"].get("normalize"))
+    norm = _normalize_kwargs(config.hyperparams.get("normalize"))
     if norm is not None:
         if not training:
             norm = {**norm, "norm_reward": False}
@@ -256,24 +257,24 @@ def make_sb3_env(config: dict[str, Any], n_envs: int, seed: int, training: bool 
 
 
 # ---------------------------------------------------------------------- callbacks
-def model_meta(config: dict[str, Any]) -> dict[str, Any]:
+def model_meta(config: RunConfig) -> dict[str, Any]:
     """The ``findpath.json`` of a model trained with ``config`` (:mod:`agents.model_io`)."""
-    meta = {"algo": config["algo"], "env": config["env"], "scenario": config.get("scenario"),
-            "residual": config["residual"], "env_options": env_options(config),
-            "seed": config["seed"]}
-    if config.get("warm_start"):  # bc-ppo: the BC model PPO started from
-        meta["warm_start"] = config["warm_start"]
+    meta = {"algo": config.algo, "env": config.env, "scenario": config.scenario,
+            "residual": config.residual, "env_options": env_options(config),
+            "seed": config.seed}
+    if config.warm_start:  # bc-ppo: the BC model PPO started from
+        meta["warm_start"] = dict(config.warm_start)
     return meta
 
 
-def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
+def _callbacks(config: RunConfig, out: Path, vecnorm, eval_env,
                on_checkpoint: Callable[[int], None] | None = None,
                on_evaluation: Callable[[int, float, float], None] | None = None):
     from stable_baselines3.common.callbacks import BaseCallback
 
     from agents.residual import CriticWarmup
 
-    n_envs = config["n_envs"]
+    n_envs = config.n_envs
 
     class SaveBest(BaseCallback):
         """Called by the EvalCallback on a new best: save the model atomically."""
@@ -297,12 +298,12 @@ def _callbacks(config: dict[str, Any], out: Path, vecnorm, eval_env,
             return True
 
     evaluator = _eval_callback_class()(
-        out, eval_env, on_evaluation, n_eval_episodes=config["eval_episodes"],
-        eval_freq=max(config["eval_freq"] // n_envs, 1), deterministic=True,
+        out, eval_env, on_evaluation, n_eval_episodes=config.eval_episodes,
+        eval_freq=max(config.eval_freq // n_envs, 1), deterministic=True,
         callback_on_new_best=SaveBest(), verbose=0)
-    callbacks = [evaluator, Checkpoint(config["save_freq"])]
-    warmup = int(config["hyperparams"].get("critic_warmup", 0) or 0)
-    if (config["residual"] or config.get("warm_start")) and warmup > 0:
+    callbacks = [evaluator, Checkpoint(config.save_freq)]
+    warmup = int(config.hyperparams.get("critic_warmup", 0) or 0)
+    if (config.residual or config.warm_start) and warmup > 0:
         callbacks.append(CriticWarmup(warmup))
     return callbacks
 
@@ -354,7 +355,7 @@ def _eval_callback_class():
     return RunEvalCallback
 
 
-def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
+def save_checkpoint(model, out: Path, config: RunConfig, vecnorm) -> None:
     """A complete checkpoint: files first, the ``checkpoint.json`` pointer last."""
     steps = int(model.num_timesteps)
     ckpt = out / "checkpoints"
@@ -375,7 +376,7 @@ def save_checkpoint(model, out: Path, config: dict[str, Any], vecnorm) -> None:
 
 
 # ---------------------------------------------------------------------- training
-def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = None) -> RunConfig:
     """The resolved configuration of a fresh run from the command line (``overrides``: the
     hyperparameter overrides, default parsed from ``args.hyperparams``)."""
     from agents.envs import check_env_id, check_scenario
@@ -394,15 +395,14 @@ def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = No
     n_timesteps = int(args.timesteps or block.get("n_timesteps", 0))
     if n_envs < 1 or n_timesteps < 1:
         raise UserError(f"n_envs and n_timesteps must be >= 1, got {n_envs} and {n_timesteps}")
-    return {
-        "algo": args.algo, "env": args.env, "scenario": args.scenario, "seed": int(args.seed),
-        "residual": bool(args.residual), "n_envs": n_envs, "n_timesteps": n_timesteps,
-        "eval_freq": int(args.eval_freq), "eval_episodes": int(args.eval_episodes),
-        "save_freq": int(args.save_freq or max(args.eval_freq, 10_000)), "device": args.device,
-        "hyperparams": block,
-        "command": "findpath train " + " ".join(shlex.quote(a) for a in sys.argv[2:])
-        if sys.argv[1:2] == ["train"] else "findpath train (API)",
-    }
+    return RunConfig(
+        algo=args.algo, env=args.env, scenario=args.scenario, seed=int(args.seed),
+        residual=bool(args.residual), n_envs=n_envs, n_timesteps=n_timesteps,
+        eval_freq=int(args.eval_freq), eval_episodes=int(args.eval_episodes),
+        save_freq=int(args.save_freq or max(args.eval_freq, 10_000)), device=args.device,
+        hyperparams=block,
+        command="findpath train " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+        if sys.argv[1:2] == ["train"] else "findpath train (API)")
 
 
 def one_thread() -> None:
@@ -416,7 +416,7 @@ def one_thread() -> None:
     numba.set_num_threads(1)
 
 
-def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar: bool = True,
+def train(config: RunConfig, out: Path, resume: bool = False, progress_bar: bool = True,
           trust_pickle: bool = False,
           on_checkpoint: Callable[[int], None] | None = None,
           on_evaluation: Callable[[int, float, float], None] | None = None):
@@ -431,10 +431,10 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
     from agents.residual import zero_init_actor
 
     one_thread()
-    algo, block = config["algo"], config["hyperparams"]
-    env = make_sb3_env(config, config["n_envs"], config["seed"])
-    eval_env = make_sb3_env(config, min(config["eval_episodes"], 8),
-                            EVAL_CALLBACK_SEED_OFFSET + config["seed"], training=False)
+    algo, block = config.algo, config.hyperparams
+    env = make_sb3_env(config, config.n_envs, config.seed)
+    eval_env = make_sb3_env(config, min(config.eval_episodes, 8),
+                            EVAL_CALLBACK_SEED_OFFSET + config.seed, training=False)
     pointer = out / "checkpoint.json"
     if resume:  # weights, JSON and arrays only: nothing in the run folder is un-pickled
         entry = json.loads(pointer.read_text())
@@ -449,7 +449,7 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
                 if "vecnormalize" in pickled else load_vecnormalize(out / entry["vecnormalize"], env.venv)
         # the training settings the model's JSON cannot carry come from the run's own config
         settings = algo_kwargs(algo, block, env.action_space.shape[0])
-        model, _ = load_model(out / entry["model"], device=config["device"], env=env,
+        model, _ = load_model(out / entry["model"], device=config.device, env=env,
                               settings=settings, trust_pickle=trust_pickle,
                               tensorboard_log=str(out / "tb"))
         if "replay_buffer" in pickled:
@@ -459,16 +459,16 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
     else:
         kwargs = algo_kwargs(algo, block, env.action_space.shape[0])
         try:
-            model = algo_class(algo)(env=env, seed=config["seed"], device=config["device"],
+            model = algo_class(algo)(env=env, seed=config.seed, device=config.device,
                                 tensorboard_log=str(out / "tb"), verbose=0, **kwargs)
         except (TypeError, ValueError, AssertionError, KeyError) as exc:
             raise UserError(f"bad hyperparameters for {algo}: {exc}".splitlines()[0]) from None
-        if config["residual"]:
+        if config.residual:
             zero_init_actor(model)
-        if config.get("warm_start"):
-            warm_start(model, env, config["warm_start"])
+        if config.warm_start:
+            warm_start(model, env, config.warm_start)
     vecnorm = env if isinstance(env, VecNormalize) else None
-    remaining = config["n_timesteps"] - model.num_timesteps
+    remaining = config.n_timesteps - model.num_timesteps
     if remaining > 0:
         start = time.perf_counter()
         model.learn(remaining, callback=_callbacks(config, out, vecnorm, eval_env, on_checkpoint,
@@ -483,7 +483,7 @@ def train(config: dict[str, Any], out: Path, resume: bool = False, progress_bar:
     return model
 
 
-def warm_start(model, env, source: dict[str, Any]) -> None:
+def warm_start(model, env, source: Mapping[str, Any]) -> None:
     """Start PPO ``model`` (and its ``VecNormalize`` ``env``) at the BC model ``source["model"]``:
     its policy weights and observation statistics, and ``log_std`` set to ``source["log_std"]``
     unless that is None (bc-ppo; see the module docstring)."""
@@ -514,15 +514,19 @@ def _record_wall_time(out: Path, seconds: float) -> None:
         tmp.write_text(json.dumps({"seconds": total + seconds}))
 
 
-def write_config(config: dict[str, Any], out: Path) -> None:
+def write_config(config: RunConfig, out: Path) -> None:
+    """``out/config.yml``, atomically: :meth:`RunConfig.to_dict` as YAML."""
     with atomic_path(out / "config.yml") as tmp:
-        tmp.write_text(yaml.safe_dump(config, sort_keys=False))
+        tmp.write_text(yaml.safe_dump(config.to_dict(), sort_keys=False))
 
 
-def read_config(out: Path) -> dict[str, Any]:
+def read_config(out: Path) -> RunConfig:
+    """The :class:`RunConfig` of the run folder ``out`` (which must hold a checkpoint): its
+    ``config.yml``, as this version or an earlier one wrote it."""
     from findpath_env.scenario import load_yaml
 
     if not (out / "config.yml").is_file() or not (out / "checkpoint.json").is_file():
         raise UserError(f"cannot resume: {str(out)!r} has no config.yml and checkpoint.json "
                         "(no checkpoint was written yet)")
-    return load_yaml(out / "config.yml", "run configuration")
+    path = out / "config.yml"
+    return RunConfig.from_dict(load_yaml(path, "run configuration"), source=str(path))

@@ -55,17 +55,17 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.out)
         config = read_config(out)
         if args.timesteps:
-            config["n_timesteps"] = int(args.timesteps)
+            config = config.replace(n_timesteps=int(args.timesteps))
             write_config(config, out)
     else:
         config = build_config(args)
-        tag = ("r" if config["residual"] else "") + config["algo"]
-        out = Path(args.out or f"runs/{tag}_{config['env']}_{config['seed']}")
+        tag = ("r" if config.residual else "") + config.algo
+        out = Path(args.out or f"runs/{tag}_{config.env}_{config.seed}")
         if (out / "checkpoint.json").exists():
             raise UserError(f"{str(out)!r} already holds a run; use --resume or another --out")
         out = output_dir(out)
         write_config(config, out)
     model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar,
                   trust_pickle=args.trust_pickle)
-    print(f"trained {config['algo']} on {config['env']} for {model.num_timesteps} steps -> {out}")
+    print(f"trained {config.algo} on {config.env} for {model.num_timesteps} steps -> {out}")
     return 0

@@ -32,12 +32,15 @@ def _timed(obj, name: str, bucket: list[float]) -> None:
 
 def measure(algo: str, env_id: str, steps: int) -> dict:
     from agents.model_io import algo_class
+    from agents.run_config import RunConfig
     from agents.train import algo_kwargs, make_sb3_env, one_thread, resolve_config
 
     one_thread()
     block = resolve_config(algo, env_id, False, None, {})
-    cfg = {"algo": algo, "env": env_id, "scenario": None, "residual": False, "hyperparams": block,
-           "seed": 0}
+    cfg = RunConfig(algo=algo, env=env_id, scenario=None, seed=0, residual=False,
+                    n_envs=block["n_envs"], n_timesteps=steps, eval_freq=steps,
+                    eval_episodes=1, save_freq=steps, device="cpu", hyperparams=block,
+                    command="benchmarks/rl_env_overhead.py")
     env = make_sb3_env(cfg, block["n_envs"], 0)
     model = algo_class(algo)(env=env, seed=0, verbose=0, **algo_kwargs(algo, block, 4))
     model.learn(1000)  # compile, warm up

@@ -5,6 +5,7 @@ import pytest
 import torch as th
 
 from agents.model_io import normalize_obs, obs_rms_meta
+from agents.run_config import RunConfig
 from agents.residual import CriticWarmup, residual_env_kwargs, zero_init_actor
 from agents.train import algo_class, algo_kwargs, make_sb3_env, one_thread, resolve_config
 from agents.vec_adapter import make_vector
@@ -15,8 +16,10 @@ from findpath_env.scenario import load_scenario
 def residual_model(algo: str, env_id: str = "FindPath2Arm-v0", **overrides):
     one_thread()
     block = resolve_config(algo, env_id, True, None, overrides)
-    config = {"algo": algo, "env": env_id, "scenario": "example3" if "Arm" in env_id else "example1",
-              "residual": True, "hyperparams": block, "seed": 0}
+    config = RunConfig(algo=algo, env=env_id, scenario="example3" if "Arm" in env_id else "example1",
+                       seed=0, residual=True, n_envs=2, n_timesteps=1, eval_freq=1,
+                       eval_episodes=1, save_freq=1, device="cpu", hyperparams=block,
+                       command="tests/test_residual.py")
     env = make_sb3_env(config, 2, 0)
     model = algo_class(algo)(env=env, seed=0, verbose=0, device="cpu",
                              **algo_kwargs(algo, block, 4))
@@ -31,7 +34,7 @@ def test_zero_policy_reproduces_the_expert_trajectory_exactly(algo):
     n = 400
     stats = obs_rms_meta(env)  # VecNormalize of the training env (untrained statistics)
     venv = make_vector("FindPath2Arm-v0", 1, scenario="example3",
-                       **residual_env_kwargs(config["hyperparams"]["residual_scale"]))
+                       **residual_env_kwargs(config.hyperparams["residual_scale"]))
     obs, _ = venv.reset(seed=0)
     states = [venv.unwrapped.state[0]]
     for _ in range(n):
