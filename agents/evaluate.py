@@ -199,15 +199,16 @@ def _load_policy_member(file: str, device: str, trust_pickle: bool):
 
 
 # ---------------------------------------------------------------------- the loop
-def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """States ``(N, 8)``, parameters ``(N, P)``, object / gripper positions ``(N, 4)`` and
-    distances to the targets ``(N, 2)`` of the vector env's rows (targets: ``params[:, :4]``
-    in both systems)."""
+def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Parameters ``(N, P)``, object / gripper positions ``(N, 4)``, and from the env's task
+    output, the distances to the targets ``(N, 2)`` and the control applied in the last step
+    ``(N, 4)`` (action units, :data:`findpath_env.envs.task.CONTROL`) of the vector env's rows."""
+    from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
+
     u = venv.unwrapped
-    states, params = u.state, u.params
-    pos = u.system.gripper(states, params)
-    dist = np.hypot(pos[:, [0, 2]] - params[:, [0, 2]], pos[:, [1, 3]] - params[:, [1, 3]])
-    return states, params, pos, dist
+    params = u.params
+    out = u.task_output
+    return params, u.system.gripper(u.state, params), out[:, TARGET_DISTANCES], out[:, CONTROL]
 
 
 def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, seed: int | None,
@@ -222,9 +223,6 @@ def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, s
     system = u.system
     n = venv.num_envs
     idx = [system.param_names.index(k) for k in ("rp1", "rp2")]
-    expert_mode = bool(u.expert_in_the_loop)
-    scale = float(u.config.residual_scale) if expert_mode else 1.0
-    bound = np.asarray(u.control_bound, dtype=np.float64)
     quota = episodes // n + (np.arange(n) < episodes % n)
     if initial_states is not None and episodes != n:
         raise ValueError(f"initial_states needs one episode per row ({n}), got {episodes}")
@@ -232,18 +230,15 @@ def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, s
     obs, info = venv.reset(seed=seed, options=options)
     names = tuple(k for k in info["clearance"] if not k.startswith("_"))
     acc = EpisodeAccumulator(n, names, TRAP_THRESHOLDS[system.name])
-    states, params, pos, dist = _view(venv)
+    params, pos, dist, _ = _view(venv)
     acc.begin(np.ones(n, dtype=bool), pos, dist)
     finished = np.zeros(n, dtype=np.int64)
     prev_time = np.zeros(n)
     resetting = np.zeros(n, dtype=bool)  # rows the env resets (instead of stepping) this step
     while np.any(finished < quota):
         action = np.asarray(act(obs), dtype=np.float32).reshape(n, 4)
-        control = np.clip(action, -1.0, 1.0) * scale
-        if expert_mode:
-            control = np.clip(control + system.expert_control(states, params) / bound, -1.0, 1.0)
         obs, reward, term, trunc, info = venv.step(action)
-        states, params, pos, dist = _view(venv)
+        params, pos, dist, control = _view(venv)
         if resetting.any():
             acc.begin(resetting, pos, dist)
         done = np.asarray(term, dtype=bool) | np.asarray(trunc, dtype=bool)

@@ -167,3 +167,46 @@ def test_serial_and_parallel_batch_kernels_agree_bit_for_bit(env_id):
         finally:
             numba.set_num_threads(threads)
     assert all(np.array_equal(a, b) for a, b in zip(*results))
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("loop", [False, True])
+def test_task_output_carries_the_applied_control_and_the_target_distances(env_id, loop):
+    """``task_output[:, CONTROL]`` is the control the first RK4 stage of the decision applied, in
+    action units (the held action in plain mode, the expert plus the scaled residual, clipped, in
+    the loop); ``[:, TARGET_DISTANCES]`` each object's distance to its target after the step."""
+    from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
+    from findpath_env.integrate import get_stepper
+
+    venv = gym.make_vec(env_id, num_envs=4, expert_in_the_loop=loop, residual_scale=0.3)
+    u = venv.unwrapped
+    system, scale = u.system, (0.3 if loop else 1.0)
+    bound = np.asarray(u.control_bound, dtype=np.float64)
+    venv.reset(seed=3)
+    assert np.all(u.task_output[:, CONTROL] == 0.0)  # nothing applied at a reset
+    with pytest.raises(ValueError):
+        u.task_output[0, 0] = 1.0  # a read-only view
+    rng = np.random.default_rng(1)
+    stepped = np.ones(4, dtype=bool)  # rows not reset by this step (NEXT_STEP autoreset)
+    for _ in range(5):
+        states, params = u.state, u.params
+        actions = rng.uniform(-1.5, 1.5, (4, 4)).astype(np.float32)  # some beyond the bound
+        _, _, term, trunc, _ = venv.step(actions)
+        held = np.clip(actions.astype(np.float64), -1.0, 1.0) * scale * bound
+        _, first_stage = get_stepper(system.name).step(states, params, held, 1.0 if loop else 0.0,
+                                                       -bound, bound, u.scenario.dt)
+        control = u.task_output[:, CONTROL]
+        assert np.all(control[~stepped] == 0.0)
+        control, first_stage, actions = control[stepped], first_stage[stepped], actions[stepped]
+        held, states, params = held[stepped], states[stepped], params[stepped]
+        if loop:
+            assert np.array_equal(control, first_stage / bound)
+            expert = np.clip(system.expert_control(states, params) / bound + held / bound, -1, 1)
+            assert np.allclose(control, expert, rtol=1e-12, atol=1e-15)
+        else:
+            assert np.array_equal(control, np.clip(actions, -1.0, 1.0))
+        now = u.params
+        pos = system.gripper(u.state, now)
+        distance = np.hypot(pos[:, [0, 2]] - now[:, [0, 2]], pos[:, [1, 3]] - now[:, [1, 3]])
+        assert np.allclose(u.task_output[:, TARGET_DISTANCES], distance, rtol=1e-12, atol=0)
+        stepped = ~(term | trunc)

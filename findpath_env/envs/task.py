@@ -97,8 +97,14 @@ from findpath_env.systems import SYSTEMS, arm, get_system, point
 #: columns of the per-row step output ``out`` (N, OUT_BASE + n_clearances)
 REWARD, SHAPING, COST_1, COST_2, TERMINATED, TRUNCATED, SUCCESS, VIOLATION, TIME, LIAPUNOV, \
     LIAPUNOV_RATE, DIST_1, DIST_2, SPEED_1, SPEED_2, ARRIVAL_1, ARRIVAL_2, BAD_ACTION, \
-    SUBSTEPS = range(19)
-OUT_BASE = 19
+    SUBSTEPS, CONTROL_1, CONTROL_2, CONTROL_3, CONTROL_4 = range(23)
+OUT_BASE = 23
+#: ``out[:, TARGET_DISTANCES]`` (N, 2): each object's distance to its own target centre after the
+#: step; ``out[:, CONTROL]`` (N, 4): the control applied at the start of the step's decision
+#: interval in action units (``u / control_bound``; plain mode: the held, clipped action; expert in
+#: the loop: the first RK4 stage's ``clip(expert(s) + residual_scale B a, -B, B) / B``), 0 at a reset
+TARGET_DISTANCES = slice(DIST_1, DIST_2 + 1)
+CONTROL = slice(CONTROL_1, CONTROL_4 + 1)
 #: columns of the per-row memory (N, MEMORY): step count, arrival times, current potential
 M_STEP, M_ARRIVAL_1, M_ARRIVAL_2, M_PHI = range(4)
 MEMORY = 4
@@ -456,6 +462,8 @@ def _compile(name: str) -> SimpleNamespace:
         out[i, VIOLATION] = -1.0
         out[i, BAD_ACTION] = 0.0
         out[i, SUBSTEPS] = 0.0
+        for j in range(CONTROL_1, CONTROL_4 + 1):  # no control applied yet
+            out[i, j] = 0.0
 
     @integrate.jitable_as(name)
     def step_row(i, states, params, actions, bound, cfg, memory, obs, out):
@@ -492,6 +500,13 @@ def _compile(name: str) -> SimpleNamespace:
             s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
                  states[i, 4], states[i, 5], states[i, 6], states[i, 7])
             new, u = rk4(s, p, r, w, lo, hi, cfg[C_DT])
+            if n_sub == 0:  # the control at the decision's start, in action units
+                if w != 0.0:
+                    out[i, CONTROL_1], out[i, CONTROL_2] = u[0] / b[0], u[1] / b[1]
+                    out[i, CONTROL_3], out[i, CONTROL_4] = u[2] / b[2], u[3] / b[3]
+                else:  # the held action itself (u / B would round it)
+                    out[i, CONTROL_1], out[i, CONTROL_2] = k * a0, k * a1
+                    out[i, CONTROL_3], out[i, CONTROL_4] = k * a2, k * a3
             s_old = s
             finite = True
             for j in range(8):

@@ -116,6 +116,16 @@ class FindPathVectorEnv(VectorEnv):
         """The rows' parameter vectors ``(N, P)`` (a copy)."""
         return self._b.params.copy()
 
+    @property
+    def task_output(self) -> np.ndarray:
+        """The task kernels' output ``(N, OUT_BASE + n_clearances)`` of the last reset/step, a
+        read-only view (columns: the constants of :mod:`findpath_env.envs.task`, then the
+        clearances; e.g. ``[:, TARGET_DISTANCES]`` and ``[:, CONTROL]``). Each step writes a
+        fresh array, so a view taken earlier keeps that step's values."""
+        view = self._b.out.view()
+        view.flags.writeable = False
+        return view
+
     # ------------------------------------------------------------------ episodes
     def _new_episodes(self, rows: np.ndarray, states: np.ndarray | None = None) -> None:
         """Draw (random scenario) or copy (fixed) the rows' targets and initial states, then let
