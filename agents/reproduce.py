@@ -29,8 +29,9 @@ from matplotlib.figure import Figure
 
 from findpath_env import geometry, records
 from findpath_env.integrate import get_stepper
-from findpath_env.render import Panel, scene_figure, scene_limits, series_figure
-from findpath_env.scenario import PAPER_EXAMPLES, Scenario, ScenarioError, load_scenario
+from findpath_env.render import COLOURS as OBJECT_COLOURS
+from findpath_env.render import Panel, scene_figure, scene_limits, series_figure, stamp_provenance
+from findpath_env.scenario import PAPER_EXAMPLES, Scenario, ScenarioError, arrived, load_scenario
 from findpath_env.systems import arm as arm_module
 from findpath_env.systems import get_system
 
@@ -78,8 +79,8 @@ class Trajectory:
 
     def arrival_times(self) -> list[float | None]:
         """First sample time each object is within ``arrival_tolerance`` of its target centre."""
-        return first_times(self.evaluation["target_distance"] < self.scenario.arrival_tolerance,
-                           self.times)
+        return first_times(arrived(self.evaluation["target_distance"],
+                                   self.scenario.arrival_tolerance), self.times)
 
 
 def first_times(mask: np.ndarray, times: np.ndarray) -> list[float | None]:
@@ -332,7 +333,6 @@ def provenance(out: Path) -> dict[str, str]:
 INSTANTS = {"example1": (0.0, 6.0, 9.0, 12.0, 15.0, 30.0), "example2": (0.0, 6.0, 12.0, 30.0, 100.0),
             "example3": (0.0, 2.0, 5.0, 10.0, 15.0, 30.0),
             "example4": (0.0, 4.0, 10.0, 20.0, 36.3, 50.0)}
-_OBJ = ("tab:blue", "tab:orange")
 
 
 def _indices(traj: Trajectory, times: Iterable[float]) -> list[int]:
@@ -363,8 +363,8 @@ def _controls(traj: Trajectory, title: str) -> Figure:
     """The applied controls over time, one panel per object."""
     names, u = get_system(traj.scenario.system).control_names, traj.controls
     return series_figure(traj.times, [
-        Panel(f"object {k + 1} control", [(names[2 * k], u[:, 2 * k], _OBJ[k], "-"),
-                                  (names[2 * k + 1], u[:, 2 * k + 1], _OBJ[k], "--")], zero=True)
+        Panel(f"object {k + 1} control", [(names[2 * k], u[:, 2 * k], OBJECT_COLOURS[k], "-"),
+                                  (names[2 * k + 1], u[:, 2 * k + 1], OBJECT_COLOURS[k], "--")], zero=True)
         for k in range(2)], title)
 
 
@@ -604,7 +604,7 @@ def write_figures(rep: Reproduction, out: Path, prov: dict[str, str],
     """Every figure of ``FIGURES``, with the provenance footer, atomically as PNG."""
     for name, draw in FIGURES.items():
         fig = draw(rep)
-        fig.text(0.5, 0.005, records.footer(prov), ha="center", va="bottom", fontsize=6, color="0.4")
+        stamp_provenance(fig, prov, fontsize=6)
         records.atomic_write_with(out / name, lambda tmp, f=fig: f.savefig(tmp, dpi=120, format="png"))
         step(name)
 

@@ -43,6 +43,7 @@ run lacks the one transition per sub-env of the step the checkpoint was taken at
 from __future__ import annotations
 
 import argparse
+import ast
 import inspect
 import json
 import shlex
@@ -135,21 +136,72 @@ def _schedule(value):
     return value
 
 
-def parse_policy_kwargs(value) -> dict[str, Any]:
-    """A block's ``policy_kwargs`` as a dict: a dict as is, zoo's string form evaluated with no
-    builtins and only ``dict``, ``nn`` and ``th`` in scope; a :class:`UserError` otherwise."""
+#: the torch classes a zoo ``policy_kwargs`` string may name, as ``nn.X``, ``th.nn.X`` or
+#: ``torch.nn.X`` (activations) and ``th.optim.X`` / ``torch.optim.X`` (optimisers)
+ACTIVATIONS = ("ReLU", "Tanh", "ELU", "LeakyReLU", "GELU", "SiLU", "Mish", "Sigmoid", "Softplus",
+               "SELU", "Identity")
+OPTIMIZERS = ("Adam", "AdamW", "RMSprop", "SGD")
+
+
+def _torch_name(dotted: str):
+    """The torch class a whitelisted dotted name means, or None."""
+    for prefix in ("nn.", "th.nn.", "torch.nn."):
+        if dotted.startswith(prefix) and dotted[len(prefix):] in ACTIVATIONS:
+            import torch as th
+
+            return getattr(th.nn, dotted[len(prefix):])
+    for prefix in ("th.optim.", "torch.optim."):
+        if dotted.startswith(prefix) and dotted[len(prefix):] in OPTIMIZERS:
+            import torch as th
+
+            return getattr(th.optim, dotted[len(prefix):])
+    return None
+
+
+def _literal(node: ast.AST):
+    """The value of one node of a zoo kwargs string: literals (numbers, strings, booleans, None,
+    lists, tuples, dicts), ``dict(key=value, ...)`` and the whitelisted torch names; a
+    ``ValueError`` naming the first fragment that is anything else. Nothing is executed."""
+    if isinstance(node, ast.Constant):
+        return node.value
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)) \
+            and isinstance(node.operand, ast.Constant) and type(node.operand.value) in (int, float):
+        return -node.operand.value if isinstance(node.op, ast.USub) else node.operand.value
+    if isinstance(node, (ast.List, ast.Tuple)):
+        items = [_literal(e) for e in node.elts]
+        return items if isinstance(node, ast.List) else tuple(items)
+    if isinstance(node, ast.Dict) and None not in node.keys:
+        return {_literal(k): _literal(v) for k, v in zip(node.keys, node.values)}
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" \
+            and not node.args and all(k.arg is not None for k in node.keywords):
+        return {k.arg: _literal(k.value) for k in node.keywords}
+    if isinstance(node, (ast.Name, ast.Attribute)):
+        found = _torch_name(ast.unparse(node))
+        if found is not None:
+            return found
+        raise ValueError(f"unknown name {ast.unparse(node)!r} (allowed: nn.<activation>, "
+                         f"th.nn.<activation> with <activation> one of {list(ACTIVATIONS)}, "
+                         f"th.optim.<optimiser> one of {list(OPTIMIZERS)})")
+    raise ValueError(f"{ast.unparse(node)!r} is not a literal, dict(...) or an allowed torch name")
+
+
+def parse_policy_kwargs(value, key: str = "policy_kwargs") -> dict[str, Any]:
+    """A block's ``policy_kwargs`` (or ``normalize``, named by ``key``) as a dict: a dict as is,
+    zoo's string form (``"dict(net_arch=[64, 64], activation_fn=nn.ReLU)"``) parsed with
+    :mod:`ast` into literals, ``dict(...)`` calls and whitelisted torch classes
+    (:data:`ACTIVATIONS`, :data:`OPTIMIZERS`), never evaluated; a :class:`UserError` otherwise."""
     if value is None:
         return {}
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):
         return dict(value)
-    import torch as th
-
     try:
-        out = eval(str(value), {"__builtins__": {}}, {"dict": dict, "nn": th.nn, "th": th})  # noqa: S307
-    except Exception as exc:  # noqa: BLE001  (any parse error of the user's string)
-        raise UserError(f"policy_kwargs {value!r} cannot be parsed: {exc}") from None
+        out = _literal(ast.parse(str(value).strip(), mode="eval").body)
+    except SyntaxError as exc:
+        raise UserError(f"{key} {value!r} cannot be parsed: {exc.msg}") from None
+    except ValueError as exc:
+        raise UserError(f"{key} {value!r} cannot be parsed: {exc}") from None
     if not isinstance(out, dict):
-        raise UserError(f"policy_kwargs must be a dict, got {value!r}")
+        raise UserError(f"{key} must be a dict, got {value!r}")
     return out
 
 
@@ -235,7 +287,7 @@ def _normalize_kwargs(value) -> dict[str, Any] | None:
     if value is True:
         return {}
     if isinstance(value, str):
-        return parse_policy_kwargs(value)
+        return parse_policy_kwargs(value, "normalize")
     return dict(value)
 
 

@@ -31,10 +31,11 @@ from tqdm import tqdm  # noqa: E402
 
 from agents.evaluate import run_episodes  # noqa: E402
 from agents.expert import LiapunovExpert  # noqa: E402
-from agents.metrics import OUTCOMES, summarize  # noqa: E402
+from agents.metrics import summarize  # noqa: E402
 from agents.vec_adapter import make_vector  # noqa: E402
 from findpath_env.random_scenarios import load_random_scenario  # noqa: E402
-from findpath_env.records import atomic_write, footer, provenance  # noqa: E402
+from findpath_env.records import atomic_write, atomic_write_with, provenance  # noqa: E402
+from findpath_env.render import stamp_provenance  # noqa: E402
 
 DEFAULTS = {"frame_skip": [1, 2, 3, 5, 8, 10], "bound": [0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.75, 1.0]}
 
@@ -107,9 +108,9 @@ def main() -> None:
     ax.set_ylabel("held expert success rate")
     ax.set_title(f"{args.env}: held expert vs {args.what}")
     ax.grid(alpha=0.3)
-    fig.text(0.5, 0.005, footer(prov), ha="center", va="bottom", fontsize=5, color="0.4")
+    stamp_provenance(fig, prov)
     fig.tight_layout()
-    fig.savefig(stem.with_suffix(".png"), dpi=110)
+    atomic_write_with(stem.with_suffix(".png"), lambda tmp: fig.savefig(tmp, format="png", dpi=110))
     print("\n".join(lines))
 
 

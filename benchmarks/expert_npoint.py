@@ -20,7 +20,6 @@ import argparse
 import json
 import os
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -36,7 +35,8 @@ from findpath_env.integrate_npoint import (  # noqa: E402
     O_HOME, O_OUTCOME, O_TIME, O_VIOLATION, OUTCOMES, SUCCESS, TRAP, VIOLATIONS, rollouts,
 )
 from findpath_env.npoint_scenarios import NPointDistribution, npoint_distribution_from_dict  # noqa: E402
-from findpath_env.records import atomic_write, atomic_write_with, footer, provenance  # noqa: E402
+from findpath_env.records import atomic_write, atomic_write_with, provenance  # noqa: E402
+from findpath_env.render import stamp_provenance  # noqa: E402
 from findpath_env.scenario import load_yaml  # noqa: E402
 from findpath_env.systems.npoint import MAX_OBJECTS, MIN_OBJECTS  # noqa: E402
 
@@ -131,8 +131,7 @@ def write(rows: list[dict], dist: NPointDistribution, args, prov: dict) -> list[
     ax.set_xticks(x)
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.text(0.5, 0.005, textwrap.fill(footer(prov), 150), ha="center", va="bottom", fontsize=5,
-             color="0.4")
+    stamp_provenance(fig, prov, width=150)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     atomic_write_with(stem.with_suffix(".png"), lambda tmp: fig.savefig(tmp, format="png", dpi=110))
     plt.close(fig)

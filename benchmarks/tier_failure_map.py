@@ -34,7 +34,8 @@ from agents.metrics import OUTCOMES  # noqa: E402
 from agents.residual import residual_env_kwargs  # noqa: E402
 from agents.vec_adapter import make_vector  # noqa: E402
 from findpath_env.random_scenarios import load_random_scenario  # noqa: E402
-from findpath_env.records import atomic_write, footer, provenance  # noqa: E402
+from findpath_env.records import atomic_write, atomic_write_with, provenance  # noqa: E402
+from findpath_env.render import stamp_provenance  # noqa: E402
 
 
 def features(system: str, params: np.ndarray, states: np.ndarray) -> tuple[dict[str, np.ndarray], tuple[str, str]]:
@@ -95,9 +96,9 @@ def main() -> None:
     ax2.set_xlabel(f"{fx} (quintile bins)")
     ax2.set_ylabel("success rate")
     ax2.set_ylim(0, 1)
-    fig.text(0.5, 0.005, footer(prov), ha="center", va="bottom", fontsize=5, color="0.4")
+    stamp_provenance(fig, prov)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
-    fig.savefig(stem.with_suffix(".png"), dpi=110)
+    atomic_write_with(stem.with_suffix(".png"), lambda tmp: fig.savefig(tmp, format="png", dpi=110))
     print(json.dumps({"rates": rates, f"success_by_{fx}": by_bin}, indent=1))
 
 

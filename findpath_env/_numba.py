@@ -16,11 +16,12 @@ operation on a counter that every row of the batch shares. :func:`borrowed` retu
 array without the counter (a NULL ``meminfo``, as for memory numba does not own), so views and
 calls made from it skip the counting.
 
-In an A/B run of the points' task kernel alone (``step_batch``, N = 8192, random actions,
-alternating rounds; an ad-hoc measurement on this project's 2-core machine, not a committed
-benchmark) borrowing in the per-row step saved 8-12 % per row: median 142 -> 134 ns on one
-thread, 84 -> 76 ns and 109 -> 96 ns on two. The same change in :mod:`findpath_env.integrate`'s batch kernels showed no
-difference above the machine's noise, so it is not used there.
+Only the task's per-row step borrows (:mod:`findpath_env.envs.task`): it takes views of eight
+arrays and passes them to a non-inlined call (``describe``) in every RK4 step, so the counting
+is a visible share of a row's work, and every row of the parallel batch contends for the same
+counters. The RK4 batch kernels of :mod:`findpath_env.integrate` take one view per row and spend
+their time in the maths; borrowing made no difference there above the machine's noise, so they
+count references as usual. ``benchmarks/bench_envs.py`` measures the envs' speed.
 
 Safe exactly where it is used: the caller's arrays outlive the kernel call, and a borrowed array
 never leaves the kernel (it is not returned, stored or boxed to Python).

@@ -114,7 +114,8 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
     @njit(cache=True, parallel=True)
     def rk4_batch_shared(states, params, residual, w, lo, hi, h, out_s, out_u):
         """As ``rk4_batch`` with one parameter vector, residual and bounds for every row: read
-        once, not per row (about 1.5x faster than broadcasting them)."""
+        once into tuples, not a row of broadcast ``(N, .)`` arrays per step (a batch of one
+        scenario: ``Stepper.step`` with 1-D arguments)."""
         r = (residual[0], residual[1], residual[2], residual[3])
         lo_ = (lo[0], lo[1], lo[2], lo[3])
         hi_ = (hi[0], hi[1], hi[2], hi[3])

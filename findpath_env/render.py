@@ -15,6 +15,7 @@ antitargets of one object are the other's things: its target (filled disk), its 
 from __future__ import annotations
 
 import io
+import textwrap
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -28,6 +29,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
+from findpath_env.records import footer
 from findpath_env.systems import System, get_system
 
 #: colour of object / robot 1 and 2
@@ -326,14 +328,21 @@ def scene_figure(system_name: str, params: np.ndarray, states: np.ndarray, times
     return fig
 
 
+def stamp_provenance(fig, prov: dict[str, str], fontsize: float = 5, width: int | None = None
+                     ) -> None:
+    """Write the provenance footer of every figure in the repository along the bottom edge of
+    ``fig``: :func:`findpath_env.records.footer` of ``prov`` (a
+    :func:`~findpath_env.records.provenance`), wrapped at ``width`` characters if given."""
+    text = footer(prov) if width is None else textwrap.fill(footer(prov), width)
+    fig.text(0.5, 0.005, text, ha="center", va="bottom", fontsize=fontsize, color="0.4")
+
+
 def figure_png(fig, header: dict[str, str], dpi: int = 120) -> bytes:
-    """``fig`` (a pyplot figure) stamped with a provenance footer (``header``: the ``command``,
-    ``commit`` and ``machine`` of :func:`findpath_env.records.provenance`) as PNG bytes; the
-    figure is closed."""
+    """``fig`` (a pyplot figure) with the provenance footer (:func:`stamp_provenance` of
+    ``header``, a :func:`findpath_env.records.provenance`) as PNG bytes; the figure is closed."""
     import matplotlib.pyplot as plt
 
-    fig.text(0.01, 0.005, f"{header['command']} · {header['commit']} · {header['machine']}",
-             fontsize=5)
+    stamp_provenance(fig, header)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)

@@ -118,6 +118,15 @@ def step_count(t_final: float, dt: float) -> int:
     return int(math.floor(t_final / dt + 1e-9))
 
 
+@register_jitable
+def arrived(distance, tolerance):
+    """Whether an object ``distance`` from its target centre has arrived: strictly closer than
+    the scenario's ``arrival_tolerance`` (docs/corrections.md#arrival-tolerance). The one
+    definition: the task kernels call it on floats (``info["arrival_time"]``), the reproduction
+    on ``(T, 2)`` arrays (elementwise)."""
+    return distance < tolerance
+
+
 def check_frame_skip(frame_skip: Any, n_steps: int) -> int:
     """``frame_skip`` (RK4 steps per decision) as an int in ``[1, n_steps]``, or a
     ``ScenarioError`` naming that range (numpy integers pass, bools and floats do not)."""

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from findpath_env.integrate import get_stepper, rk4_step_numpy
-from findpath_env.scenario import PAPER_EXAMPLES, load_scenario
+from findpath_env.scenario import PAPER_EXAMPLES, arrived, load_scenario
 from findpath_env.systems import get_system
 
 EXAMPLES = {name: load_scenario(name) for name in PAPER_EXAMPLES}
@@ -113,7 +113,7 @@ def test_no_antitarget_is_reached(name):
 def _arrival_times(scenario):
     states, _ = _trajectory(scenario)
     d = get_system(scenario.system).target_distance(states, scenario.params)
-    inside = d <= scenario.arrival_tolerance
+    inside = arrived(d, scenario.arrival_tolerance)
     return [scenario.times[np.argmax(inside[:, k])] if inside[:, k].any() else None for k in range(2)]
 
 

@@ -93,6 +93,18 @@ def test_paper_arrival_times_through_env():
     assert info["is_success"]
     assert info["arrival_time"]["object_1"] == pytest.approx(22.6, abs=0.05)
     assert info["arrival_time"]["object_2"] == pytest.approx(24.6, abs=0.05)
+    # one definition of arrival: the env's times are the reproduction's (findpath reproduce)
+    from agents.reproduce import closed_loop
+
+    paper = closed_loop(load_scenario("example1")).arrival_times()
+    assert [info["arrival_time"]["object_1"], info["arrival_time"]["object_2"]] == paper
+
+
+def test_arrival_is_strictly_within_the_tolerance():
+    from findpath_env.scenario import arrived
+
+    assert not arrived(1.4, 1.4) and arrived(np.nextafter(1.4, 0.0), 1.4)
+    assert arrived(np.array([[1.0, 1.4]]), 1.4).tolist() == [[True, False]]
 
 
 # crafted (state, action, dt factor) -> the violation it must trigger (found by search;

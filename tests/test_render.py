@@ -70,3 +70,22 @@ def test_scene_figure_has_equal_aspect_and_labels():
     ax = fig.axes[0]
     assert ax.get_aspect() == 1.0 and ax.get_xlabel() == "z1"
     assert fig.legends and fig._suptitle.get_text() == "title"
+
+
+
+def test_every_figure_gets_the_one_provenance_footer():
+    """``figure_png`` (benchmark, expert-map) stamps the same footer as the reproduction's and
+    the benchmarks' figures: ``records.footer`` of the provenance, via ``stamp_provenance``."""
+    import matplotlib.pyplot as plt
+
+    from findpath_env.records import footer
+
+    prov = {"command": "findpath x --y", "commit": "abc123", "machine": "box", "date": "today"}
+    fig = plt.figure()
+    assert render.figure_png(fig, prov)[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [t.get_text() for t in fig.texts] == [footer(prov)]
+    fig = plt.figure()
+    render.stamp_provenance(fig, prov, width=20)
+    assert all(len(line) <= 20 for line in fig.texts[0].get_text().splitlines())
+    assert fig.texts[0].get_text().replace("\n", " ") == footer(prov)
+    plt.close(fig)

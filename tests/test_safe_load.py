@@ -13,7 +13,6 @@ import pytest
 import torch as th
 
 from agents.cli import main
-from agents.model_io import META_NAME
 from conftest import train_smoke_point_model
 
 EVAL = ["--episodes", "3", "--seed", "5", "--json", "--no-progress-bar"]

@@ -90,7 +90,7 @@ from numba.extending import register_jitable
 from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP, borrowed
 from findpath_env.geometry import CLEARANCES, arm_clearances, point_clearances, point_segment_distance
-from findpath_env.scenario import check_frame_skip
+from findpath_env.scenario import arrived, check_frame_skip
 from findpath_env.systems import SYSTEMS, arm, get_system, point
 
 # ---------------------------------------------------------------------------- layouts
@@ -431,9 +431,9 @@ def _compile(name: str) -> SimpleNamespace:
         t = memory[i, M_STEP] * cfg[C_DT]
         out[i, TIME] = t
         tol = cfg[C_ARRIVAL_TOL]
-        if memory[i, M_ARRIVAL_1] == np.inf and d[0] < tol:
+        if memory[i, M_ARRIVAL_1] == np.inf and arrived(d[0], tol):
             memory[i, M_ARRIVAL_1] = t
-        if memory[i, M_ARRIVAL_2] == np.inf and d[1] < tol:
+        if memory[i, M_ARRIVAL_2] == np.inf and arrived(d[1], tol):
             memory[i, M_ARRIVAL_2] = t
         out[i, ARRIVAL_1], out[i, ARRIVAL_2] = memory[i, M_ARRIVAL_1], memory[i, M_ARRIVAL_2]
         c = clearances(s, p, cfg[C_RADIUS], cfg[C_ARENA_RADIUS])
