@@ -4,9 +4,12 @@ r"""Classical RK4 for both systems, in the two modes the project needs.
   integrates its examples;
 * **zero-order hold** — a given control is held over the whole step, as an RL environment does.
 
-Both are one formula: in every stage the control is ``clip(w * expert(s) + r, lo, hi)`` with
-``w = 1`` (closed loop; ``r`` is a residual, zero for the pure expert) or ``w = 0`` (hold ``r``).
-With infinite bounds and ``r = 0`` this is exactly the paper's closed loop.
+Both are one formula: in every stage the control is ``clip(w * expert(s) + held, lo, hi)``, where
+``held`` (4 numbers, argument ``held``) is what stays fixed over the step and ``w`` (argument
+``expert_weight``) weighs the expert recomputed in each stage: ``w = 1`` is the closed loop
+(``held`` is the residual on the expert, zero for the pure expert; the envs'
+``expert_in_the_loop`` mode) and ``w = 0`` the zero-order hold (``held`` is the whole control).
+With infinite bounds and ``held = 0`` this is exactly the paper's closed loop.
 
 The stage functions are written once on component tuples (:mod:`findpath_env.systems`) and run
 either as plain NumPy on ``(8, N)`` component arrays (:func:`rk4_step_numpy`, the reference) or
@@ -70,7 +73,8 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
 
     @jitable_as(tag)
     def stage_control(s, p, r, w, lo, hi):
-        """``clip(w * expert(s) + r, lo, hi)``; the expert is not evaluated when ``w == 0``."""
+        """``clip(w * expert(s) + r, lo, hi)`` (``r``: the held part); the expert is not
+        evaluated when ``w == 0``."""
         if w != 0.0:
             e = expert_control(s, p)
             return _clip4((w * e[0] + r[0], w * e[1] + r[1], w * e[2] + r[2], w * e[3] + r[3]),
@@ -105,18 +109,18 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
         return new, u1
 
     @njit(cache=True, parallel=True)
-    def rk4_batch(states, params, residual, w, lo, hi, h, out_s, out_u):
+    def rk4_batch(states, params, held, w, lo, hi, h, out_s, out_u):
         for i in prange(states.shape[0]):
-            new, u = rk4(_row(states, i), params[i], residual[i], w, lo[i], hi[i], h)
+            new, u = rk4(_row(states, i), params[i], held[i], w, lo[i], hi[i], h)
             _store(out_s, i, new)
             _store(out_u, i, u)
 
     @njit(cache=True, parallel=True)
-    def rk4_batch_shared(states, params, residual, w, lo, hi, h, out_s, out_u):
-        """As ``rk4_batch`` with one parameter vector, residual and bounds for every row: read
+    def rk4_batch_shared(states, params, held, w, lo, hi, h, out_s, out_u):
+        """As ``rk4_batch`` with one parameter vector, held control and bounds for every row: read
         once into tuples, not a row of broadcast ``(N, .)`` arrays per step (a batch of one
         scenario: ``Stepper.step`` with 1-D arguments)."""
-        r = (residual[0], residual[1], residual[2], residual[3])
+        r = (held[0], held[1], held[2], held[3])
         lo_ = (lo[0], lo[1], lo[2], lo[3])
         hi_ = (hi[0], hi[1], hi[2], hi[3])
         for i in prange(states.shape[0]):
@@ -125,17 +129,17 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
             _store(out_u, i, u)
 
     @njit(cache=True)
-    def rk4_single(state, params, residual, w, lo, hi, h):
+    def rk4_single(state, params, held, w, lo, hi, h):
         s = (state[0], state[1], state[2], state[3], state[4], state[5], state[6], state[7])
-        return rk4(s, params, residual, w, lo, hi, h)
+        return rk4(s, params, held, w, lo, hi, h)
 
     @njit(cache=True)
-    def simulate(state, params, residual, w, lo, hi, h, out_s, out_u):
+    def simulate(state, params, held, w, lo, hi, h, out_s, out_u):
         """Integrate ``out_u.shape[0]`` steps; ``out_s[k]`` is the state at ``k h``."""
         s = (state[0], state[1], state[2], state[3], state[4], state[5], state[6], state[7])
         _store(out_s, 0, s)
         for k in range(out_u.shape[0]):
-            s, u = rk4(s, params, residual, w, lo, hi, h)
+            s, u = rk4(s, params, held, w, lo, hi, h)
             _store(out_s, k + 1, s)
             _store(out_u, k, u)
 
@@ -197,8 +201,9 @@ _ZERO4 = np.zeros(4)
 class Stepper:
     """numba-compiled RK4 for one system.
 
-    ``expert_weight`` 1 is the closed loop (residual ``r`` added to the expert in every stage),
-    0 the zero-order hold of ``r``. ``lo``/``hi`` bound the applied control (default unbounded).
+    ``expert_weight`` 1 is the closed loop (``held`` added to the expert in every stage: the
+    residual), 0 the zero-order hold of ``held`` (the whole control). ``lo``/``hi`` bound the
+    applied control (default unbounded).
     Parameters broadcast: ``params`` may be ``(P,)`` or ``(N, P)``, bounds ``(4,)`` or ``(N, 4)``.
     """
 
@@ -208,7 +213,7 @@ class Stepper:
         self.n_params = len(self.system.param_names)
         self.n_barriers = len(self.system.barrier_names)
 
-    def step(self, states, params, residual=_ZERO4, expert_weight=1.0, lo=-_INF4, hi=_INF4, h=0.01):
+    def step(self, states, params, held=_ZERO4, expert_weight=1.0, lo=-_INF4, hi=_INF4, h=0.01):
         """One RK4 step of a batch ``states`` ``(N, 8)``; returns ``(new_states, controls)``
         with the control applied in each first stage, ``(N, 4)``."""
         states = np.ascontiguousarray(states, dtype=np.float64)
@@ -217,32 +222,32 @@ class Stepper:
         n = states.shape[0]
         out_s = np.empty_like(states)
         out_u = np.empty((n, 4))
-        shared = [np.asarray(a, dtype=np.float64) for a in (params, residual, lo, hi)]
+        shared = [np.asarray(a, dtype=np.float64) for a in (params, held, lo, hi)]
         if all(a.ndim == 1 for a in shared):  # one scenario for the whole batch
             p, r, lo_, hi_ = (np.ascontiguousarray(_as_rows(a, 1, w, name)[0]) for a, w, name in
-                              zip(shared, (self.n_params, 4, 4, 4), ("params", "residual", "lo", "hi")))
+                              zip(shared, (self.n_params, 4, 4, 4), ("params", "held", "lo", "hi")))
             self._k.rk4_batch_shared(states, p, r, float(expert_weight), lo_, hi_, float(h), out_s, out_u)
             return out_s, out_u
         self._k.rk4_batch(
             states, _as_rows(params, n, self.n_params, "params"),
-            _as_rows(residual, n, 4, "residual"), float(expert_weight),
+            _as_rows(held, n, 4, "held"), float(expert_weight),
             _as_rows(lo, n, 4, "lo"), _as_rows(hi, n, 4, "hi"), float(h), out_s, out_u,
         )
         return out_s, out_u
 
-    def step_one(self, state, params, residual=_ZERO4, expert_weight=1.0, lo=-_INF4, hi=_INF4, h=0.01):
+    def step_one(self, state, params, held=_ZERO4, expert_weight=1.0, lo=-_INF4, hi=_INF4, h=0.01):
         """One RK4 step of a single state; returns ``(new_state tuple, control tuple)``.
         Arguments are 1-D float64 arrays and floats (no validation: the env's hot path)."""
-        return self._k.rk4_single(state, params, residual, expert_weight, lo, hi, h)
+        return self._k.rk4_single(state, params, held, expert_weight, lo, hi, h)
 
-    def simulate(self, state, params, h, n_steps, residual=_ZERO4, expert_weight=1.0,
+    def simulate(self, state, params, h, n_steps, held=_ZERO4, expert_weight=1.0,
                  lo=-_INF4, hi=_INF4):
         """Trajectory of ``n_steps`` RK4 steps: states ``(n_steps + 1, 8)`` at ``t = k h`` and
         the applied (first-stage) controls ``(n_steps, 4)``."""
         out_s = np.empty((int(n_steps) + 1, 8))
         out_u = np.empty((int(n_steps), 4))
         f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
-        self._k.simulate(f64(state), f64(params), f64(residual), float(expert_weight),
+        self._k.simulate(f64(state), f64(params), f64(held), float(expert_weight),
                          f64(lo), f64(hi), float(h), out_s, out_u)
         return out_s, out_u
 
@@ -269,12 +274,12 @@ def kernels(system: System | str) -> SimpleNamespace:
     return _KERNELS[system if isinstance(system, str) else system.name]
 
 
-def rk4_step_numpy(system: System, states, params, residual=_ZERO4, expert_weight=1.0,
+def rk4_step_numpy(system: System, states, params, held=_ZERO4, expert_weight=1.0,
                    lo=-_INF4, hi=_INF4, h=0.01):
     """Reference pure-NumPy RK4 step of ``(..., 8)`` states (same source as :class:`Stepper`)."""
     s = tuple(np.moveaxis(np.asarray(states, dtype=np.float64), -1, 0))
     p = np.moveaxis(np.asarray(params, dtype=np.float64), -1, 0)
-    r, lo_, hi_ = (np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0) for a in (residual, lo, hi))
+    r, lo_, hi_ = (np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0) for a in (held, lo, hi))
     new, u = _KERNELS[system.name].rk4(s, p, r, float(expert_weight), lo_, hi_, float(h))
     return np.stack(np.broadcast_arrays(*new), -1), np.stack(np.broadcast_arrays(*u), -1)
 

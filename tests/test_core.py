@@ -132,22 +132,22 @@ def test_compiled_kernels_equal_numpy_reference(name):
     stepper = get_stepper(scenario.system)
     states = _admissible_samples(scenario, 64, np.random.default_rng(2))
     rng = np.random.default_rng(3)
-    residual = rng.normal(size=(64, 4))
+    held = rng.normal(size=(64, 4))
     bound = np.asarray(scenario.control_bound)
-    for weight in (1.0, 0.0):  # closed loop with a residual, and zero-order hold
-        ref, ref_u = rk4_step_numpy(system, states, scenario.params, residual, weight,
+    for weight in (1.0, 0.0):  # closed loop (held: a residual), and zero-order hold (the control)
+        ref, ref_u = rk4_step_numpy(system, states, scenario.params, held, weight,
                                     -bound, bound, scenario.dt)
-        new, u = stepper.step(states, scenario.params, residual, weight, -bound, bound, scenario.dt)
+        new, u = stepper.step(states, scenario.params, held, weight, -bound, bound, scenario.dt)
         np.testing.assert_array_equal(new, ref)
         np.testing.assert_array_equal(u, ref_u)
-        one, one_u = stepper.step_one(states[5], scenario.params, residual[5], weight,
+        one, one_u = stepper.step_one(states[5], scenario.params, held[5], weight,
                                       -bound, bound, scenario.dt)
         np.testing.assert_array_equal(np.array(one), ref[5])
-    ev = stepper.evaluate(states, scenario.params, residual)
+    ev = stepper.evaluate(states, scenario.params, held)
     np.testing.assert_allclose(ev["liapunov"], system.liapunov(states, scenario.params), rtol=1e-14)
     np.testing.assert_array_equal(ev["barriers"], system.barriers(states, scenario.params))
     np.testing.assert_allclose(ev["liapunov_rate"],
-                               system.liapunov_rate(states, residual, scenario.params), rtol=1e-12)
+                               system.liapunov_rate(states, held, scenario.params), rtol=1e-12)
 
 
 @pytest.mark.parametrize("name", PAPER_EXAMPLES)
@@ -207,9 +207,9 @@ def test_shared_and_per_row_parameters_step_alike(name):
     stepper = get_stepper(scenario.system)
     states = _admissible_samples(scenario, 32, np.random.default_rng(5))
     bound = np.asarray(scenario.control_bound)
-    residual = np.array([0.1, -0.2, 0.3, -0.4]) * bound
-    shared = stepper.step(states, scenario.params, residual, 1.0, -bound, bound, scenario.dt)
-    rows = stepper.step(states, np.tile(scenario.params, (32, 1)), np.tile(residual, (32, 1)), 1.0,
+    held = np.array([0.1, -0.2, 0.3, -0.4]) * bound
+    shared = stepper.step(states, scenario.params, held, 1.0, -bound, bound, scenario.dt)
+    rows = stepper.step(states, np.tile(scenario.params, (32, 1)), np.tile(held, (32, 1)), 1.0,
                         np.tile(-bound, (32, 1)), np.tile(bound, (32, 1)), scenario.dt)
     for a, b in zip(shared, rows):
         np.testing.assert_array_equal(a, b)

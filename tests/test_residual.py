@@ -75,3 +75,24 @@ def test_critic_warmup_keeps_the_actor_at_the_expert(warmup):
 def test_residual_scale_must_be_positive():
     with pytest.raises(ValueError, match="residual_scale"):
         residual_env_kwargs(0.0)
+
+
+
+@pytest.mark.parametrize("residual", [True, False])
+def test_the_residual_mode_maps_through_the_layers(residual):
+    """DEVELOPERS.md, "The residual mode": RunConfig.residual -> the env's expert_in_the_loop and
+    residual_scale -> the kernels' expert weight and scale."""
+    from findpath_env.envs.task import C_EXPERT_WEIGHT, C_RESIDUAL_SCALE
+    from agents.train import env_options
+
+    block = resolve_config("ppo", "FindPath2Arm-v0", residual, None, {})
+    config = RunConfig(algo="ppo", env="FindPath2Arm-v0", scenario=None, seed=0, residual=residual,
+                       n_envs=1, n_timesteps=1, eval_freq=1, eval_episodes=1, save_freq=1,
+                       device="cpu", hyperparams=block, command="tests/test_residual.py")
+    options = env_options(config)
+    assert options.get("expert_in_the_loop", False) is residual
+    venv = make_vector(config.env, 1, **options)
+    vector = venv.unwrapped.config.vector()
+    venv.close()
+    assert vector[C_EXPERT_WEIGHT] == (1.0 if residual else 0.0)
+    assert vector[C_RESIDUAL_SCALE] == (block["residual_scale"] if residual else 1.0)
