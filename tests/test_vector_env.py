@@ -176,7 +176,7 @@ def test_task_output_carries_the_applied_control_and_the_target_distances(env_id
     action units (the held action in plain mode, the expert plus the scaled residual, clipped, in
     the loop); ``[:, TARGET_DISTANCES]`` each object's distance to its target after the step."""
     from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
-    from findpath_env.integrate import get_stepper
+    from findpath_env.integrate import rk4_step_numpy
 
     venv = gym.make_vec(env_id, num_envs=4, expert_in_the_loop=loop, residual_scale=0.3)
     u = venv.unwrapped
@@ -193,8 +193,9 @@ def test_task_output_carries_the_applied_control_and_the_target_distances(env_id
         actions = rng.uniform(-1.5, 1.5, (4, 4)).astype(np.float32)  # some beyond the bound
         _, _, term, trunc, _ = venv.step(actions)
         held = np.clip(actions.astype(np.float64), -1.0, 1.0) * scale * bound
-        _, first_stage = get_stepper(system.name).step(states, params, held, 1.0 if loop else 0.0,
-                                                       -bound, bound, u.scenario.dt)
+        # the NumPy reference of the RK4 kernels (bit for bit: tests/test_core.py)
+        _, first_stage = rk4_step_numpy(system, states, params, held, 1.0 if loop else 0.0,
+                                        -bound, bound, u.scenario.dt)
         control = u.task_output[:, CONTROL]
         assert np.all(control[~stepped] == 0.0)
         control, first_stage, actions = control[stepped], first_stage[stepped], actions[stepped]
