@@ -30,7 +30,6 @@ from stable_baselines3.common.vec_env import VecEnv
 from findpath_env.envs.base import FindPathEnv
 from findpath_env.envs.task import expert_actions
 from findpath_env.envs.vector import template_env
-from findpath_env.systems import get_system
 
 
 def findpath_env_of(env: Any) -> FindPathEnv:
@@ -45,7 +44,7 @@ def findpath_env_of(env: Any) -> FindPathEnv:
 class LiapunovExpert(BasePolicy):
     """The Liapunov expert of ``env`` as an SB3 policy.
 
-    :param env: a ``FindPath2Point-v0`` or ``FindPath2Arm-v0`` env, single, vectorised (native or
+    :param env: a ``FindPath2Point-v0``, ``FindPath2Arm-v0`` or ``FindPathNPoint-v0`` env, single, vectorised (native or
         gymnasium) or an SB3 VecEnv of them; all its sub-envs must share the fixed parameters
         (one scenario or one random distribution), as ``make`` and ``make_vec`` build them.
     """
@@ -56,21 +55,21 @@ class LiapunovExpert(BasePolicy):
         except ValueError as exc:
             raise ValueError(f"LiapunovExpert {exc}") from None
         super().__init__(inner.observation_space, inner.action_space)
-        self.system = get_system(inner.system_name)
+        self.system_name = inner.system_name
         self.expert_in_the_loop = bool(inner.expert_in_the_loop)
-        self.base_params = np.array(inner.scenario.params, dtype=np.float64)
+        self.base_params = np.array(inner.base_params, dtype=np.float64)
         self.control_bound = np.array(inner.control_bound, dtype=np.float64)
 
     def actions(self, observations: np.ndarray) -> np.ndarray:
-        """Normalised expert actions ``(..., 4)`` float32 for observations ``(..., n_obs)``."""
+        """Normalised expert actions ``(..., n_act)`` float32 for observations ``(..., n_obs)``."""
         obs = np.asarray(observations, dtype=np.float64)
         if self.expert_in_the_loop:
-            return np.zeros(obs.shape[:-1] + (4,), dtype=np.float32)
-        return expert_actions(self.system.name, obs, self.base_params, self.control_bound)
+            return np.zeros(obs.shape[:-1] + self.action_space.shape, dtype=np.float32)
+        return expert_actions(self.system_name, obs, self.base_params, self.control_bound)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """SB3's signature: ``(action, None)``; ``observation`` is ``(n_obs,)`` or ``(N, n_obs)``,
-        and the action ``(4,)`` or ``(N, 4)`` accordingly."""
+        and the action ``(n_act,)`` or ``(N, n_act)`` accordingly."""
         obs = np.asarray(observation)
         n_obs = self.observation_space.shape[0]
         if obs.shape[-1:] != (n_obs,) or obs.ndim > 2:

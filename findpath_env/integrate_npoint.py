@@ -34,7 +34,7 @@ from numba import njit, prange
 from numba.extending import register_jitable
 
 from findpath_env._numba import MATHS_STAMP
-from findpath_env.geometry import point_segment_distance
+from findpath_env.geometry import point_distance, point_segment_distance
 from findpath_env.systems.npoint import (
     NPointSystem, check_num_objects, dynamics_into, expert_control_into, n_params,
 )
@@ -51,42 +51,67 @@ N_OUT = 5
 
 
 @register_jitable
-def _control(s, p, lo, hi, grad, u):
-    """``clip(expert(s), lo, hi)`` into ``u`` (NaN-propagating as NumPy)."""
-    expert_control_into(s, p, grad, u)
-    for j in range(len(lo)):
-        u[j] = np.minimum(np.maximum(u[j], lo[j]), hi[j])
+def stage_control(s, p, r, w, lo, hi, grad, u):
+    """``clip(w * expert(s) + r, lo, hi)`` into ``u`` (``integrate.py``'s stage rule; ``r = None``:
+    ``clip(expert(s), lo, hi)``, the closed loop); NaN-propagating as NumPy. ``grad`` is scratch."""
+    if r is None:
+        expert_control_into(s, p, grad, u)
+        for j in range(len(lo)):
+            u[j] = np.minimum(np.maximum(u[j], lo[j]), hi[j])
+    elif w != 0.0:
+        expert_control_into(s, p, grad, u)
+        for j in range(len(lo)):
+            u[j] = np.minimum(np.maximum(w * u[j] + r[j], lo[j]), hi[j])
+    else:
+        for j in range(len(lo)):
+            u[j] = np.minimum(np.maximum(r[j], lo[j]), hi[j])
 
 
 @register_jitable
-def _stage(s, p, lo, hi, h, k, grad, u, st, out):
-    """``out = f(st, clip(expert(st)))`` for ``st = s + h k`` (``k = None``: ``st = s``)."""
+def _stage(s, p, r, w, lo, hi, h, k, grad, u, st, out, held):
+    """``out = f(st, u)`` for ``st = s + h k`` (``k = None``: ``st = s``), ``u`` the stage rule
+    at ``st`` (kept as it is when ``held``: zero-order hold computes it once)."""
     if k is None:
         st[:] = s
     else:
         for j in range(len(s)):
             st[j] = s[j] + h * k[j]
-    _control(st, p, lo, hi, grad, u)
+    if not held:
+        stage_control(st, p, r, w, lo, hi, grad, u)
     dynamics_into(st, u, out)
 
 
 @register_jitable
-def rk4_closed_loop(s, p, lo, hi, h, work, out):
-    """One closed-loop RK4 step from ``s`` (``4N``) into ``out``; ``work`` is ``(7, 4N)``
-    scratch (rows: gradient, control, k1..k4, stage state)."""
+def rk4(s, p, r, w, lo, hi, h, work, out):
+    """One RK4 step from ``s`` (``4N``) into ``out`` under the stage rule of
+    :func:`stage_control` (``w = 0``: zero-order hold of ``clip(r)``, computed once, as
+    :mod:`findpath_env.integrate` does); ``work`` is ``(7, 4N)`` scratch (rows: gradient, control,
+    k1..k4, stage state); under zero-order hold ``work[1]`` keeps the held control."""
     grad, u, k1, k2, k3, k4, st = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
-    _stage(s, p, lo, hi, 0.0, None, grad, u, st, k1)
-    _stage(s, p, lo, hi, 0.5 * h, k1, grad, u, st, k2)
-    _stage(s, p, lo, hi, 0.5 * h, k2, grad, u, st, k3)
-    _stage(s, p, lo, hi, h, k3, grad, u, st, k4)
+    held = r is not None and w == 0.0
+    if held:
+        stage_control(s, p, r, w, lo, hi, grad, u)
+    _stage(s, p, r, w, lo, hi, 0.0, None, grad, u, st, k1, held)
+    _stage(s, p, r, w, lo, hi, 0.5 * h, k1, grad, u, st, k2, held)
+    _stage(s, p, r, w, lo, hi, 0.5 * h, k2, grad, u, st, k3, held)
+    _stage(s, p, r, w, lo, hi, h, k3, grad, u, st, k4, held)
     c = h / 6.0
     for j in range(len(s)):
         out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
 @register_jitable
+def rk4_closed_loop(s, p, lo, hi, h, work, out):
+    """One closed-loop RK4 step from ``s`` (``4N``) into ``out``: :func:`rk4` with the law
+    clipped to ``[lo, hi]`` in every stage; ``work`` is ``(7, 4N)`` scratch."""
+    rk4(s, p, None, 1.0, lo, hi, h, work, out)
+
+
+@register_jitable
 def clearances(s_old, s, p, radius, arena_radius):
-    """``(collision, target, out_of_bounds)`` at ``s`` (collision swept from ``s_old``)."""
+    """``(collision, target, out_of_bounds)`` at ``s`` (collision swept from ``s_old``; pass
+    ``s_old = s`` for a state without a previous one). For N = 2 these are the two-point task's
+    clearances bit for bit (:mod:`findpath_env.envs.task`)."""
     n = len(s) // 4
     collision = np.inf
     target = np.inf
@@ -110,7 +135,9 @@ def clearances(s_old, s, p, radius, arena_radius):
                 swept = point_segment_distance(
                     0.0, 0.0, s_old[4 * j] - s_old[4 * i], s_old[4 * j + 2] - s_old[4 * i + 2],
                     s[4 * j] - s[4 * i], s[4 * j + 2] - s[4 * i + 2]) - 2.0 * radius
-                collision = min(collision, swept)
+                end = point_distance(xi, yi, s[4 * j], s[4 * j + 2]) - 2.0 * radius
+                # the smaller of the end and the swept distance, as the two-point task takes them
+                collision = min(collision, min(end, swept))
     return collision, target, arena_radius - far
 
 

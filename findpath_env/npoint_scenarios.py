@@ -166,15 +166,50 @@ class NPointDistribution:
         states = np.stack([pos[..., 0], vel[..., 0], pos[..., 1], vel[..., 1]], axis=-1)
         return self.params(targets), states.reshape(k, 4 * n)
 
+    @property
+    def safety_radius(self) -> float:
+        """The real geometry's object radius (the task's ``safety_radius``)."""
+        return self.object_radius
+
+    @property
+    def arrival_tolerance(self) -> float:
+        """``arrival_time`` counts from the first time within this of the target centre: the
+        success tolerance (as Example 1, whose arrival tolerance is FindPath2Point-v0's 1.4)."""
+        return self.success_tolerance
+
+    @property
+    def base_params(self) -> np.ndarray:
+        """The parameter vector ``(P,)`` at the nominal (unjittered) targets: its fixed entries
+        (radii, beta, damping) are every sample's."""
+        return self.params(self.nominal()[0][None])[0]
+
     def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """``n`` admissible samples: parameters ``(n, P)`` and initial states ``(n, 4N)``.
         Deterministic given ``rng``'s state; one batched draw per round, failed rows redrawn."""
         width = 6 * self.num_objects
+        return self._until_admissible(n, lambda todo: self._candidates(rng.random((todo.size, width))))
+
+    def sample_each(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
+        """One admissible sample per generator: row ``k`` equals ``sample(rngs[k], 1)`` (the
+        same draws in the same order), admissibility checked for all rows at once (the vector
+        env's resets)."""
+        width = 6 * self.num_objects
+
+        def draw(todo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            u = np.empty((todo.size, width))
+            for j, k in enumerate(todo.tolist()):
+                rngs[k].random(out=u[j])  # the same draws as rngs[k].random((1, width))
+            return self._candidates(u)
+
+        return self._until_admissible(len(rngs), draw)
+
+    def _until_admissible(self, n: int, draw) -> tuple[np.ndarray, np.ndarray]:
+        """Rejection sampling: ``draw(todo)`` gives candidates for the pending rows ``todo``."""
         params = np.empty((n, n_params(self.num_objects)))
         states = np.empty((n, 4 * self.num_objects))
         todo = np.arange(n)
         for _ in range(self.max_tries):
-            p, s = self._candidates(rng.random((todo.size, width)))
+            p, s = draw(todo)
             ok = self.admissible(s, p)
             params[todo[ok]], states[todo[ok]] = p[ok], s[ok]
             todo = todo[~ok]

@@ -130,12 +130,18 @@ def _draw_bases(ax: Axes, system: System, params: np.ndarray, labels: bool) -> N
         ax.plot(*centre, marker="s", color=_BASE_GREY, ms=6, zorder=4)
 
 
+def colour(k: int):
+    """Object ``k``'s colour (0-based): matplotlib's ``tab10`` cycle, whose first two are
+    :data:`COLOURS`."""
+    return COLOURS[k] if k < len(COLOURS) else matplotlib.colormaps["tab10"](k % 10)
+
+
 def _draw_moving_disks(ax: Axes, centres: np.ndarray, radii: np.ndarray, label: str | None,
                        alpha: float) -> None:
-    """Dashed moving antitarget disks: ``centres (I, 2, 2)``, ``radii (I, 2)``."""
+    """Dashed moving antitarget disks: ``centres (I, K, 2)``, ``radii (I, K)`` of K objects."""
     for i in range(len(centres)):
-        for k in range(2):
-            ax.add_patch(Circle(centres[i, k], radii[i, k], facecolor="none", edgecolor=COLOURS[k],
+        for k in range(centres.shape[1]):
+            ax.add_patch(Circle(centres[i, k], radii[i, k], facecolor="none", edgecolor=colour(k),
                                 ls="--", lw=0.8, alpha=alpha, zorder=2,
                                 label=label.format(k=k + 1, o=2 - k) if label and i == 0 else None))
 
@@ -211,6 +217,36 @@ def draw_scene(ax: Axes, system_name: str, params: np.ndarray, states: np.ndarra
     ax.set_aspect("equal")
 
 
+def draw_npoint_scene(ax: Axes, params: np.ndarray, states: np.ndarray, aspect: float = 1.0,
+                      pad: float = 0.08) -> None:
+    """N point masses (:mod:`findpath_env.systems.npoint`) as :func:`draw_scene` draws two:
+    target disks, the objects at the last state with their (dashed) avoidance disks, and their
+    paths, object ``k`` in :func:`colour` ``(k)``; ``states`` ``(T, 4N)``, ``params``
+    ``(2N^2 + 4N,)``. The view holds the targets and the paths."""
+    s = np.asarray(states, dtype=np.float64)
+    p = np.asarray(params, dtype=np.float64)
+    n = s.shape[-1] // 4
+    xy = np.stack([s[:, 0::4], s[:, 2::4]], axis=-1)  # (T, N, 2)
+    targets, rp, rap = p[:2 * n].reshape(n, 2), p[2 * n:3 * n], p[3 * n:4 * n]
+    for k in range(n):
+        ax.add_patch(Circle(targets[k], rp[k], facecolor=colour(k), alpha=0.18,
+                            edgecolor=colour(k), lw=1.5, zorder=1))
+        ax.plot(*targets[k], marker="+", color=colour(k), ms=8, zorder=2)
+    _draw_moving_disks(ax, xy[-1:], rap[None], None, 0.6)
+    for k in range(n):
+        if len(s) > 1:
+            ax.plot(xy[:, k, 0], xy[:, k, 1], color=colour(k), lw=1.2, zorder=3)
+        ax.plot(*xy[-1, k], "o", color=colour(k), ms=5, zorder=6, mec="k", mew=0.5)
+    finite = xy.reshape(-1, 2)[np.all(np.isfinite(xy.reshape(-1, 2)), axis=1)]
+    lo = np.minimum((targets - rp[:, None]).min(0), finite.min(0) if len(finite) else np.inf)
+    hi = np.maximum((targets + rp[:, None]).max(0), finite.max(0) if len(finite) else -np.inf)
+    centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo) * (1.0 + pad)
+    half = np.maximum(half, [half[1] * aspect, half[0] / aspect])
+    ax.set_xlim(centre[0] - half[0], centre[0] + half[0])
+    ax.set_ylim(centre[1] - half[1], centre[1] + half[1])
+    ax.set_aspect("equal")
+
+
 # ---------------------------------------------------------------------------- env frames
 _FRAME_DPI = 100
 _FIGURES: dict[tuple[int, int], tuple[Figure, FigureCanvasAgg, Axes]] = {}
@@ -237,15 +273,20 @@ def render_frame(system_name: str, params: np.ndarray, trail: np.ndarray,
     ``params`` is the ``(P,)`` parameter vector, ``trail`` the ``(T, 8)`` states visited
     (``T >= 1``). Reuses one cached figure per ``size = (W, H)``.
     """
-    s = np.asarray(trail, dtype=np.float64).reshape(-1, 8)
+    npoint = system_name == "npoint"
+    trail = np.asarray(trail, dtype=np.float64)
+    s = trail.reshape(len(trail), -1) if npoint and trail.ndim > 1 else trail.reshape(-1, 8)
     if len(s) == 0:
         raise ValueError("trail must hold at least one state, got shape (0, 8)")
     fig, canvas, ax = _frame_figure(size)
     ax.clear()
     ax.set_axis_off()
-    limits = scene_limits(system_name, params, s, aspect=size[0] / size[1], workspace=True)
-    draw_scene(ax, system_name, params, s, instants=[len(s) - 1], trail=len(s) > 1,
-               labels=False, limits=limits)
+    if npoint:
+        draw_npoint_scene(ax, params, s, aspect=size[0] / size[1])
+    else:
+        limits = scene_limits(system_name, params, s, aspect=size[0] / size[1], workspace=True)
+        draw_scene(ax, system_name, params, s, instants=[len(s) - 1], trail=len(s) > 1,
+                   labels=False, limits=limits)
     canvas.draw()
     rgba = np.asarray(canvas.buffer_rgba())
     return np.ascontiguousarray(rgba[..., :3])

@@ -6,6 +6,7 @@ task kernels of :mod:`findpath_env.envs.task`.
 """
 
 from findpath_env.envs.arm import FindPath2ArmEnv
+from findpath_env.envs.npoint import FindPathNPointEnv
 from findpath_env.envs.point import FindPath2PointEnv
 
-__all__ = ["FindPath2ArmEnv", "FindPath2PointEnv"]
+__all__ = ["FindPath2ArmEnv", "FindPath2PointEnv", "FindPathNPointEnv"]

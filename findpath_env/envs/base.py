@@ -6,6 +6,7 @@ documentation (spaces, observation layout, bounds) lives in :mod:`~findpath_env.
 from __future__ import annotations
 
 import os
+from types import SimpleNamespace
 from typing import Any
 
 import gymnasium as gym
@@ -13,22 +14,24 @@ import numpy as np
 from gymnasium import spaces
 
 from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, LIAPUNOV, LIAPUNOV_RATE, OBJECT_NAMES, OBSERVATION_LIMITS,
-    OUT_BASE, REWARD, SUBSTEPS, SUCCESS, TERMINATED, TIME, TRUNCATED, VIOLATION, RewardConfig,
-    TaskConfig,
-    get_task,
+    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, COST_1, DIST_1, LIAPUNOV, LIAPUNOV_RATE, OBJECT_NAMES,
+    OBSERVATION_LIMITS, OUT_BASE, REWARD, SHAPING, SPEED_1, SUBSTEPS, SUCCESS, TERMINATED, TIME,
+    TRUNCATED, VIOLATION, RewardConfig, TaskConfig, get_task,
 )
 from findpath_env.random_scenarios import RandomScenario, resolve_scenario
 from findpath_env.scenario import Scenario
 from findpath_env.systems import get_system
 
 
-def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residual_scale: float,
+def task_config(system: str, base: Scenario | Any, *, expert_in_the_loop: bool, residual_scale: float,
                 success_tolerance: float | str | None, success_speed: float | None,
                 reward: RewardConfig | dict | None, defaults: tuple[float, float],
                 frame_skip: int) -> TaskConfig:
     """The validated :class:`TaskConfig` of an env; ``defaults`` = (success tolerance, speed) of
-    the system, ``success_tolerance="scenario"`` takes the scenario's arrival tolerance."""
+    the system, ``success_tolerance="scenario"`` takes the scenario's arrival tolerance. ``base``
+    is a :class:`Scenario` (the arena from its ``safety`` mapping) or anything else with ``dt``,
+    ``n_steps``, ``arrival_tolerance``, ``safety_radius`` and ``arena_radius`` (an N-point
+    distribution)."""
     # a bool, not anything truthy: bool("no") would silently switch the expert on
     if not isinstance(expert_in_the_loop, (bool, np.bool_)):
         raise ValueError(f"expert_in_the_loop must be True or False, got {expert_in_the_loop!r}")
@@ -43,7 +46,8 @@ def task_config(system: str, base: Scenario, *, expert_in_the_loop: bool, residu
         success_speed=defaults[1] if success_speed is None else success_speed,
         expert_in_the_loop=bool(expert_in_the_loop), residual_scale=residual_scale,
         reward=RewardConfig.from_kwargs(reward), frame_skip=frame_skip,
-        arena_radius=float(base.safety.get("arena_radius", np.inf)),
+        arena_radius=float(base.safety.get("arena_radius", np.inf) if isinstance(base, Scenario)
+                           else base.arena_radius),
     )
 
 
@@ -108,7 +112,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         self._cfg = self.config.vector()
         self._clearance_names = self._task.clearance_names
         self._violation_names = ("",) + self._task.violation_names  # index = code + 1
-        self._objects = OBJECT_NAMES[self.system_name]
+        self._objects = self.object_names = OBJECT_NAMES[self.system_name]
         self._trail: list[np.ndarray] = []
         self._window = None
 
@@ -143,6 +147,30 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         view.flags.writeable = False
         return view
 
+    @property
+    def base_params(self) -> np.ndarray:
+        """The fixed parameters ``(P,)`` an expert decodes observations with (the targets are
+        read from the observation): the scenario's."""
+        return self.scenario.params
+
+    #: the task output's columns that the PettingZoo env reads (per-object blocks: the first)
+    output_columns = SimpleNamespace(reward=REWARD, shaping=SHAPING, terminated=TERMINATED,
+                                     truncated=TRUNCATED, violation=VIOLATION, dist=DIST_1,
+                                     speed=SPEED_1, cost=COST_1)
+
+    def draw_episodes(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
+        """Parameters ``(k, P)`` and initial states ``(k, n_state)`` of new episodes, one per
+        generator (the vector env's resets): drawn (random scenario) or the scenario's."""
+        if self.random_scenario is not None:
+            return self.random_scenario.sample_each(rngs)
+        k = len(rngs)
+        return (np.tile(self.scenario.params, (k, 1)),
+                np.tile(np.asarray(self.scenario.initial_state, dtype=np.float64), (k, 1)))
+
+    def checked_state(self, params: np.ndarray, state, where: str) -> np.ndarray:
+        """``state`` validated for an episode with ``params`` (:func:`scenario_state`)."""
+        return scenario_state(self.scenario, params, state, where)
+
     # ------------------------------------------------------------------ gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
@@ -168,14 +196,15 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def step(self, action):
         a = action if type(action) is np.ndarray else np.asarray(action)
-        if a.shape != (4,):
-            raise ValueError(f"action must have shape (4,), got {a.shape}")
+        shape = self.action_space.shape
+        if a.shape != shape:
+            raise ValueError(f"action must have shape {shape}, got {a.shape}")
         if a.dtype.kind == "c":  # assigning would drop the imaginary part with a warning
-            raise ValueError(f"action must be 4 real numbers, got dtype {a.dtype}")
+            raise ValueError(f"action must be {shape[0]} real numbers, got dtype {a.dtype}")
         try:
             self._action[0] = a
         except (TypeError, ValueError):
-            raise ValueError(f"action must be 4 numbers, got {action!r}") from None
+            raise ValueError(f"action must be {shape[0]} numbers, got {action!r}") from None
         return self.advance()
 
     @property

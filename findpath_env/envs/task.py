@@ -128,7 +128,7 @@ ARM_OBSERVATION = (
 )
 OBSERVATIONS = {"point": POINT_OBSERVATION, "arm": ARM_OBSERVATION}
 #: observations are clipped to [-limit, limit] (far beyond anything the expert visits)
-OBSERVATION_LIMITS = {"point": 1.0e3, "arm": 10.0}
+OBSERVATION_LIMITS = {"point": 1.0e3, "arm": 10.0, "npoint": 1.0e3}
 OBJECT_NAMES = {"point": ("object_1", "object_2"), "arm": ("robot_1", "robot_2")}
 
 
@@ -361,12 +361,72 @@ def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray
     """Normalised centralised expert actions ``(..., 4)`` float32 from centralised observations
     ``(..., n_obs)``: ``clip(u / control_bound, -1, 1)``, a non-finite control (only on an
     antitarget's boundary) pushed to the bound. ``agents.expert.LiapunovExpert`` and the
-    PettingZoo per-agent experts both act through this function."""
+    PettingZoo per-agent experts both act through this function; ``system="npoint"`` (N point
+    masses, ``(..., 2N)``) is :func:`findpath_env.envs.task_npoint.expert_actions`."""
+    if system == "npoint":  # imported here: task_npoint builds on this module
+        from findpath_env.envs.task_npoint import expert_actions as npoint_expert_actions
+        return npoint_expert_actions(central_obs, base_params, control_bound)
     states, params = decode_observation(system, np.asarray(central_obs, dtype=np.float64), base_params)
     with np.errstate(all="ignore"):
         u = get_system(system).expert_control(states, params) / control_bound
     return np.clip(np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0), -1.0, 1.0).astype(np.float32)
 
+
+
+# ---------------------------------------------------------------------------- reward pieces
+# written once for every task kernel (these two systems' and the N point masses' of
+# :mod:`findpath_env.envs.task_npoint`), in the summation order the two-object kernels always had
+@register_jitable
+def potential_floor(cfg):
+    """The lowest value of the configured potential: where a violation ends an episode."""
+    if cfg[C_POTENTIAL] == 0.0:
+        return -np.log1p(cfg[C_LIAPUNOV_CAP] / cfg[C_LIAPUNOV_SCALE])
+    return -2.0 * np.log1p(cfg[C_LIAPUNOV_CAP])
+
+
+@register_jitable
+def distance_potential(d, cfg):
+    """``-sum_k log(1 + min(d_k^2 / (2 l^2), cap))`` over the objects' distances ``d`` to their
+    targets, ``l = distance_scale`` (summed in object order from 0)."""
+    cap = cfg[C_LIAPUNOV_CAP]
+    k = 0.5 / (cfg[C_DISTANCE_SCALE] * cfg[C_DISTANCE_SCALE])
+    total = 0.0
+    for j in range(len(d)):
+        total = total + np.log1p(min(k * d[j] * d[j], cap))
+    return -total
+
+
+@register_jitable
+def liapunov_potential(b, L, cfg):
+    """``-log(1 + min(L, cap) / scale)``; the floor outside the domain (some barrier ``b_j <= 0``)
+    or where ``L`` reaches the cap (also NaN)."""
+    for j in range(len(b)):
+        if not b[j] > 0.0:
+            return potential_floor(cfg)
+    if not L < cfg[C_LIAPUNOV_CAP]:  # also catches NaN
+        return potential_floor(cfg)
+    return -np.log1p(L / cfg[C_LIAPUNOV_SCALE])
+
+
+@register_jitable
+def shaping_term(phi, phi_before, cfg):
+    """``w (gamma Phi(s') - Phi(s))``."""
+    return cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - phi_before)
+
+
+@register_jitable
+def add_substep_reward(reward, shaping, costs, success, violated, cfg):
+    """``reward`` plus one RK4 step's ``shaping - sum_k costs_k`` (each object's control cost,
+    subtracted in object order), ``+ bonus`` at a success, ``- penalty`` at a violation."""
+    x = shaping
+    for j in range(len(costs)):
+        x = x - costs[j]
+    reward = reward + x
+    if success:
+        reward += cfg[C_SUCCESS_BONUS]
+    if violated:
+        reward -= cfg[C_VIOLATION_PENALTY]
+    return reward
 
 
 # ---------------------------------------------------------------------------- kernels
@@ -377,29 +437,12 @@ def _compile(name: str) -> SimpleNamespace:
     liapunov, barriers, target_distance = mod.liapunov, mod.barriers, mod.target_distance
 
     @integrate.jitable_as(name)
-    def potential_floor(cfg):
-        """The lowest value of the configured potential: where a violation ends an episode."""
-        if cfg[C_POTENTIAL] == 0.0:
-            return -np.log1p(cfg[C_LIAPUNOV_CAP] / cfg[C_LIAPUNOV_SCALE])
-        return -2.0 * np.log1p(cfg[C_LIAPUNOV_CAP])
-
-    @integrate.jitable_as(name)
     def potential(s, p, L, cfg):
-        """``liapunov``: ``-log(1 + min(L, cap) / scale)`` for ``L = liapunov(s, p)``, the floor
-        outside the domain; ``distance``: ``-sum_k log(1 + min(d_k^2 / (2 l^2), cap))`` over the
-        two objects' distances ``d_k`` to their targets, ``l = distance_scale``."""
-        cap = cfg[C_LIAPUNOV_CAP]
+        """The configured potential at ``s`` (:func:`distance_potential` or
+        :func:`liapunov_potential`; ``L = liapunov(s, p)``)."""
         if cfg[C_POTENTIAL] != 0.0:
-            d = target_distance(s, p)
-            k = 0.5 / (cfg[C_DISTANCE_SCALE] * cfg[C_DISTANCE_SCALE])
-            return -(np.log1p(min(k * d[0] * d[0], cap)) + np.log1p(min(k * d[1] * d[1], cap)))
-        b = barriers(s, p)
-        for j in range(len(b)):
-            if not b[j] > 0.0:
-                return potential_floor(cfg)
-        if not L < cap:  # also catches NaN
-            return potential_floor(cfg)
-        return -np.log1p(L / cfg[C_LIAPUNOV_SCALE])
+            return distance_potential(target_distance(s, p), cfg)
+        return liapunov_potential(barriers(s, p), L, cfg)
 
     @integrate.jitable_as(name)
     def describe(i, s, p, u, cfg, memory, obs, out):
@@ -515,16 +558,12 @@ def _compile(name: str) -> SimpleNamespace:
             # a violation ends the episode at the potential's floor: whatever state it ends in,
             # a violation can never be worth more than staying put (see the module docstring)
             phi = floor if code >= 0 else potential(s, p, L, cfg)
-            shaping = cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - memory[i, M_PHI])
+            shaping = shaping_term(phi, memory[i, M_PHI], cfg)
             memory[i, M_PHI] = phi
             shaping_sum += shaping
             success = (code < 0 and out[i, DIST_1] < tol and out[i, DIST_2] < tol
                        and out[i, SPEED_1] < vmax and out[i, SPEED_2] < vmax)
-            reward += shaping - cost1 - cost2
-            if success:
-                reward += cfg[C_SUCCESS_BONUS]
-            if code >= 0:
-                reward -= cfg[C_VIOLATION_PENALTY]
+            reward = add_substep_reward(reward, shaping, (cost1, cost2), success, code >= 0, cfg)
             terminated = success or code >= 0
             truncated = not terminated and memory[i, M_STEP] >= cfg[C_MAX_STEPS]
             if terminated or truncated:

@@ -36,11 +36,11 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from findpath_env.envs.arm import FindPath2ArmEnv
-from findpath_env.envs.base import FindPathEnv, scenario_state
+from findpath_env.envs.base import FindPathEnv
+from findpath_env.envs.npoint import FindPathNPointEnv
 from findpath_env.envs.point import FindPath2PointEnv
 from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, LIAPUNOV, LIAPUNOV_RATE, OBJECT_NAMES, OUT_BASE, REWARD, SUBSTEPS, SUCCESS,
-    TERMINATED, TIME, TRUNCATED, VIOLATION, get_task,
+    ARRIVAL_1, ARRIVAL_2, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, SUBSTEPS, SUCCESS, TIME, VIOLATION,
 )
 from findpath_env.random_scenarios import RandomScenario
 from findpath_env.scenario import Scenario
@@ -93,22 +93,24 @@ class FindPathVectorEnv(VectorEnv):
         self.observation_space = batch_space(t.observation_space, num_envs)
         self.action_space = batch_space(t.action_space, num_envs)
         # the same kernels and config vector as the single env, built by the same public calls
-        self._task = get_task(t.system_name)
+        self._task = t._task
         b = self._task.buffers(num_envs, len(self.system.param_names))
         self._b = b
         b.bound[:] = self.control_bound
-        b.params[:] = self.scenario.params
+        b.params[:] = t.base_params
+        self._action_dim, self._state_dim = b.actions.shape[1], b.states.shape[1]
         self._cfg = self.config.vector()
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._autoreset = np.zeros(num_envs, dtype=np.bool_)
         self._all = np.ones(num_envs, dtype=np.bool_)
         self._violation_names = np.array(("",) + self._task.violation_names, dtype=object)
         self._no_violation = np.full(num_envs, "", dtype=object)  # index = code + 1
-        self._objects = OBJECT_NAMES[t.system_name]
+        self._objects = t.object_names
+        self._columns = t.output_columns  # the task output's layout
 
     @property
     def state(self) -> np.ndarray:
-        """Current states ``(N, 8)`` in the paper's order (a copy)."""
+        """Current states ``(N, n_state)`` in the paper's order (a copy)."""
         return self._b.states.copy()
 
     @property
@@ -120,17 +122,13 @@ class FindPathVectorEnv(VectorEnv):
     def _new_episodes(self, rows: np.ndarray, states: np.ndarray | None = None) -> None:
         """Draw (random scenario) or copy (fixed) the rows' targets and initial states, then let
         the kernel start the episodes (writing the rows of ``obs`` and ``out``); ``states``
-        (len(rows), 8) overrides the initial states."""
+        (len(rows), n_state) overrides the initial states."""
         b = self._b
-        if self.random_scenario is not None:
-            b.params[rows], b.states[rows] = self.random_scenario.sample_each(
-                [self._rngs[i] for i in rows])
-        else:
-            b.states[rows] = self.scenario.initial_state
+        b.params[rows], b.states[rows] = self.template.draw_episodes([self._rngs[i] for i in rows])
         if states is not None:
             for k, i in enumerate(rows):
-                b.states[i] = scenario_state(self.scenario, b.params[i], states[k],
-                                             f"options['state'][{k}]")
+                b.states[i] = self.template.checked_state(b.params[i], states[k],
+                                                          f"options['state'][{k}]")
         self._task.reset_rows(rows.astype(np.int64), b.states, b.params, b.bound, self._cfg,
                               b.memory, b.obs, b.out)
 
@@ -161,15 +159,16 @@ class FindPathVectorEnv(VectorEnv):
             rows = np.flatnonzero(mask)
         states = None
         if "state" in options:
+            m = self._state_dim
             try:
                 s = np.asarray(options["state"], dtype=np.float64)
             except (TypeError, ValueError):
-                raise ValueError(f"options['state'] must be numbers of shape (8,) or "
-                                 f"({self.num_envs}, 8), got {options['state']!r}") from None
-            if s.shape not in ((8,), (self.num_envs, 8)):
-                raise ValueError(f"options['state'] must have shape (8,) or ({self.num_envs}, 8), "
-                                 f"got {s.shape}")
-            states = np.broadcast_to(s, (self.num_envs, 8))[rows]
+                raise ValueError(f"options['state'] must be numbers of shape ({m},) or "
+                                 f"({self.num_envs}, {m}), got {options['state']!r}") from None
+            if s.shape not in ((m,), (self.num_envs, m)):
+                raise ValueError(f"options['state'] must have shape ({m},) or ({self.num_envs}, "
+                                 f"{m}), got {s.shape}")
+            states = np.broadcast_to(s, (self.num_envs, m))[rows]
         # fresh output arrays, so that what earlier calls returned is never overwritten
         b = self._b
         b.obs, b.out = b.obs.copy(), b.out.copy()
@@ -181,8 +180,9 @@ class FindPathVectorEnv(VectorEnv):
     def step(self, actions):
         b = self._b
         a = np.asarray(actions)
-        if a.shape != (self.num_envs, 4):
-            raise ValueError(f"actions must have shape ({self.num_envs}, 4), got {a.shape}")
+        if a.shape != (self.num_envs, self._action_dim):
+            raise ValueError(f"actions must have shape ({self.num_envs}, {self._action_dim}), "
+                             f"got {a.shape}")
         if a.dtype.kind == "c":  # assigning would drop the imaginary part with a warning
             raise ValueError(f"actions must be real numbers, got dtype {a.dtype}")
         try:
@@ -203,39 +203,42 @@ class FindPathVectorEnv(VectorEnv):
             active = self._all
         self._task.batch_stepper()(b.states, b.params, b.actions, b.bound, self._cfg, b.memory,
                                    b.obs, b.out, active)
-        out = b.out
-        terminated = out[:, TERMINATED] > 0.0
-        truncated = out[:, TRUNCATED] > 0.0
+        out, cols = b.out, self._columns
+        terminated = out[:, cols.terminated] > 0.0
+        truncated = out[:, cols.truncated] > 0.0
         self._autoreset = terminated | truncated
-        return b.obs, out[:, REWARD], terminated, truncated, self._infos()
+        return b.obs, out[:, cols.reward], terminated, truncated, self._infos()
 
     def _infos(self) -> dict[str, Any]:
-        """The rows' info in Gymnasium's vector layout (every row has every key); the arrays
-        are views of this call's ``out``, which no later call writes."""
-        out, n = self._b.out, self.num_envs
+        """The rows' info in Gymnasium's vector layout (every row has every key: each key ``k``
+        followed by its mask ``_k``, nested dicts alike); the arrays are views of this call's
+        ``out``, which no later call writes."""
+        entries = self._info_arrays(self._b.out)
+        count = sum(1 + (len(v) if isinstance(v, dict) else 0) for v in entries.values())
+        rows = iter(np.ones((count, self.num_envs), dtype=np.bool_))  # one allocation for all masks
+
+        def masked(d: dict[str, Any]) -> dict[str, Any]:
+            info: dict[str, Any] = {}
+            for key, value in d.items():
+                info[key] = masked(value) if isinstance(value, dict) else value
+                info[f"_{key}"] = next(rows)
+            return info
+
+        return masked(entries)
+
+    def _info_arrays(self, out: np.ndarray) -> dict[str, Any]:
+        """The single env's info keys as arrays ``(N, ...)`` from the output rows ``out``."""
         o1, o2 = self._objects
-
-        names = self._task.clearance_names
-        rows = iter(np.ones((10 + len(names), n), dtype=np.bool_))  # one allocation, 10 + k masks
-
-        def mask() -> np.ndarray:
-            return next(rows)
-
-        clearance: dict[str, np.ndarray] = {}
-        for j, name in enumerate(names):
-            clearance[name], clearance[f"_{name}"] = out[:, OUT_BASE + j], mask()
         return {
-            "is_success": out[:, SUCCESS] > 0.0, "_is_success": mask(),
-            "time": out[:, TIME], "_time": mask(),
-            "arrival_time": {o1: out[:, ARRIVAL_1], f"_{o1}": mask(),
-                             o2: out[:, ARRIVAL_2], f"_{o2}": mask()},
-            "_arrival_time": mask(),
-            "clearance": clearance, "_clearance": mask(),
+            "is_success": out[:, SUCCESS] > 0.0,
+            "time": out[:, TIME],
+            "arrival_time": {o1: out[:, ARRIVAL_1], o2: out[:, ARRIVAL_2]},
+            "clearance": {name: out[:, OUT_BASE + j]
+                          for j, name in enumerate(self._task.clearance_names)},
             "violation": self._violations(out[:, VIOLATION]),
-            "_violation": mask(),
-            "liapunov": out[:, LIAPUNOV], "_liapunov": mask(),
-            "liapunov_rate": out[:, LIAPUNOV_RATE], "_liapunov_rate": mask(),
-            "substeps": out[:, SUBSTEPS].astype(np.int64), "_substeps": mask(),
+            "liapunov": out[:, LIAPUNOV],
+            "liapunov_rate": out[:, LIAPUNOV_RATE],
+            "substeps": out[:, SUBSTEPS].astype(np.int64),
         }
 
     def _violations(self, codes: np.ndarray) -> np.ndarray:
@@ -277,3 +280,15 @@ class FindPath2ArmVectorEnv(FindPathVectorEnv):
     """Native vector ``FindPath2Arm-v0`` (see :mod:`findpath_env.envs.arm`)."""
 
     single_env_class = FindPath2ArmEnv
+
+
+class FindPathNPointVectorEnv(FindPathVectorEnv):
+    """Native vector ``FindPathNPoint-v0`` (see :mod:`findpath_env.envs.npoint`):
+    ``make_vec("FindPathNPoint-v0", num_envs=R, num_objects=N)``, all rows in one numba call of
+    the N-object task kernel (:mod:`findpath_env.envs.task_npoint`). Info arrays are ``(R,)``,
+    ``distance`` and ``speed`` ``(R, N)``."""
+
+    single_env_class = FindPathNPointEnv
+
+    def _info_arrays(self, out: np.ndarray) -> dict[str, Any]:
+        return self.template.info_arrays(out, self._violations(out[:, self._columns.violation]))

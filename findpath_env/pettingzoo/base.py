@@ -91,9 +91,7 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from findpath_env.envs.base import FindPathEnv
-from findpath_env.envs.task import (
-    AGENT_VIEWS, COST_1, DIST_1, SHAPING, SPEED_1, TERMINATED, VIOLATION,
-)
+from findpath_env.envs.task import AGENT_VIEWS
 from findpath_env.pettingzoo.expert import AgentExpert
 
 #: what an agent that arrives before the other does (see the module docstring)
@@ -120,19 +118,24 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
     #: the centralised Gymnasium env class and the agent name prefix, set by each module
     single_env_class: type[FindPathEnv] = FindPathEnv
     agent_prefix: str = ""
+    #: further keyword arguments passed on to the centralised env (``n_point_v0``: num_objects)
+    centralised_kwargs: tuple[str, ...] = ()
 
     def __init__(self, scenario: str | os.PathLike | Any = "random", *, local_ratio: float = 0.5,
                  arrived_agents: str = "expert", remove_arrived: bool = False,
                  max_cycles: int | None = None, frame_skip: int | None = None,
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
-                 reward: Any = None, render_mode: str | None = None):
+                 reward: Any = None, render_mode: str | None = None, **centralised: Any):
         EzPickle.__init__(self, scenario=scenario, local_ratio=local_ratio,
                           arrived_agents=arrived_agents, remove_arrived=remove_arrived,
                           max_cycles=max_cycles, frame_skip=frame_skip,
                           expert_in_the_loop=expert_in_the_loop, residual_scale=residual_scale,
                           success_tolerance=success_tolerance, success_speed=success_speed,
-                          reward=reward, render_mode=render_mode)
+                          reward=reward, render_mode=render_mode, **centralised)
+        unknown = sorted(set(centralised) - set(self.centralised_kwargs))
+        if unknown:
+            raise TypeError(f"unknown keyword argument(s) {unknown} for {type(self).__name__}")
         if isinstance(local_ratio, bool) or not isinstance(local_ratio, (int, float)) \
                 or not 0.0 <= local_ratio <= 1.0:
             raise ValueError(f"local_ratio must be a number in [0, 1], got {local_ratio!r}")
@@ -148,7 +151,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
             scenario, frame_skip=frame_skip, expert_in_the_loop=expert_in_the_loop,
             residual_scale=residual_scale,
             success_tolerance=success_tolerance, success_speed=success_speed, reward=reward,
-            render_mode=render_mode)
+            render_mode=render_mode, **centralised)
         self.render_mode = render_mode
         self.local_ratio = float(local_ratio)
         self.arrived_agents = arrived_agents
@@ -160,15 +163,21 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         #: default is the centralised env's episode: ``n_steps`` RK4 steps in decisions
         self.max_cycles = (-(-config.max_steps // config.frame_skip) if max_cycles is None
                            else max_cycles)
-        self.possible_agents = [f"{self.agent_prefix}_0", f"{self.agent_prefix}_1"]
+        n_agents = self.centralised.action_space.shape[0] // 2
+        self.possible_agents = [f"{self.agent_prefix}_{k}" for k in range(n_agents)]
         self.agents: list[str] = []
         box = self.centralised.observation_space
-        self.observation_spaces = {a: spaces.Box(box.low, box.high, dtype=np.float32)
-                                   for a in self.possible_agents}
+        # agent k's view: ``obs[order] * sign`` (None: the whole observation / no sign flips)
+        self._views = self.agent_views()
+        self.observation_spaces = {
+            a: spaces.Box(box.low if order is None else box.low[order],
+                          box.high if order is None else box.high[order], dtype=np.float32)
+            for a, (order, _) in zip(self.possible_agents, self._views)}
         self.action_spaces = {a: spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
                               for a in self.possible_agents}
         self.state_space = box
         r = config.reward
+        self._columns = self.centralised.output_columns  # where the task output's terms are
         self._weights = (r.shaping_weight, r.gamma, r.success_bonus, r.violation_penalty)
         self._success = (config.success_tolerance, config.success_speed)
         # views of the centralised env's task buffers: the output row of the last step (reward
@@ -182,12 +191,22 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         self._column = {a: 2 * k for k, a in enumerate(self.possible_agents)}  # in the 4 controls
         self._experts = [AgentExpert(self, a) for a in self.possible_agents]
         self._system = self.centralised.system_name
-        # agent 1's view: what agent_observation(system, obs, 1) computes, without its
-        # ``obs[..., order]`` (3x slower than plain indexing on one observation)
-        self._view, self._sign = AGENT_VIEWS[self._system]
         self._reset_episode()
 
     # ------------------------------------------------------------------ spaces and state
+    def agent_views(self) -> list[tuple[np.ndarray | None, np.ndarray | None]]:
+        """Per agent, ``(order, sign)`` with ``obs[order] * sign`` its view of the centralised
+        observation (``None``: all of it / no sign flips). Two objects: agent 0 sees it as it
+        is, agent 1 through :data:`~findpath_env.envs.task.AGENT_VIEWS` (what
+        ``agent_observation(system, obs, 1)`` computes, without its ``obs[..., order]``, 3x
+        slower than plain indexing on one observation); N objects: agent ``k`` its own view,
+        block ``k`` (:mod:`findpath_env.envs.task_npoint`)."""
+        central = self.centralised
+        if central.system_name in AGENT_VIEWS:
+            return [(None, None), AGENT_VIEWS[central.system_name]]
+        size = central.observation_space.shape[0] // central.num_objects
+        return [(np.arange(k * size, (k + 1) * size), None) for k in range(central.num_objects)]
+
     def observation_space(self, agent: str) -> spaces.Box:
         return self.observation_spaces[agent]
 
@@ -227,33 +246,37 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         obs, _, _, _, info = self.centralised.advance()
         self._steps += 1
         out = self.centralised.last_output
-        violation = out[VIOLATION] >= 0.0
-        team_done = out[TERMINATED] > 0.0
+        cols = self._columns
+        dist, speed, cost = cols.dist, cols.speed, cols.cost
+        violation = out[cols.violation] >= 0.0
+        team_done = out[cols.terminated] > 0.0
         truncate = self._steps >= self.max_cycles
         w, gamma, bonus, penalty = self._weights
         tol, vmax = self._success
         lr = self.local_ratio
-        shared = (1.0 - lr) * (out[SHAPING] - (penalty if violation else 0.0))
+        shared = (1.0 - lr) * (out[cols.shaping] - (penalty if violation else 0.0))
         leave_on_arrival = self.remove_arrived and self._hold_arrived
         held_rule = self._hold_arrived
         index, arrived, phis, log1p = self._index, self._arrived, self._phi, math.log1p
-        view, sign, team_success = self._view, self._sign, info["is_success"]
+        views, team_success = self._views, info["is_success"]
         info["arrival_time"] = dict(zip(self.possible_agents, info["arrival_time"].values()))
         observations, rewards, terminations, truncations, infos = {}, {}, {}, {}, {}
         live = []
         for agent in self.agents:
             k = index[agent]
-            d = out[DIST_1 + k]
+            d = out[dist + k]
             phi = -log1p(0.5 * d * d)  # own_potential(d), inlined: this is the hot path
             held = arrived[k] and held_rule  # arrived earlier, stays in agents: no reward
-            arrives = d < tol and out[SPEED_1 + k] < vmax and not (violation or arrived[k])
-            own = w * (gamma * phi - phis[k]) - out[COST_1 + k]
+            arrives = d < tol and out[speed + k] < vmax and not (violation or arrived[k])
+            own = w * (gamma * phi - phis[k]) - out[cost + k]
             if arrives:
                 own += bonus
                 arrived[k] = True
             phis[k] = phi
             done = team_done or (arrives and leave_on_arrival)
-            observations[agent] = obs[view] * sign if k else obs  # obs is a fresh copy
+            order, sign = views[k]  # obs is a fresh copy: the whole of it needs no other
+            observations[agent] = obs if order is None else (
+                obs[order] if sign is None else obs[order] * sign)
             rewards[agent] = 0.0 if held else lr * own + shared
             if held and truncate:  # it reached its terminal state at arrival
                 done = True
@@ -277,12 +300,16 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
     # ------------------------------------------------------------------ helpers
     def _reset_episode(self) -> None:
         self._steps = 0
-        self._arrived = [False, False]
-        self._phi = [own_potential(self._out[DIST_1]), own_potential(self._out[DIST_1 + 1])]
+        n, dist = len(self.possible_agents), self._columns.dist
+        self._arrived = [False] * n
+        self._phi = [own_potential(self._out[dist + k]) for k in range(n)]
 
     def _observe(self, k: int) -> np.ndarray:
-        """Agent ``k``'s view of the centralised observation (:data:`AGENT_VIEWS`)."""
-        return self._central_obs[self._view] * self._sign if k else self._central_obs.copy()
+        """Agent ``k``'s view of the centralised observation (:meth:`agent_views`)."""
+        order, sign = self._views[k]
+        if order is None:
+            return self._central_obs.copy()
+        return self._central_obs[order] if sign is None else self._central_obs[order] * sign
 
     def _agent_info(self, info: dict[str, Any], k: int) -> dict[str, Any]:
         """Agent ``k``'s info: the centralised info (shallow copy; ``{**info}`` is 2x slower)
@@ -359,7 +386,7 @@ class FindPathAECEnv(parallel_to_aec_wrapper, EzPickle):
 
 
 def define_module(name: str, single_env_class: type[FindPathEnv], agent_prefix: str,
-                  module: str, doc: str) -> tuple[type[FindPathParallelEnv], type[FindPathAECEnv],
+                  module: str, doc: str, centralised_kwargs: tuple[str, ...] = ()) -> tuple[type[FindPathParallelEnv], type[FindPathAECEnv],
                                                   Callable[..., AECEnv],
                                                   Callable[..., FindPathParallelEnv]]:
     """What one PettingZoo module defines, built for the module ``module`` (its ``__name__``, so
@@ -371,7 +398,7 @@ def define_module(name: str, single_env_class: type[FindPathEnv], agent_prefix: 
     parallel_class = type(class_name, (FindPathParallelEnv,), {
         "__doc__": doc, "__module__": module, "__qualname__": class_name,
         "metadata": parallel_metadata(name), "single_env_class": single_env_class,
-        "agent_prefix": agent_prefix})
+        "agent_prefix": agent_prefix, "centralised_kwargs": tuple(centralised_kwargs)})
     raw_env = type("raw_env", (FindPathAECEnv,), {
         "__doc__": f"The AEC ``{name}`` env without wrappers.", "__module__": module,
         "__qualname__": "raw_env", "parallel_class": parallel_class})

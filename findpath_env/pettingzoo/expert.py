@@ -12,6 +12,11 @@ and keeps the agent's two controls, normalised by the scenario's ``control_bound
 observation, so **the two agents' experts together are the centralised expert**
 (``agents.expert.LiapunovExpert``) bit for bit, also in zero-order hold (tested).
 
+For N point masses (``n_point_v0``) agent ``k``'s view alone determines the scene
+(:func:`findpath_env.envs.task_npoint.decode_view`): ``actions`` decodes it with the objects
+renumbered from ``k`` and keeps object ``k``'s two controls; ``from_centralised`` slices the
+centralised expert (the two agree up to the float32 rounding of the two views).
+
 In expert-in-the-loop mode the env itself evaluates the law in every RK4 stage and the action is
 a residual; the expert's residual is zero.
 """
@@ -23,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from findpath_env.envs.task import agent_observation, expert_actions
+from findpath_env.envs.task_npoint import agent_expert_actions
 
 
 class AgentExpert:
@@ -45,7 +51,7 @@ class AgentExpert:
         self.index = inner.possible_agents.index(agent)
         self.system_name: str = central.system_name
         self.expert_in_the_loop = bool(central.expert_in_the_loop)
-        self.base_params = np.array(central.scenario.params, dtype=np.float64)
+        self.base_params = np.array(central.base_params, dtype=np.float64)
         self.control_bound = np.array(central.control_bound, dtype=np.float64)
         self.observation_space = inner.observation_space(agent)
         self.action_space = inner.action_space(agent)
@@ -57,6 +63,10 @@ class AgentExpert:
         if obs.shape[-1:] != (n_obs,) or obs.ndim > 2:
             raise ValueError(f"observation of {self.agent!r} must have shape ({n_obs},) or "
                              f"(N, {n_obs}), got {obs.shape}")
+        if self.system_name == "npoint":  # its own view determines the scene (task_npoint)
+            if self.expert_in_the_loop:
+                return np.zeros(obs.shape[:-1] + (2,), dtype=np.float32)
+            return agent_expert_actions(obs, self.index, self.base_params, self.control_bound)
         # the agent's view only permutes entries and flips signs: it is its own inverse
         return self.from_centralised(agent_observation(self.system_name, obs, self.index))
 

@@ -1,0 +1,267 @@
+r"""``FindPathNPoint-v0``: N point masses (N = 2..8) find their targets around each other (the
+paper's §3 for N objects, docs/npoint.md).
+
+## Description
+
+``num_objects`` point masses move in the plane (double integrators,
+:mod:`findpath_env.systems.npoint`). Each must reach its own target disk while avoiding the
+other objects and their targets. Scenarios are drawn per episode from the seeded N-point
+distribution (``configs/scenarios/npoint_random.yaml``, :mod:`findpath_env.npoint_scenarios`):
+targets on a ring, every object's straight path blocked by another target, as in Example 1.
+Everything else is ``FindPath2Point-v0``'s (:mod:`findpath_env.envs.point`), computed by the
+N-object task kernel (:mod:`findpath_env.envs.task_npoint`): one ``step`` is one decision of
+``frame_skip`` RK4 steps (10, 0.3 time units), the same reward, success, violations and info; with
+``num_objects=2`` and the same scenario, state and actions the two envs give the same trajectory,
+rewards and info bit for bit.
+
+## Action space
+
+``Box(-1, 1, (2N,), float32)``: object ``k``'s normalised accelerations at ``2k, 2k + 1``,
+scaled by the distribution's ``control_bound`` ``B`` (15) after clipping to ``[-1, 1]``. With
+``expert_in_the_loop=True`` the action is a residual: ``clip(expert(s) + residual_scale B a,
+-B, B)`` in every RK4 stage, a zero action is the closed loop.
+
+## Observation space
+
+``Box(-1000, 1000, (N (6N - 2),), float32)``: the N objects' views one after another (20 numbers
+for N = 2, 140 for 5, 368 for 8). View ``k`` (``6N - 2`` numbers) is object ``k``'s, own block first:
+
+| Offset in view k | Observation |
+|---|---|
+| 0, 1 | own position relative to own target, ``x_k - p_k`` |
+| 2, 3 | own velocity ``v_k`` |
+| ``4 + 6 (m - 1)`` + 0, 1 | object ``j = (k + m) mod N`` relative to it, ``x_j - x_k`` (its moving antitarget) |
+| + 2, 3 | ``j``'s relative velocity ``v_j - v_k`` |
+| + 4, 5 | it relative to ``j``'s target, ``x_k - p_j`` (its fixed antitarget) |
+
+for ``m = 1 .. N - 1``. Every entry is a difference (translation invariant, in the arena's units:
+tens), and each view alone determines the state up to a translation and all targets, so the task
+is Markov (:func:`~findpath_env.envs.task_npoint.decode_view`, which the expert uses).
+``n_point_v0`` gives agent ``k`` exactly view ``k``.
+
+## Rewards, episode end, info
+
+As ``FindPath2Point-v0`` (:mod:`findpath_env.envs.task`): Liapunov potential shaping of the
+N-object function, success bonus, violation penalty, control cost summed over the objects.
+``terminated`` when every object is within ``success_tolerance`` (1.4) of its centre and slower
+than ``success_speed`` (1.0), or on a violation: ``collision`` (object discs of
+``object_radius`` 0.5), ``target`` (a centre inside another object's target), ``out_of_bounds``
+(farther than the arena radius, ``ring radius + 33``, from the targets' centroid: 45 for N = 2),
+``non_finite``; ``truncated`` at ``t_final`` (40). Info: ``is_success``, ``time``,
+``substeps``, ``arrival_time`` (``{"object_0": .., "object_{N-1}": ..}``, ``inf`` before),
+``distance`` and ``speed`` (``(N,)`` arrays: each object's distance to its target centre and
+speed), ``clearance`` (``{"collision", "target", "out_of_bounds"}``), ``violation``,
+``liapunov``, ``liapunov_rate``.
+
+## Starting state
+
+Drawn (seeded) from the distribution. ``reset(options={"state": s})`` starts from the state
+``s`` (``4N`` numbers, object ``k`` at ``s[4k:4k+4] = (x, x', y, y')``) with the drawn targets,
+validated: inside the Liapunov domain and clear on real geometry.
+
+## Arguments
+
+``gymnasium.make("FindPathNPoint-v0", num_objects=4, scenario="random", frame_skip=None,
+expert_in_the_loop=False, residual_scale=1.0, success_tolerance=None, success_speed=None,
+reward=None, render_mode=None)``; ``num_objects`` is an integer in 2..8; ``scenario`` is
+``"random"`` (the packaged distribution), a mapping or YAML path of overrides of its keys, or an
+:class:`~findpath_env.npoint_scenarios.NPointDistribution`. ``make_vec`` (same keywords and
+``num_envs``) builds the native vector env.
+"""
+
+from __future__ import annotations
+
+import os
+from types import SimpleNamespace
+from typing import Any, Mapping
+
+import numpy as np
+from gymnasium import spaces
+
+from findpath_env.envs.base import CONSTRUCTOR_KWARGS, FindPathEnv, task_config
+from findpath_env.envs.task import OBSERVATION_LIMITS, RewardConfig
+from findpath_env.envs.task_npoint import (
+    BAD_ACTION, LIAPUNOV, LIAPUNOV_RATE, REWARD, SHAPING, SUBSTEPS, SUCCESS, TERMINATED, TIME,
+    TRUNCATED, VIOLATION, NPointTaskKernels,
+)
+from findpath_env.integrate_npoint import clearances
+from findpath_env.npoint_scenarios import NPointDistribution, load_npoint_distribution
+from findpath_env.scenario import ScenarioError
+from findpath_env.systems.npoint import NPointSystem, check_num_objects
+
+
+def npoint_distribution(num_objects: int, scenario: Any) -> NPointDistribution:
+    """The distribution of an env: ``"random"`` (packaged), overrides (a mapping or YAML path)
+    or a ready :class:`NPointDistribution` (for ``num_objects`` objects)."""
+    n = check_num_objects(num_objects)
+    if isinstance(scenario, NPointDistribution):
+        if scenario.num_objects != n:
+            raise ValueError(f"scenario is a distribution of {scenario.num_objects} objects, "
+                             f"but num_objects={n}")
+        return scenario
+    if isinstance(scenario, str) and scenario == "random":
+        return load_npoint_distribution(n)
+    if isinstance(scenario, (Mapping, str, os.PathLike)):
+        return load_npoint_distribution(n, scenario)
+    raise ValueError(f"scenario must be 'random', a mapping or YAML path of overrides of "
+                     f"npoint_random.yaml, or an NPointDistribution, got {type(scenario).__name__}")
+
+
+class FindPathNPointEnv(FindPathEnv):
+    __doc__ = __doc__
+    system_name = "npoint"
+
+    def __init__(self, scenario: str | os.PathLike | Mapping | NPointDistribution = "random", *,
+                 num_objects: int = 4, frame_skip: int | None = None,
+                 expert_in_the_loop: bool = False, residual_scale: float = 1.0,
+                 success_tolerance: float | str | None = None, success_speed: float | None = None,
+                 reward: RewardConfig | dict | None = None, render_mode: str | None = None,
+                 **unknown: Any):
+        if unknown:
+            raise TypeError(f"unknown keyword argument(s) {sorted(unknown)} for "
+                            f"{type(self).__name__}; allowed: "
+                            f"{sorted(CONSTRUCTOR_KWARGS + ('num_objects',))}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                             f"got {render_mode!r}")
+        self.render_mode = render_mode
+        self.num_objects = n = check_num_objects(num_objects)
+        self.distribution = self.scenario = npoint_distribution(n, scenario)
+        self.random_scenario = self.distribution
+        self.system = NPointSystem(n)
+        d = self.distribution
+        self.default_success = (d.success_tolerance, d.success_speed)
+        self.config = task_config(
+            self.system_name, d, expert_in_the_loop=expert_in_the_loop,
+            residual_scale=residual_scale, success_tolerance=success_tolerance,
+            success_speed=success_speed, reward=reward, defaults=self.default_success,
+            frame_skip=d.frame_skip if frame_skip is None else frame_skip)
+        self.frame_skip = self.config.frame_skip
+        self.expert_in_the_loop = self.config.expert_in_the_loop
+        self.control_bound = np.full(2 * n, d.control_bound)
+        self._base_params = d.base_params
+        self._task = NPointTaskKernels(n)
+        b = self._task.buffers(1)
+        self._states, self._params, self._action = b.states, b.params, b.actions
+        self._memory, self._obs, self._out = b.memory, b.obs, b.out
+        self._bound = b.bound
+        self._bound[0] = self.control_bound
+        self._params[0] = self._base_params
+        self._cfg = self.config.vector()
+        self._clearance_names = self._task.clearance_names
+        self._violation_names = ("",) + self._task.violation_names  # index = code + 1
+        self._objects = self.object_names = tuple(f"object_{k}" for k in range(n))
+        self._trail: list[np.ndarray] = []
+        self._window = None
+        c = self._task.columns
+        self.output_columns = SimpleNamespace(reward=REWARD, shaping=SHAPING,
+                                              terminated=TERMINATED, truncated=TRUNCATED,
+                                              violation=VIOLATION, dist=c.dist, speed=c.speed,
+                                              cost=c.cost)
+        limit = OBSERVATION_LIMITS[self.system_name]
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2 * n,), dtype=np.float32)
+        self.observation_space = spaces.Box(-limit, limit, shape=(self._task.n_obs,),
+                                            dtype=np.float32)
+
+    @property
+    def base_params(self) -> np.ndarray:
+        """The distribution's parameters at its nominal targets (the fixed entries are every
+        episode's)."""
+        return self._base_params
+
+    # ------------------------------------------------------------------ episodes
+    def draw_episodes(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
+        """Parameters ``(k, P)`` and initial states ``(k, 4N)``, one draw per generator."""
+        return self.distribution.sample_each(rngs)
+
+    def checked_state(self, params: np.ndarray, state, where: str) -> np.ndarray:
+        """``state`` as ``(4N,)`` float64 for an episode with ``params``, or a ``ScenarioError``
+        (a ``ValueError``) naming the first failed condition: the shape, finiteness, the Liapunov
+        domain (every ``T_ij, O_ij > 0``) or the real geometry (``collision``, ``target``)."""
+        n = self.num_objects
+        try:
+            s = np.asarray(state, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ScenarioError(f"{where} must be {4 * n} numbers (x, x', y, y' per object), "
+                                f"got {state!r}") from None
+        if s.shape != (4 * n,):
+            raise ScenarioError(f"{where} must have {4 * n} components for num_objects={n} "
+                                f"(x, x', y, y' per object), got shape {s.shape}")
+        if not np.all(np.isfinite(s)):
+            raise ScenarioError(f"{where} must be finite, got {s.tolist()}")
+        for name, v in zip(self.system.barrier_names, self.system.barriers(s, params).tolist()):
+            if not v > 0:
+                raise ScenarioError(f"{where} is outside the domain: {name} = {v:.6g}, must be > 0")
+        margins = clearances(s, s, params, self.distribution.object_radius, np.inf)
+        for name, v in zip(self._task.clearance_names, margins):
+            if not v > 0:
+                raise ScenarioError(f"{where} violates the real geometry: clearance {name!r} = "
+                                    f"{v:.6g}, must be > 0")
+        return s
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super(FindPathEnv, self).reset(seed=seed)
+        options = {} if options is None else options
+        unknown = sorted(set(options) - {"state"})
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['state']")
+        params, states = self.distribution.sample(self.np_random, 1)
+        self._params[0], self._states[0] = params[0], states[0]
+        if "state" in options:
+            self._states[0] = self.checked_state(self._params[0], options["state"],
+                                                 "options['state']")
+        self._task.reset_rows(np.zeros(1, dtype=np.int64), self._states, self._params, self._bound,
+                              self._cfg, self._memory, self._obs, self._out)
+        if self.render_mode is not None:
+            self._trail = [self._states[0].copy()]
+            if self.render_mode == "human":
+                self.render()
+        return self._obs[0].copy(), self._info(self._out[0].tolist())
+
+    def advance(self):
+        """:meth:`FindPathEnv.advance` on the N-object output layout."""
+        self._task.step_one(self._states, self._params, self._action, self._bound, self._cfg,
+                            self._memory, self._obs, self._out)
+        out = self._last_out = self._out[0].tolist()
+        if out[BAD_ACTION]:
+            raise ValueError(f"action must be finite, got {self._action[0].tolist()}")
+        if self.render_mode is not None:
+            self._trail.append(self._states[0].copy())
+            if self.render_mode == "human":
+                self.render()
+        return (self._obs[0].copy(), out[REWARD], out[TERMINATED] > 0.0, out[TRUNCATED] > 0.0,
+                self._info(out))
+
+    def _info(self, out: list[float]) -> dict[str, Any]:
+        c, n = self._task.columns, self.num_objects
+        return {
+            "is_success": out[SUCCESS] > 0.0,
+            "time": out[TIME],
+            "arrival_time": dict(zip(self._objects, out[c.arrival:c.arrival + n])),
+            "distance": np.array(out[c.dist:c.dist + n]),
+            "speed": np.array(out[c.speed:c.speed + n]),
+            "clearance": dict(zip(self._clearance_names, out[c.clearance:])),
+            "violation": self._violation_names[int(out[VIOLATION]) + 1],
+            "liapunov": out[LIAPUNOV],
+            "liapunov_rate": out[LIAPUNOV_RATE],
+            "substeps": int(out[SUBSTEPS]),
+        }
+
+    def info_arrays(self, out: np.ndarray, violations: np.ndarray) -> dict[str, Any]:
+        """The info keys as arrays over the rows of ``out`` ``(R, width)`` (the vector env's
+        layout; ``violations`` the rows' violation names)."""
+        c, n = self._task.columns, self.num_objects
+        return {
+            "is_success": out[:, SUCCESS] > 0.0,
+            "time": out[:, TIME],
+            "arrival_time": {name: out[:, c.arrival + k] for k, name in enumerate(self._objects)},
+            "distance": out[:, c.dist:c.dist + n],
+            "speed": out[:, c.speed:c.speed + n],
+            "clearance": {name: out[:, c.clearance + j]
+                          for j, name in enumerate(self._clearance_names)},
+            "violation": violations,
+            "liapunov": out[:, LIAPUNOV],
+            "liapunov_rate": out[:, LIAPUNOV_RATE],
+            "substeps": out[:, SUBSTEPS].astype(np.int64),
+        }
