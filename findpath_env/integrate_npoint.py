@@ -68,17 +68,45 @@ def stage_control(s, p, r, w, lo, hi, grad, u):
 
 
 @register_jitable
-def _stage(s, p, r, w, lo, hi, h, k, grad, u, st, out, held):
+def _stage(s, p, r, w, lo, hi, h, k, grad, u, st, out):
     """``out = f(st, u)`` for ``st = s + h k`` (``k = None``: ``st = s``), ``u`` the stage rule
-    at ``st`` (kept as it is when ``held``: zero-order hold computes it once)."""
+    at ``st``."""
     if k is None:
-        st[:] = s
+        for j in range(len(s)):  # a loop: numba's slice assignment checks for overlap and copies
+            st[j] = s[j]
     else:
         for j in range(len(s)):
             st[j] = s[j] + h * k[j]
-    if not held:
-        stage_control(st, p, r, w, lo, hi, grad, u)
+    stage_control(st, p, r, w, lo, hi, grad, u)
     dynamics_into(st, u, out)
+
+
+@register_jitable
+def _held_stage(s, h, k, u, st, out):
+    """``out = f(s + h k, u)`` for a held control ``u`` (``k = None``: at ``s``)."""
+    if k is None:
+        dynamics_into(s, u, out)
+    else:
+        for j in range(len(s)):
+            st[j] = s[j] + h * k[j]
+        dynamics_into(st, u, out)
+
+
+@register_jitable
+def _rk4_held(s, r, lo, hi, h, work, out):
+    """:func:`rk4` under zero-order hold. Kept apart from the law's stages: a function that
+    merely contains a call of the control law costs about 0.1 us more per call (measured), and
+    the held path has five such calls per step."""
+    u, k1, k2, k3, k4, st = work[1], work[2], work[3], work[4], work[5], work[6]
+    for j in range(len(lo)):
+        u[j] = np.minimum(np.maximum(r[j], lo[j]), hi[j])
+    _held_stage(s, 0.0, None, u, st, k1)
+    _held_stage(s, 0.5 * h, k1, u, st, k2)
+    _held_stage(s, 0.5 * h, k2, u, st, k3)
+    _held_stage(s, h, k3, u, st, k4)
+    c = h / 6.0
+    for j in range(len(s)):
+        out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
 
 @register_jitable
@@ -87,14 +115,14 @@ def rk4(s, p, r, w, lo, hi, h, work, out):
     :func:`stage_control` (``w = 0``: zero-order hold of ``clip(r)``, computed once, as
     :mod:`findpath_env.integrate` does); ``work`` is ``(7, 4N)`` scratch (rows: gradient, control,
     k1..k4, stage state); under zero-order hold ``work[1]`` keeps the held control."""
+    if r is not None and w == 0.0:
+        _rk4_held(s, r, lo, hi, h, work, out)
+        return
     grad, u, k1, k2, k3, k4, st = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
-    held = r is not None and w == 0.0
-    if held:
-        stage_control(s, p, r, w, lo, hi, grad, u)
-    _stage(s, p, r, w, lo, hi, 0.0, None, grad, u, st, k1, held)
-    _stage(s, p, r, w, lo, hi, 0.5 * h, k1, grad, u, st, k2, held)
-    _stage(s, p, r, w, lo, hi, 0.5 * h, k2, grad, u, st, k3, held)
-    _stage(s, p, r, w, lo, hi, h, k3, grad, u, st, k4, held)
+    _stage(s, p, r, w, lo, hi, 0.0, None, grad, u, st, k1)
+    _stage(s, p, r, w, lo, hi, 0.5 * h, k1, grad, u, st, k2)
+    _stage(s, p, r, w, lo, hi, 0.5 * h, k2, grad, u, st, k3)
+    _stage(s, p, r, w, lo, hi, h, k3, grad, u, st, k4)
     c = h / 6.0
     for j in range(len(s)):
         out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])

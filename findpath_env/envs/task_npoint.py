@@ -135,22 +135,14 @@ def _observe(s, p, lim, obs_row):
 
 
 @register_jitable
-def _describe(i, s_old, s, p, u, cfg, memory, obs, out, work):
-    """Observation and the state-dependent columns of row ``i`` at ``s`` (the collision swept
-    from ``s_old``); returns the violation code (-1: none) and ``L(s)``. ``dL/dt`` is taken
-    under ``u``, the control the stage rule gives at ``s``."""
+def _check(i, s_old, s, p, cfg, memory, out):
+    """The columns of row ``i`` that every RK4 step needs (L, distances, speeds, arrival times,
+    clearances, the collision swept from ``s_old``); returns the violation code (-1: none) and
+    ``L(s)``."""
     n = len(s) // 4
-    _observe(s, p, cfg[C_OBS_LIMIT], obs[i])
-    grad, f = work[0], work[2]
-    gradient_into(s, p, grad)
-    dynamics_into(s, u, f)
-    rate = 0.0
-    for j in range(4 * n):
-        rate += grad[j] * f[j]
     L = liapunov(s, p)
     o = out[i]
     o[LIAPUNOV] = L if np.isfinite(L) else cfg[C_LIAPUNOV_CAP]
-    o[LIAPUNOV_RATE] = rate if np.isfinite(rate) else 0.0
     t = memory[i, M_STEP] * cfg[C_DT]
     o[TIME] = t
     tol = cfg[C_ARRIVAL_TOL]
@@ -173,6 +165,21 @@ def _describe(i, s_old, s, p, u, cfg, memory, obs, out, work):
 
 
 @register_jitable
+def _observe_row(i, s, p, u, cfg, obs, out, work):
+    """What only the decision's last state needs: the observation and ``dL/dt`` under ``u``, the
+    control the stage rule gives at ``s`` (the two-object kernel writes the same values after
+    every RK4 step; only the last ones are returned)."""
+    _observe(s, p, cfg[C_OBS_LIMIT], obs[i])
+    grad, f = work[0], work[2]
+    gradient_into(s, p, grad)
+    dynamics_into(s, u, f)
+    rate = 0.0
+    for j in range(len(s)):
+        rate += grad[j] * f[j]
+    out[i, LIAPUNOV_RATE] = rate if np.isfinite(rate) else 0.0
+
+
+@register_jitable
 def _potential(s, p, L, cfg, i, out, bar):
     """The configured potential at ``s`` (the distances are those ``_describe`` wrote; ``bar``
     is scratch for the ``2N(N-1)`` barriers)."""
@@ -192,6 +199,8 @@ def _bounds(b, lo, hi):
 
 @register_jitable
 def _reset_row(i, states, params, bound, cfg, memory, obs, out, work, bar):
+    states, params, bound, cfg = borrowed(states), borrowed(params), borrowed(bound), borrowed(cfg)
+    memory, obs, out, work, bar = borrowed(memory), borrowed(obs), borrowed(out), borrowed(work), borrowed(bar)
     s = states[i]
     p = params[i]
     n = len(s) // 4
@@ -200,9 +209,11 @@ def _reset_row(i, states, params, bound, cfg, memory, obs, out, work, bar):
         memory[i, M_ARRIVAL + k] = np.inf
     lo, hi, r, u = work[7, :2 * n], work[8, :2 * n], work[9, :2 * n], work[10, :2 * n]
     _bounds(bound[i], lo, hi)
-    r[:] = 0.0
+    for j in range(2 * n):
+        r[j] = 0.0
     stage_control(s, p, r, cfg[C_EXPERT_WEIGHT], lo, hi, work[0], u)
-    code, L = _describe(i, s, s, p, u, cfg, memory, obs, out, work)
+    code, L = _check(i, s, s, p, cfg, memory, out)
+    _observe_row(i, s, p, u, cfg, obs, out, work)
     memory[i, M_PHI] = _potential(s, p, L, cfg, i, out, bar)
     for j in range(VIOLATION):  # reward .. success: nothing happened yet
         out[i, j] = 0.0
@@ -218,6 +229,7 @@ def _step_row(i, states, params, actions, bound, cfg, memory, obs, out, work, ba
     # borrowed: the row views and the calls below skip reference counting (findpath_env._numba)
     states, params, actions, bound = borrowed(states), borrowed(params), borrowed(actions), borrowed(bound)
     cfg, memory, obs, out = borrowed(cfg), borrowed(memory), borrowed(obs), borrowed(out)
+    work, bar = borrowed(work), borrowed(bar)  # the scratch rows' views are taken in every stage
     a = actions[i]
     m = states.shape[1]
     n = m // 4
@@ -249,20 +261,18 @@ def _step_row(i, states, params, actions, bound, cfg, memory, obs, out, work, ba
     code = -1
     n_sub = 0
     for _ in range(int(cfg[C_FRAME_SKIP])):
-        s_old[:] = s
+        for j in range(m):  # loops: numba's slice assignment checks for overlap and copies
+            s_old[j] = s[j]
         rk4(s_old, p, r, w, lo, hi, cfg[C_DT], work, new)
         finite = True
         for j in range(m):
             finite = finite and np.isfinite(new[j])
         if finite:
-            s[:] = new
+            for j in range(m):
+                s[j] = new[j]
         memory[i, M_STEP] += 1.0
         n_sub += 1
-        if w != 0.0:  # the control rule at the new state (a held control stays as it is)
-            stage_control(s, p, r, w, lo, hi, work[0], u)
-        else:
-            u[:] = work[1, :2 * n]
-        code, L = _describe(i, s_old, s, p, u, cfg, memory, obs, out, work)
+        code, L = _check(i, s_old, s, p, cfg, memory, out)
         if not finite:
             code = len(VIOLATION_NAMES) - 1  # "non_finite", after the clearances
         # a violation ends the episode at the potential's floor (the two-object task's rule)
@@ -278,6 +288,12 @@ def _step_row(i, states, params, actions, bound, cfg, memory, obs, out, work, ba
         truncated = not terminated and memory[i, M_STEP] >= cfg[C_MAX_STEPS]
         if terminated or truncated:
             break
+    if w != 0.0:  # the control rule at the last state (a held control stays as it is)
+        stage_control(s, p, r, w, lo, hi, work[0], u)
+    else:
+        for j in range(2 * n):
+            u[j] = work[1, j]
+    _observe_row(i, s, p, u, cfg, obs, out, work)
     out[i, REWARD], out[i, SHAPING] = reward, shaping_sum
     total = 0.0
     for q in range(n):
