@@ -7,7 +7,8 @@
 * :func:`scene_figure` (a titled :func:`draw_scene` figure) and :func:`series_figure` (stacked
   time-series :class:`Panel` s) build the report figures.
 
-Colours: object / robot 1 is blue, 2 is orange; everything is drawn in its owner's colour. The
+Colours: object / robot 1 is blue, 2 is orange (N point masses: matplotlib's ``tab10`` cycle,
+:func:`colour`); everything is drawn in its owner's colour. The
 antitargets of one object are the other's things: its target (filled disk), its avoidance disk
 (points, dashed), its base disk (arms, hatched) and its moving link disk (arms, dashed). Pure NumPy + matplotlib; nothing here imports the agents or torch.
 """
@@ -271,7 +272,8 @@ def render_frame(system_name: str, params: np.ndarray, trail: np.ndarray,
     objects / arms (the last row of ``trail``) and the paths so far.
 
     ``params`` is the ``(P,)`` parameter vector, ``trail`` the ``(T, 8)`` states visited
-    (``T >= 1``). Reuses one cached figure per ``size = (W, H)``.
+    (``T >= 1``; ``system_name="npoint"``: ``(T, 4N)``, drawn by :func:`draw_npoint_scene`).
+    Reuses one cached figure per ``size = (W, H)``.
     """
     npoint = system_name == "npoint"
     trail = np.asarray(trail, dtype=np.float64)
