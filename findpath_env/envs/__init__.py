@@ -1,8 +1,9 @@
-"""Gymnasium environments of both systems and their native vector versions.
+"""Gymnasium environments and their native vector versions.
 
-``FindPath2Point-v0`` (:class:`FindPath2PointEnv`), ``FindPath2Arm-v0`` (:class:`FindPath2ArmEnv`),
-vectorised by :class:`~findpath_env.envs.vector.FindPathVectorEnv`; all of them step through the
-task kernels of :mod:`findpath_env.envs.task`.
+``FindPath2Point-v0`` (:class:`FindPath2PointEnv`), ``FindPath2Arm-v0`` (:class:`FindPath2ArmEnv`)
+and ``FindPathNPoint-v0`` (:class:`FindPathNPointEnv`, N = 2..8), vectorised by
+:class:`~findpath_env.envs.vector.FindPathVectorEnv`; they step through the task kernels of
+:mod:`findpath_env.envs.task` (N objects: :mod:`findpath_env.envs.task_npoint`).
 """
 
 from findpath_env.envs.arm import FindPath2ArmEnv

@@ -1,7 +1,8 @@
-"""Native vector versions of both environments: N scenarios stepped in one parallel numba call.
+"""Native vector versions of the environments: N scenarios stepped in one parallel numba call.
 
 ``gymnasium.make_vec("FindPath2Point-v0", num_envs=N)`` (the default ``vector_entry_point`` mode)
-builds a :class:`FindPath2PointVectorEnv`; every constructor keyword of the single env is
+builds a :class:`FindPath2PointVectorEnv` (``FindPath2Arm-v0``, ``FindPathNPoint-v0``: their own
+classes below, on their task kernels); every constructor keyword of the single env is
 accepted (``scenario``, ``expert_in_the_loop``, ``residual_scale``, ``success_tolerance``,
 ``success_speed``, ``reward``). Row ``i`` is *exactly* the single env: the same task kernels
 (:mod:`findpath_env.envs.task`), and per-row random generators seeded as
@@ -265,7 +266,7 @@ def template_env(env: Any) -> FindPathEnv:
     elif isinstance(inner, SyncVectorEnv):
         inner = inner.envs[0].unwrapped
     if not isinstance(inner, FindPathEnv):
-        raise ValueError(f"needs a FindPath2Point-v0 / FindPath2Arm-v0 env (single, native vector "
+        raise ValueError(f"needs a FindPath2Point-v0 / FindPath2Arm-v0 / FindPathNPoint-v0 env (single, native vector "
                          f"or SyncVectorEnv), got {type(inner).__name__}")
     return inner
 

@@ -1,4 +1,4 @@
-r"""What ``two_point_v0`` and ``two_arm_v0`` share: a PettingZoo ``ParallelEnv`` with one agent per
+r"""What ``two_point_v0``, ``two_arm_v0`` and ``n_point_v0`` share: a PettingZoo ``ParallelEnv`` with one agent per
 object / robot over the centralised Gymnasium env, its AEC form, and :func:`define_module`, which
 builds each module's ``raw_env``, ``env()`` and ``parallel_env()``.
 
@@ -8,7 +8,9 @@ agents' actions concatenated: the scenarios, RK4 step, real-geometry safety chec
 potential and rendering are the Gymnasium env's own (:mod:`findpath_env.envs.task`). What is added
 here is only the per-agent bookkeeping below.
 
-**Agents.** ``<prefix>_0`` is object / robot 1 of the paper (state ``x``, controls ``(u1, u2)``),
+**Agents** (``n_point_v0``: ``object_0 .. object_{N-1}``, each with its own view of the scene,
+:mod:`findpath_env.pettingzoo.n_point_v0`; the rest of this docstring holds for any N with
+"the other" read as "the others"). ``<prefix>_0`` is object / robot 1 of the paper (state ``x``, controls ``(u1, u2)``),
 ``<prefix>_1`` object / robot 2 (``y``, ``(v1, v2)``). Each acts with ``Box(-1, 1, (2,),
 float32)``: its own two controls normalised by the scenario's ``control_bound``, clipped to
 ``[-1, 1]`` (in expert-in-the-loop mode a residual on its half of the expert, as in the Gymnasium
