@@ -266,8 +266,8 @@ def template_env(env: Any) -> FindPathEnv:
     elif isinstance(inner, SyncVectorEnv):
         inner = inner.envs[0].unwrapped
     if not isinstance(inner, FindPathEnv):
-        raise ValueError(f"needs a FindPath2Point-v0 / FindPath2Arm-v0 / FindPathNPoint-v0 env (single, native vector "
-                         f"or SyncVectorEnv), got {type(inner).__name__}")
+        raise ValueError(f"needs a FindPath2Point-v0 / FindPath2Arm-v0 env or a FindPathNPoint-v0 "
+                         f"one (single, native vector or SyncVectorEnv), got {type(inner).__name__}")
     return inner
 
 
