@@ -36,23 +36,23 @@ zero-initialised state before every rollout, so only the critic / value function
 rollouts of the expert (plus exploration noise). Without it the first actor updates follow the
 gradient of a random critic and walk away from the expert before the critic knows its value.
 
-Why residual SAC and TD3 collapsed on the points, and what changed
-------------------------------------------------------------------
-On the first version of the task (point bound 150, one RK4 step per decision, a reward that paid
-for hovering) residual SAC reached 97.5 % at 30k steps and then fell to 0 %, with the entropy
-coefficient falling to 1e-3 and the residual saturating. What broke it is the actor's *mean*, not
-its noise: a zero-mean noise on the residual leaves the expert's success intact, while a constant
-offset ``c`` on all four actions is applied as ``0.3 * c * bound`` extra acceleration, and near its
-target the expert's restoring force is about 0.7 per unit of distance. At bound 150 an offset of
-0.05 (2.25 acceleration units) already held every object outside its 1.4 success disk, and
-``residual_scale * bound = 45`` exceeded the expert's whole control authority (its peak use is
-0.23-0.28 of the bound, 35-42), so an off-policy actor whose mean drifted a few hundredths -- which
-the critic's bootstrapped targets allow before it has seen a success -- lost every episode, and the
-lost episodes then taught the critic nothing. The measured bound is now 15: the same relative
-offsets cost ten times less. ``python benchmarks/residual_offset.py`` measures it on the current
-defaults (``results/residual_offset.md``): the points keep 100 % up to an offset of 0.2 (0.9 units)
-and fail only at 0.4; the arms keep 98.6-99.0 % up to 0.4. The reward no longer pays for hovering
-either (:mod:`findpath_env.envs.task`). The README ("RL baselines") has the runs.
+Why residual SAC and TD3 collapse on the points
+-----------------------------------------------
+Measured on the current task (bound 15, 10 RK4 steps per decision, the honest reward), one seed
+each, 50 evaluation episodes every 10k steps: residual SAC with the packaged settings is at 100 %
+after 10k steps, 80 % at 20k and 0 % from 30k on; residual TD3 holds 96-100 % to 40k, then falls to
+24 % at 50k and 2 % at 60k (README, "RL baselines"). What breaks is the actor's *mean*, not its
+noise. The collapsed SAC actor outputs a nearly constant residual, mean (-0.40, -0.31, -0.10,
+-0.12), mean |a| 0.46. A constant offset c on all four actions costs the expert nothing up to c =
+0.2 and every success at c = 0.4: the expert's restoring force then balances the offset outside the
+success disk (``python benchmarks/residual_offset.py``, results/residual_offset.md). Why the mean
+drifts, as we read it (not isolated by an experiment): with the expert in the loop, the residual
+barely changes the reward over a decision (the expert compensates it), so the critic's gradient
+with respect to the action is mostly its own approximation error, and the actor climbs that error.
+Nothing pulls it back before it crosses the tolerance, because the only term that separates "at the
+target" from "held 2 units away" is the success bonus at the end of the episode. On the first
+version of the task (bound 150) the margin was ten times smaller: an offset of 0.05 already broke
+every episode.
 """
 
 from __future__ import annotations
