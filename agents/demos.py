@@ -165,7 +165,8 @@ def write_dataset(env, buffers, out: str | os.PathLike, description: str) -> Pat
     atomically: built in a temporary directory beside it, then renamed."""
     import minari
 
-    out = check_output(out)
+    # absolute: Minari joins a relative MINARI_DATASETS_PATH onto its own relative paths
+    out = check_output(out).resolve()
     dataset_id = dataset_id_for(out, env.spec.id)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp_root = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp"))

@@ -157,8 +157,13 @@ def test_bc_same_seed_same_policy(tmp_path, demos):
     assert all(th.equal(params[0][k], params[1][k]) for k in params[0])
 
 
-def test_bc_without_demos_collects_them_and_says_how_to_make_them(tmp_path, capsys):
+@pytest.mark.parametrize("relative", [False, True])
+def test_bc_without_demos_collects_them_and_says_how_to_make_them(tmp_path, capsys, monkeypatch,
+                                                                  relative):
     out = tmp_path / "bc"
+    if relative:  # `findpath train --out runs/bc`: Minari must get an absolute dataset root
+        monkeypatch.chdir(tmp_path)
+        out = Path("bc")
     assert train(out, "bc", "demo_episodes=1", "n_epochs=1") == 0
     printed = capsys.readouterr().out
     assert "findpath demos" in printed
