@@ -25,7 +25,10 @@ Policies: ``ppo``, ``sac``, ``td3`` from scratch and ``residual-ppo``, ``residua
    steps, mean over seeds with a bootstrap CI across seeds); each policy/env/tier's model with the
    best EvalCallback reward is copied to ``models/<policy>_<env>[_<tier>].zip``; the row's
    ``model_metrics`` are that model's own held-out metrics, which
-   ``findpath eval --policy models/<x>.zip --episodes E --seed HELDOUT_SEED`` reproduces exactly.
+   ``findpath eval --policy models/<x>.zip --episodes E --seed HELDOUT_SEED`` reproduces exactly;
+   ``aggregate.json``/``.md``/``.png`` (:mod:`agents.aggregate`): rliable's IQM, median, mean and
+   optimality gap of the per-seed held-out success with stratified bootstrap CIs, and
+   performance profiles.
 
 Nothing is tuned on the held-out episodes: hyperparameters live in ``configs/hyperparams``
 (``findpath tune`` searches them on the EvalCallback's episodes).
@@ -587,4 +590,22 @@ def run(args: argparse.Namespace) -> int:
     write_markdown(rows, out, header, budget, pngs)
     print(f"benchmark: {len(trials)} trials, {len(rows)} rows -> {out / 'benchmark.json'}, "
           f"{out / 'benchmark.md'}")
+    write_aggregate_report(out, command)
     return 0
+
+
+def write_aggregate_report(out: Path, command: str) -> None:
+    """``aggregate.json``/``.md``/``.png`` of ``out / "benchmark.json"`` next to it
+    (:mod:`agents.aggregate`, rliable); without rliable (the 'sweep' extra) a note says how to
+    get them."""
+    try:
+        import rliable  # noqa: F401
+    except ImportError:
+        print("benchmark: no aggregate.* (rliable is missing: pip install 'findpath[sweep]')")
+        return
+    from agents.aggregate import read_benchmark, write_aggregate
+
+    path = out / "benchmark.json"  # aggregated as the file holds it, as the standalone entry does
+    write_aggregate(read_benchmark(json.loads(path.read_text()), str(path)), out, command)
+    print(f"benchmark: rliable aggregate -> {out / 'aggregate.json'}, {out / 'aggregate.md'}, "
+          f"{out / 'aggregate.png'}")

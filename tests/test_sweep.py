@@ -99,6 +99,11 @@ def test_benchmark_on_ray_equals_the_trials_without_ray(local_ray, smoke_conf, t
     assert rows["ppo"]["seeds"] == [0, 1] and rows["ppo"]["tier"] == "random"
     assert (out / "learning_curves_FindPath2Point-v0.png").stat().st_size > 1000
     assert "| tier |" in (out / "benchmark.md").read_text()
+    aggregate = json.loads((out / "aggregate.json").read_text())  # rliable, next to benchmark.json
+    ppo = aggregate["aggregates"]["success"]["groups"]["all tasks"]["ppo"]
+    assert ppo["scores"] == [rows["ppo"]["success_rate_per_seed"]] and ppo["seeds"] == [0, 1]
+    assert ppo["IQM_ci"][0] <= ppo["IQM"] <= ppo["IQM_ci"][1]
+    assert (out / "aggregate.png").stat().st_size > 1000 and (out / "aggregate.md").exists()
     trials = {t["seed"]: t for t in report["trials"]}
     assert sorted(trials) == [0, 1]
     for seed, trial in trials.items():
