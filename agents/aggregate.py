@@ -90,6 +90,13 @@ def _field(row: dict, key: str, where: str) -> Any:
     return row[key]
 
 
+def _rate(value: Any, what: str) -> float:
+    """``value`` as a success rate, a :class:`UserError` naming ``what`` unless it is in [0, 1]."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+        raise UserError(f"{what} must be success rates in [0, 1], got {value!r}")
+    return float(value)
+
+
 def read_benchmark(doc: Any, source: str, into: Inputs | None = None) -> Inputs:
     """Add the rows of one ``benchmark.json`` document (``doc``, its parsed JSON) to ``into``.
     A :class:`UserError` naming the file, the row and the field for anything malformed."""
@@ -106,23 +113,21 @@ def read_benchmark(doc: Any, source: str, into: Inputs | None = None) -> Inputs:
         where += f" ({policy} {env} {tier})"
         task = f"{env}/{tier}"
         seeds = _field(row, "seeds", where)
-        if policy in REFERENCES or seeds == []:
-            success = _field(row, "success_rate", where)
+        if policy in REFERENCES:
+            success = _rate(_field(row, "success_rate", where), f"{where}: 'success_rate'")
             known = inputs.reference.setdefault(task, {})
             if policy in known:
                 if known[policy] != success:
                     inputs.notes.append(f"{policy} on {task}: {source} has success {success}, "
                                         f"kept the first file's {known[policy]}")
                 continue
-            known[policy] = float(success)
+            known[policy] = success
             continue
         per_seed = _field(row, "success_rate_per_seed", where)
         if not isinstance(seeds, list) or not isinstance(per_seed, list) or len(seeds) != len(per_seed):
             raise UserError(f"{where}: 'success_rate_per_seed' must be a list with one value per "
                             f"entry of 'seeds' ({seeds!r})")
-        values = [float(v) for v in per_seed]
-        if not all(0.0 <= v <= 1.0 for v in values):
-            raise UserError(f"{where}: 'success_rate_per_seed' values must be in [0, 1], got {per_seed}")
+        values = [_rate(v, f"{where}: 'success_rate_per_seed'") for v in per_seed]
         if (policy, task) in seen:
             raise UserError(f"{where}: {policy} on {task} is also in {seen[(policy, task)]}; "
                             "aggregate each run once")

@@ -112,7 +112,10 @@ def test_files_of_a_tiny_benchmark(fake_benchmark, tmp_path, capsys):
     ({"rows": [{"policy": "ppo", "env": "P", "seeds": [0]}]}, "rows[0]: no 'tier'"),
     ({"rows": [_row("ppo", "P", "random", [0.5, 0.4], seeds=[0])]},
      "'success_rate_per_seed' must be a list with one value per entry of 'seeds'"),
-    ({"rows": [_row("ppo", "P", "random", [0.5, 1.5])]}, "must be in [0, 1]"),
+    ({"rows": [_row("ppo", "P", "random", [0.5, 1.5])]}, "must be success rates in [0, 1], got 1.5"),
+    ({"rows": [_row("expert", "P", "random", None)]}, "rows[0] (expert P random): 'success_rate'"),
+    ({"rows": [{**_row("ppo", "P", "random", [0.5, 0.4]), "success_rate_per_seed": ["0.5", 0.4]}]},
+     "got '0.5'"),
 ])
 def test_bad_benchmark_files_get_one_line_naming_the_field(tmp_path, capsys, doc, match):
     path = tmp_path / "benchmark.json"
