@@ -349,7 +349,8 @@ def plot(result: dict, header: dict) -> bytes:
               for group, entries in result[score]["groups"].items()
               if any("IQM" in e for e in entries.values())]
     policies = list(dict.fromkeys(p for _, _, entries in panels for p in entries))
-    colours = dict(zip(policies, plt.get_cmap("tab10").colors))
+    palette = plt.get_cmap("tab10" if len(policies) <= 10 else "tab20").colors
+    colours = {p: palette[i % len(palette)] for i, p in enumerate(policies)}
     fig, axes = plt.subplots(max(len(panels), 1), len(METRICS) + 1, squeeze=False,
                              figsize=(3.0 * (len(METRICS) + 1), 0.6 + 0.32 * len(policies) * max(len(panels), 1)
                                       + 1.2 * max(len(panels), 1)))
