@@ -11,7 +11,7 @@ FindPath2Point-v0: &point
   learning_rate: 1.0e-3    # Adam
   weight_decay: 0.0
   n_envs: 8                # sub-envs of DAgger's rollouts (native vector env)
-  dagger_rounds: 8         # success on the points rises with the rounds (README: 18 % after 4, 31.5-51.5 % after 8)
+  dagger_rounds: 16        # points, one seed (README): 86.6 % after 8 rounds, 99.2 % after 16
   dagger_episodes: 10      # episodes per DAgger round, labelled by the expert
   dagger_beta: 0.5         # round r acts with the expert w.p. beta * beta_decay^r at each step:
   dagger_beta_decay: 0.0   # 0.5 in round 0, the learner alone afterwards
@@ -20,3 +20,4 @@ FindPath2Point-v0: &point
     critic_warmup: 16384   # value function only for the first 8 rollouts: the actor stays BC's
 FindPath2Arm-v0:
   <<: *point
+  dagger_rounds: 8         # arms, one seed: 99.0 % after 8 (the held expert: 98 %)
