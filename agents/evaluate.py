@@ -2,6 +2,12 @@
 
     findpath eval --policy expert --env FindPath2Arm-v0 --episodes 1000 --seed 2000000 --json
     findpath eval --policy results/models/residual-sac_FindPath2Arm-v0.zip --episodes 500
+    findpath eval --policy expert --env FindPathNPoint-v0 --env-kwargs num_objects=3 --json
+
+``--env-kwargs k=v ...`` are passed to the env (``gymnasium.make_vec``), each value read as YAML;
+``FindPathNPoint-v0``'s ``num_objects`` (2..8, default 4) is the one they exist for. A model's
+own env options (its ``findpath.json``, e.g. the ``num_objects`` it was trained with) come from
+its file; ``--env-kwargs`` override them.
 
 Policies:
 
@@ -38,7 +44,7 @@ from typing import Any, Callable
 import numpy as np
 import yaml
 
-from agents.user_input import UserError, at_least
+from agents.user_input import UserError, at_least, parse_key_values
 from agents.metrics import TRAP_THRESHOLDS, EpisodeAccumulator, EpisodeTable, summarize
 
 MAX_ENVS = 1000
@@ -138,14 +144,17 @@ def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "c
                 algo: str | None = None, trust_pickle: bool = False
                 ) -> tuple[dict[str, Any], Callable[[Any], Callable[[np.ndarray], np.ndarray]]]:
     """``(env options, make_act)``: the env options the policy needs and a factory that, given
-    the vector env, returns ``act(obs (N, D)) -> actions (N, 4)``. Models load from weights and
-    JSON only (:mod:`agents.safe_load`)."""
+    the vector env, returns ``act(obs (N, D)) -> actions (N, A)`` (``A`` the env's action size).
+    Models load from weights and JSON only (:mod:`agents.safe_load`)."""
     from agents.envs import residual_env_kwargs
 
     base = {"scenario": scenario} if scenario else {}
     if policy == "expert":
         options = {**base, **residual_env_kwargs(1.0)}
-        return options, lambda venv: (lambda obs: np.zeros((obs.shape[0], 4), dtype=np.float32))
+        def make_zero(venv):
+            shape = venv.single_action_space.shape
+            return lambda obs: np.zeros((obs.shape[0],) + shape, dtype=np.float32)
+        return options, make_zero
     if policy == "expert-zoh":
         def make(venv):
             from agents.expert import LiapunovExpert
@@ -199,16 +208,46 @@ def _load_policy_member(file: str, device: str, trust_pickle: bool):
 
 
 # ---------------------------------------------------------------------- the loop
-def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Parameters ``(N, P)``, object / gripper positions ``(N, 4)``, and from the env's task
-    output, the distances to the targets ``(N, 2)`` and the control applied in the last step
-    ``(N, 4)`` (action units, :data:`findpath_env.envs.task.CONTROL`) of the vector env's rows."""
-    from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
+def _view(venv, action: np.ndarray | None = None, before: np.ndarray | None = None
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """Parameters ``(R, P)``, the ``K`` object / gripper positions ``(R, 2K)`` (object ``k`` at
+    ``2k, 2k + 1``), the distances to the targets ``(R, K)`` and the control applied in the last
+    step ``(R, A)`` in action units, of the vector env's ``R`` rows. The two-object envs' task
+    output holds that control (:data:`findpath_env.envs.task.CONTROL`); the N-point env's does
+    not, so it is recomputed from the step's ``action`` and the state ``before`` it
+    (:func:`_npoint_control`; None without an ``action``)."""
+    from findpath_env.envs.vector import template_env
 
     u = venv.unwrapped
     params = u.params
     out = u.task_output
-    return params, u.system.gripper(u.state, params), out[:, TARGET_DISTANCES], out[:, CONTROL]
+    template = template_env(venv)
+    if template.system_name != "npoint":
+        from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
+
+        return params, u.system.gripper(u.state, params), out[:, TARGET_DISTANCES], out[:, CONTROL]
+    k = template.num_objects
+    state = u.state
+    positions = state.reshape(len(state), k, 4)[:, :, [0, 2]].reshape(len(state), 2 * k)
+    c = template.output_columns
+    control = None if action is None else _npoint_control(template, before, params, action)
+    return params, positions, out[:, c.dist:c.dist + k], control
+
+
+def _npoint_control(template, before: np.ndarray, params: np.ndarray, action: np.ndarray
+                    ) -> np.ndarray:
+    """The control ``(R, 2N)`` that FindPathNPoint-v0 applied at the start of a step, in action
+    units, as the two-object task output's ``CONTROL`` defines it: the clipped action in plain
+    mode; with the expert in the loop the first RK4 stage's ``clip(expert(s) + residual_scale B a,
+    -B, B) / B`` at the state ``before`` ``(R, 4N)`` the step."""
+    a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
+    if not template.expert_in_the_loop:
+        return a
+    bound = template.control_bound
+    with np.errstate(all="ignore"):  # a non-finite expert control only on a barrier's boundary
+        u = template.system.expert_control(before, params) / bound + \
+            template.config.residual_scale * a
+    return np.clip(np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0), -1.0, 1.0)
 
 
 def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, seed: int | None,
@@ -216,29 +255,34 @@ def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, s
                  advance: Callable[[int], None] | None = None) -> EpisodeTable:
     """Run ``episodes`` episodes on the native vector env (NextStep autoreset; ``seed + i``
     seeds sub-env ``i``) and return their table, in the order the episodes finished.
-    ``initial_states`` ``(N, 8)`` starts the first episode of each row there (then
+    ``initial_states`` ``(N, n_state)`` starts the first episode of each row there (then
     ``episodes`` must be ``N``: one episode per row). ``advance(n)`` is told how many episodes
     finished in each step (a progress bar: :func:`agents.progress.episode_progress`)."""
+    from findpath_env.envs.vector import template_env
+
     u = venv.unwrapped
-    system = u.system
+    template = template_env(venv)
+    objects = len(template.object_names)
     n = venv.num_envs
-    idx = [system.param_names.index(k) for k in ("rp1", "rp2")]
+    idx = [template.system.param_names.index(f"rp{k + 1}") for k in range(objects)]
+    npoint = template.system_name == "npoint"  # its control is recomputed from the pre-step state
     quota = episodes // n + (np.arange(n) < episodes % n)
     if initial_states is not None and episodes != n:
         raise ValueError(f"initial_states needs one episode per row ({n}), got {episodes}")
     options = None if initial_states is None else {"state": initial_states}
     obs, info = venv.reset(seed=seed, options=options)
     names = tuple(k for k in info["clearance"] if not k.startswith("_"))
-    acc = EpisodeAccumulator(n, names, TRAP_THRESHOLDS[system.name])
+    acc = EpisodeAccumulator(n, names, TRAP_THRESHOLDS[template.system_name], objects)
     params, pos, dist, _ = _view(venv)
     acc.begin(np.ones(n, dtype=bool), pos, dist)
     finished = np.zeros(n, dtype=np.int64)
     prev_time = np.zeros(n)
     resetting = np.zeros(n, dtype=bool)  # rows the env resets (instead of stepping) this step
     while np.any(finished < quota):
-        action = np.asarray(act(obs), dtype=np.float32).reshape(n, 4)
+        action = np.asarray(act(obs), dtype=np.float32).reshape(venv.action_space.shape)
+        before = u.state if npoint and template.expert_in_the_loop else None
         obs, reward, term, trunc, info = venv.step(action)
-        params, pos, dist, control = _view(venv)
+        params, pos, dist, control = _view(venv, action, before)
         if resetting.any():
             acc.begin(resetting, pos, dist)
         done = np.asarray(term, dtype=bool) | np.asarray(trunc, dtype=bool)
@@ -263,8 +307,10 @@ def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, s
 
 def evaluate(policy: str, env_id: str, scenario: str | None, episodes: int, seed: int,
              n_envs: int | None = None, device: str = "cpu", algo: str | None = None,
-             trust_pickle: bool = False, progress: bool = False) -> tuple[dict, EpisodeTable]:
-    """``(summary, table)`` of ``episodes`` episodes of ``policy`` on ``env_id``."""
+             trust_pickle: bool = False, progress: bool = False,
+             env_kwargs: dict[str, Any] | None = None) -> tuple[dict, EpisodeTable]:
+    """``(summary, table)`` of ``episodes`` episodes of ``policy`` on ``env_id``; ``env_kwargs``
+    (e.g. ``{"num_objects": 3}``) override the env options the policy brings."""
     from agents.envs import make_vector, one_numba_thread
     from agents.progress import episode_progress
 
@@ -272,6 +318,7 @@ def evaluate(policy: str, env_id: str, scenario: str | None, episodes: int, seed
     if n_envs is not None:
         at_least(n_envs, 1, "--n-envs")
     options, make_act = load_policy(policy, env_id, scenario, device, algo, trust_pickle)
+    options.update(env_kwargs or {})
     one_numba_thread()
     venv = make_vector(env_id, int(n_envs or min(episodes, MAX_ENVS)), **options)
     try:
@@ -319,6 +366,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", default=None,
                         help="env id (default: a model's own env; FindPath2Arm-v0 for the expert)")
     parser.add_argument("--scenario", default=None, help="random (default), exampleN or a YAML path")
+    parser.add_argument("--env-kwargs", nargs="+", metavar="K=V", default=None,
+                        help="env options, values read as YAML (FindPathNPoint-v0: num_objects=3)")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0, help="first reset seed")
     parser.add_argument("--n-envs", type=int, default=None, help=f"sub-envs (default min(episodes, {MAX_ENVS}))")
@@ -337,9 +386,10 @@ def run(args: argparse.Namespace) -> int:
         else:
             args.env = "FindPath2Arm-v0"
     check_env_id(args.env)
+    env_kwargs = parse_key_values(getattr(args, "env_kwargs", None), "--env-kwargs")
     summary, _ = evaluate(args.policy, args.env, args.scenario, args.episodes, args.seed,
                           args.n_envs, args.device, args.algo, args.trust_pickle,
-                          progress=not args.no_progress_bar)
+                          progress=not args.no_progress_bar, env_kwargs=env_kwargs)
     if args.json:
         json.dump(summary, sys.stdout)
         sys.stdout.write("\n")

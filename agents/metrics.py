@@ -11,10 +11,11 @@ Per step the accumulator takes, for ``N`` rows (sub-environments):
 ``active``          ``(N,)``     rows that carry a real transition (False: autoreset, or a row
                                  past its episode quota)
 ``dt``              ``(N,)``     simulated time this step covered
-``positions``       ``(N, 4)``   the two objects / grippers after the step, ``(P0, P1, Q0, Q1)``
-``target_distance`` ``(N, 2)``   each object's distance to its own target centre
-``target_radius``   ``(N, 2)``   each target's radius ``rp`` ("away from the target" = outside)
-``control``         ``(N, 4)``   applied control in action units (physical control / bound)
+``positions``       ``(N, 2K)``  the ``K`` objects / grippers after the step, object ``k`` at
+                                 ``2k, 2k + 1`` (two objects: ``(P0, P1, Q0, Q1)``)
+``target_distance`` ``(N, K)``   each object's distance to its own target centre
+``target_radius``   ``(N, K)``   each target's radius ``rp`` ("away from the target" = outside)
+``control``         ``(N, A)``   applied control in action units (physical control / bound)
 ``liapunov_rate``   ``(N,)``     dL/dt at the step
 ``clearance``       ``(N, K)``   margin to each antitarget type (``clearance_names``), < 0 inside
 ``reward``          ``(N,)``
@@ -75,6 +76,9 @@ TRAP_THRESHOLDS: dict[str, TrapThresholds] = {
     "point": TrapThresholds(speed=0.05, duration=3.0),
     "arm": TrapThresholds(speed=0.002, duration=3.0),
 }
+#: N point masses (FindPathNPoint-v0) move in the same arena at the same speeds and bound as the
+#: two point masses (its distribution: ring of targets, arena radius ring + 33, B = 15)
+TRAP_THRESHOLDS["npoint"] = TRAP_THRESHOLDS["point"]
 
 
 def is_collision(name: str) -> bool:
@@ -118,15 +122,17 @@ class EpisodeTable:
 class EpisodeAccumulator:
     """Streaming per-row running sums over a vector env; see the module docstring for inputs."""
 
-    def __init__(self, n_rows: int, clearance_names: Sequence[str], trap: TrapThresholds):
+    def __init__(self, n_rows: int, clearance_names: Sequence[str], trap: TrapThresholds,
+                 num_objects: int = 2):
         self.n = int(n_rows)
         self.names = tuple(clearance_names)
         self.trap = trap
+        self.num_objects = objects = int(num_objects)
         k = len(self.names)
-        self._prev = np.zeros((self.n, 4))
-        self._straight = np.zeros((self.n, 2))
-        self._path = np.zeros((self.n, 2))
-        self._stall = np.zeros((self.n, 2))
+        self._prev = np.zeros((self.n, 2 * objects))
+        self._straight = np.zeros((self.n, objects))
+        self._path = np.zeros((self.n, objects))
+        self._stall = np.zeros((self.n, objects))
         self._trapped = np.zeros(self.n, dtype=bool)
         self._clear = np.full((self.n, k), np.inf)
         self._effort = np.zeros(self.n)
@@ -136,7 +142,7 @@ class EpisodeAccumulator:
         self._done: list[dict[str, np.ndarray]] = []
 
     def begin(self, rows: np.ndarray, positions: np.ndarray, target_distance: np.ndarray) -> None:
-        """Start episodes on the boolean ``rows`` ``(N,)`` at ``positions`` ``(N, 4)``."""
+        """Start episodes on the boolean ``rows`` ``(N,)`` at ``positions`` ``(N, 2K)``."""
         rows = np.asarray(rows, dtype=bool)
         self._prev[rows] = positions[rows]
         self._straight[rows] = target_distance[rows]
@@ -152,8 +158,8 @@ class EpisodeAccumulator:
         rows = slice(None) if a.all() else a  # basic slicing (no copies) in the common case
         dt = np.broadcast_to(np.asarray(dt, dtype=np.float64), (self.n,))[rows]
         pos = positions[rows]
-        step = np.hypot(pos[:, [0, 2]] - self._prev[rows][:, [0, 2]],
-                        pos[:, [1, 3]] - self._prev[rows][:, [1, 3]])  # (n, 2)
+        prev = self._prev[rows]
+        step = np.hypot(pos[:, 0::2] - prev[:, 0::2], pos[:, 1::2] - prev[:, 1::2])  # (n, K)
         self._path[rows] += step
         speed = step / np.where(dt > 0, dt, np.inf)[:, None]
         stalled = (speed < self.trap.speed) & (target_distance[rows] > target_radius[rows])

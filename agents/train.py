@@ -56,7 +56,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 import yaml
 
-from agents.user_input import UserError, at_least
+from agents.user_input import UserError, at_least, parse_key_values
 from agents.run_config import RunConfig
 from agents.model_io import (
     algo_class, load_model, load_replay_buffer, load_vecnormalize, save_model,
@@ -85,17 +85,8 @@ def hyperparams_path(algo: str) -> Path:
 
 
 def parse_overrides(items: list[str] | None) -> dict[str, Any]:
-    """``["k=v", ...]`` as a dict, each value parsed as YAML (``1e-3``, ``true``, ``[64, 64]``)."""
-    out: dict[str, Any] = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise UserError(f"--hyperparams expects key=value, got {item!r}")
-        try:
-            out[key] = yaml.safe_load(value)
-        except yaml.YAMLError:
-            raise UserError(f"--hyperparams {key}: cannot parse value {value!r}") from None
-    return out
+    """``--hyperparams k=v ...`` as a dict, each value parsed as YAML (``1e-3``, ``true``, ``[64, 64]``)."""
+    return parse_key_values(items, "--hyperparams")
 
 
 def resolve_config(algo: str, env_id: str, residual: bool, conf_file: str | None,

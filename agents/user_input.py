@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 
 class UserError(Exception):
@@ -35,3 +36,21 @@ def at_least(value: int | float, minimum: int | float, flag: str) -> None:
         raise UserError(f"{flag} must be a finite number, got {value!r}")
     if not value >= minimum:
         raise UserError(f"{flag} must be >= {minimum}, got {value!r}")
+
+
+def parse_key_values(items: list[str] | None, flag: str) -> dict[str, Any]:
+    """``["k=v", ...]`` as a dict, each value parsed as YAML (``1e-3``, ``true``, ``[64, 64]``,
+    ``3``); a :class:`UserError` naming ``flag`` for an item without ``=`` or a value YAML cannot
+    parse."""
+    import yaml
+
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise UserError(f"{flag} expects key=value, got {item!r}")
+        try:
+            out[key] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise UserError(f"{flag} {key}: cannot parse value {value!r}") from None
+    return out

@@ -39,7 +39,8 @@ def test_env_blocks_hold_only_keys_zoo_understands(algo):
     table = yaml.safe_load((config_dir() / "hyperparams" / f"{algo}.yml").read_text())
     allowed = ZOO_KEYS | set(inspect.signature(algo_class(algo).__init__).parameters)
     env_ids = [k for k in table if k != RESIDUAL_KEY]
-    assert env_ids == ["FindPath2Point-v0", "FindPath2Arm-v0"]
+    assert env_ids == ["FindPath2Point-v0", "FindPath2Arm-v0"] + \
+        (["FindPathNPoint-v0"] if algo == "ppo" else [])
     for env_id in env_ids:
         assert set(table[env_id]) <= allowed, (env_id, set(table[env_id]) - allowed)
     assert set(table[RESIDUAL_KEY]) == set(env_ids)

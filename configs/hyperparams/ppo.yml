@@ -27,6 +27,13 @@ FindPath2Point-v0: &point
 FindPath2Arm-v0:
   <<: *point
   gamma: 0.995
+# N point masses: the two point masses' settings (the same arena, bound and reward); the number
+# of objects is an env option (2..8): `--hyperparams env_kwargs="{num_objects: 3}"` changes it
+FindPathNPoint-v0:
+  <<: *point
+  gamma: 0.99
+  env_kwargs:
+    num_objects: 4
 # `findpath train --residual`: these keys override the env's block above. rl-baselines3-zoo
 # reads only the block named by its --env (ExperimentManager.read_hyperparameters), so it never
 # sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
@@ -37,4 +44,6 @@ residual:
     ent_coef: 0.0             # the residual starts at the expert: no exploration bonus needed
     policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0)"   # exploration std 0.14 of 0.3 B
   FindPath2Arm-v0:
+    <<: *residual
+  FindPathNPoint-v0:
     <<: *residual
