@@ -31,16 +31,25 @@ def check_env_id(env_id: str) -> None:
         raise ValueError(f"unknown env {env_id!r}; valid ids: {known}")
 
 
-def check_scenario(env_id: str, scenario: str | None) -> None:
+def check_scenario(env_id: str, scenario: str | None, env_kwargs: dict | None = None) -> None:
     """A ``ValueError`` naming the problem if ``scenario`` (None: ``"random"``) is not a valid
-    scenario of ``env_id``'s system: checked up front, before a run writes anything."""
+    scenario of ``env_id``'s system: checked up front, before a run writes anything.
+    ``FindPathNPoint-v0``'s scenarios are N-point distributions, checked for the ``num_objects``
+    of ``env_kwargs`` (else the env's default)."""
+    import inspect
+
     from gymnasium.envs.registration import load_env_creator
 
     from findpath_env.random_scenarios import resolve_scenario
 
     env_class = load_env_creator(gym.spec(env_id).entry_point)
     system = getattr(env_class, "system_name", None)
-    if system:
+    if system == "npoint":
+        from findpath_env.envs.npoint import npoint_distribution
+
+        default = inspect.signature(env_class).parameters["num_objects"].default
+        npoint_distribution((env_kwargs or {}).get("num_objects", default), scenario or "random")
+    elif system:
         resolve_scenario(scenario or "random", system)
 
 

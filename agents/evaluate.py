@@ -320,7 +320,10 @@ def evaluate(policy: str, env_id: str, scenario: str | None, episodes: int, seed
     options, make_act = load_policy(policy, env_id, scenario, device, algo, trust_pickle)
     options.update(env_kwargs or {})
     one_numba_thread()
-    venv = make_vector(env_id, int(n_envs or min(episodes, MAX_ENVS)), **options)
+    try:
+        venv = make_vector(env_id, int(n_envs or min(episodes, MAX_ENVS)), **options)
+    except TypeError as exc:  # an env option the env does not take (the env lists its keywords)
+        raise UserError(f"env options {sorted(options)}: {exc}") from None
     try:
         act = make_act(venv)
         with episode_progress(episodes, f"eval {Path(policy).name}", progress) as advance:

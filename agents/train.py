@@ -208,6 +208,10 @@ POSITIVE_INTS = ("n_steps", "batch_size", "n_epochs", "buffer_size", "gradient_s
 
 def check_values(block: dict[str, Any]) -> None:
     """A :class:`UserError` naming the first out-of-range value of ``block``."""
+    env_kwargs = block.get("env_kwargs")
+    if env_kwargs is not None and not isinstance(env_kwargs, dict):
+        raise UserError(f"hyperparameter env_kwargs must be a mapping of env options (e.g. "
+                        f"{{num_objects: 3}}), got {env_kwargs!r}")
     for key, (lo, hi) in RANGES.items():
         v = block.get(key)
         if v is None or (key == "ent_coef" and isinstance(v, str)):
@@ -429,7 +433,7 @@ def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = No
     block = resolve_config(args.algo, args.env, args.residual, args.conf_file,
                            parse_overrides(args.hyperparams) if overrides is None else overrides)
     check_values(block)
-    check_scenario(args.env, args.scenario)
+    check_scenario(args.env, args.scenario, block.get("env_kwargs"))
     for flag, value in (("--eval-freq", args.eval_freq), ("--eval-episodes", args.eval_episodes)):
         at_least(value, 1, flag)
     if args.save_freq is not None:
