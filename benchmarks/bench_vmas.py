@@ -175,9 +175,9 @@ def main(argv: list[str] | None = None) -> int:
               f"* VMAS navigation: dt {vmas_step['dt']}, {vmas_step['substeps']} physics substeps "
               f"(semi-implicit Euler, sub-dt {vmas_step['sub_dt']}) with pairwise collision forces "
               f"among {vmas_step['agents']} agents, {vmas_step['lidar_rays_per_agent']} lidar rays "
-              "per agent, observations and rewards; `max_steps=None`, so no resets are timed (an "
-              "episode ends only when every agent is on its goal, which random actions do not "
-              "reach): VMAS's most favourable setting.",
+              "per agent, observations and rewards; `max_steps=None`, and VMAS never resets by "
+              "itself (its `done` only flags envs whose agents are all on their goals), so no "
+              "resets are timed: VMAS's most favourable setting.",
               "", f"## Step cost against N ({NUM_ENVS} envs, frame_skip 10, random actions)", "",
               "| N | env-steps / s | µs per row-step | cost / cost at N = 2 (median of per-round "
               "ratios) | RK4 steps per step (random actions) | µs per row RK4 step |",
