@@ -56,7 +56,7 @@ from typing import Any, Callable, Mapping
 import numpy as np
 import yaml
 
-from agents.user_input import UserError, at_least
+from agents.user_input import UserError, at_least, parse_key_values
 from agents.run_config import RunConfig
 from agents.model_io import (
     algo_class, load_model, load_replay_buffer, load_vecnormalize, save_model,
@@ -85,17 +85,8 @@ def hyperparams_path(algo: str) -> Path:
 
 
 def parse_overrides(items: list[str] | None) -> dict[str, Any]:
-    """``["k=v", ...]`` as a dict, each value parsed as YAML (``1e-3``, ``true``, ``[64, 64]``)."""
-    out: dict[str, Any] = {}
-    for item in items or []:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise UserError(f"--hyperparams expects key=value, got {item!r}")
-        try:
-            out[key] = yaml.safe_load(value)
-        except yaml.YAMLError:
-            raise UserError(f"--hyperparams {key}: cannot parse value {value!r}") from None
-    return out
+    """``--hyperparams k=v ...`` as a dict, each value parsed as YAML (``1e-3``, ``true``, ``[64, 64]``)."""
+    return parse_key_values(items, "--hyperparams")
 
 
 def resolve_config(algo: str, env_id: str, residual: bool, conf_file: str | None,
@@ -217,6 +208,10 @@ POSITIVE_INTS = ("n_steps", "batch_size", "n_epochs", "buffer_size", "gradient_s
 
 def check_values(block: dict[str, Any]) -> None:
     """A :class:`UserError` naming the first out-of-range value of ``block``."""
+    env_kwargs = block.get("env_kwargs")
+    if env_kwargs is not None and not isinstance(env_kwargs, dict):
+        raise UserError(f"hyperparameter env_kwargs must be a mapping of env options (e.g. "
+                        f"{{num_objects: 3}}), got {env_kwargs!r}")
     for key, (lo, hi) in RANGES.items():
         v = block.get(key)
         if v is None or (key == "ent_coef" and isinstance(v, str)):
@@ -438,7 +433,7 @@ def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = No
     block = resolve_config(args.algo, args.env, args.residual, args.conf_file,
                            parse_overrides(args.hyperparams) if overrides is None else overrides)
     check_values(block)
-    check_scenario(args.env, args.scenario)
+    check_scenario(args.env, args.scenario, block.get("env_kwargs"))
     for flag, value in (("--eval-freq", args.eval_freq), ("--eval-episodes", args.eval_episodes)):
         at_least(value, 1, flag)
     if args.save_freq is not None:
