@@ -26,6 +26,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from findpath_env.geometry import point_segment_distance
+from findpath_env.random_scenarios import rejection_sample
 from findpath_env.scenario import (
     ScenarioError, check_frame_skip, check_known_keys, check_mapping, check_number, config_dir,
     load_yaml, step_count,
@@ -204,20 +205,12 @@ class NPointDistribution:
         return self._until_admissible(len(rngs), draw)
 
     def _until_admissible(self, n: int, draw) -> tuple[np.ndarray, np.ndarray]:
-        """Rejection sampling: ``draw(todo)`` gives candidates for the pending rows ``todo``."""
-        params = np.empty((n, n_params(self.num_objects)))
-        states = np.empty((n, 4 * self.num_objects))
-        todo = np.arange(n)
-        for _ in range(self.max_tries):
-            p, s = draw(todo)
-            ok = self.admissible(s, p)
-            params[todo[ok]], states[todo[ok]] = p[ok], s[ok]
-            todo = todo[~ok]
-            if todo.size == 0:
-                return params, states
-        raise ScenarioError(f"{self.name} (num_objects={self.num_objects}): no admissible sample "
-                            f"in max_tries={self.max_tries} rounds; widen the ring (lane, "
-                            f"ring_radius_min) or shrink the radii and jitter")
+        return rejection_sample(
+            n, draw, self.admissible, (n_params(self.num_objects), 4 * self.num_objects),
+            self.max_tries,
+            f"{self.name} (num_objects={self.num_objects}): no admissible sample in "
+            f"max_tries={self.max_tries} rounds; widen the ring (lane, ring_radius_min) or shrink "
+            f"the radii and jitter")
 
     def admissible(self, states, params) -> np.ndarray:
         """Boolean ``(k,)`` for states ``(k, 4N)`` and parameters ``(k, P)``: every

@@ -50,6 +50,25 @@ TOP_LEVEL = {"name", "system", "base", "description", "t_final", "control_bound"
              "parameters", "sample", "max_tries"}
 
 
+
+def rejection_sample(n: int, draw, admissible, sizes: tuple[int, int], max_tries: int,
+                     failure: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(params (n, P), states (n, S))``, ``sizes = (P, S)``, by rejection sampling:
+    ``draw(todo)`` gives candidate ``(params, states)`` for the pending rows ``todo``, and
+    ``admissible(states, params)`` keeps some; a row pending after ``max_tries`` rounds is a
+    :class:`ScenarioError` with the message ``failure``."""
+    params = np.empty((n, sizes[0]))
+    states = np.empty((n, sizes[1]))
+    todo = np.arange(n)
+    for _ in range(max_tries):
+        p, s = draw(todo)
+        ok = admissible(s, p)
+        params[todo[ok]], states[todo[ok]] = p[ok], s[ok]
+        todo = todo[~ok]
+        if todo.size == 0:
+            return params, states
+    raise ScenarioError(failure)
+
 @dataclass(frozen=True)
 class RandomScenario:
     """A seeded distribution of scenarios; build it with :func:`load_random_scenario`."""
@@ -94,19 +113,10 @@ class RandomScenario:
         return self._until_admissible(len(rngs), draw)
 
     def _until_admissible(self, n: int, draw) -> tuple[np.ndarray, np.ndarray]:
-        """Rejection sampling: ``draw(todo)`` gives candidates for the pending rows ``todo``."""
-        params = np.empty((n, self.param_low.size))
-        states = np.empty((n, 8))
-        todo = np.arange(n)
-        for _ in range(self.max_tries):
-            p, s = draw(todo)
-            ok = self.admissible(s, p)
-            params[todo[ok]], states[todo[ok]] = p[ok], s[ok]
-            todo = todo[~ok]
-            if todo.size == 0:
-                return params, states
-        raise ScenarioError(f"{self.name}: no admissible sample in max_tries={self.max_tries} "
-                            f"rounds; widen the sample boxes or move them away from the antitargets")
+        return rejection_sample(
+            n, draw, self.admissible, (self.param_low.size, 8), self.max_tries,
+            f"{self.name}: no admissible sample in max_tries={self.max_tries} rounds; widen the "
+            f"sample boxes or move them away from the antitargets")
 
     def admissible(self, states: np.ndarray, params: np.ndarray) -> np.ndarray:
         """Boolean ``(n,)`` for states ``(n, 8)`` and parameters ``(n, P)``:

@@ -167,6 +167,14 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         return (np.tile(self.scenario.params, (k, 1)),
                 np.tile(np.asarray(self.scenario.initial_state, dtype=np.float64), (k, 1)))
 
+    def draw_episode(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(params, initial state)`` of a new episode: one draw of the random scenario with
+        ``self.np_random``, or the fixed scenario's own."""
+        if self.random_scenario is not None:
+            params, states = self.random_scenario.sample(self.np_random, 1)
+            return params[0], states[0]
+        return self.scenario.params, self.scenario.initial_state
+
     def checked_state(self, params: np.ndarray, state, where: str) -> np.ndarray:
         """``state`` validated for an episode with ``params`` (:func:`scenario_state`)."""
         return scenario_state(self.scenario, params, state, where)
@@ -178,14 +186,10 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         unknown = sorted(set(options) - {"state"})
         if unknown:
             raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['state']")
-        if self.random_scenario is not None:
-            params, states = self.random_scenario.sample(self.np_random, 1)
-            self._params[0], self._states[0] = params[0], states[0]
-        else:
-            self._states[0] = self.scenario.initial_state
+        self._params[0], self._states[0] = self.draw_episode()
         if "state" in options:
-            self._states[0] = scenario_state(self.scenario, self._params[0], options["state"],
-                                             "options['state']")
+            self._states[0] = self.checked_state(self._params[0], options["state"],
+                                                 "options['state']")
         self._task.reset_rows(np.zeros(1, dtype=np.int64), self._states, self._params, self._bound,
                               self._cfg, self._memory, self._obs, self._out)
         if self.render_mode is not None:

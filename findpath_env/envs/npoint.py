@@ -200,24 +200,11 @@ class FindPathNPointEnv(FindPathEnv):
         return s
 
     # ------------------------------------------------------------------ gymnasium API
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super(FindPathEnv, self).reset(seed=seed)
-        options = {} if options is None else options
-        unknown = sorted(set(options) - {"state"})
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['state']")
+    def draw_episode(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(params, initial state)`` of a new episode: one draw of the N-point distribution
+        (``FindPathEnv.reset`` does the rest)."""
         params, states = self.distribution.sample(self.np_random, 1)
-        self._params[0], self._states[0] = params[0], states[0]
-        if "state" in options:
-            self._states[0] = self.checked_state(self._params[0], options["state"],
-                                                 "options['state']")
-        self._task.reset_rows(np.zeros(1, dtype=np.int64), self._states, self._params, self._bound,
-                              self._cfg, self._memory, self._obs, self._out)
-        if self.render_mode is not None:
-            self._trail = [self._states[0].copy()]
-            if self.render_mode == "human":
-                self.render()
-        return self._obs[0].copy(), self._info(self._out[0].tolist())
+        return params[0], states[0]
 
     def advance(self):
         """:meth:`FindPathEnv.advance` on the N-object output layout."""
