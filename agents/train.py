@@ -514,6 +514,8 @@ def train(config: RunConfig, out: Path, resume: bool = False, progress_bar: bool
             zero_init_actor(model)
         if config.warm_start:
             warm_start(model, env, config.warm_start)
+    if config.warm_start and isinstance(env, VecNormalize):
+        freeze_observation_statistics(env)  # also after a resume: the checkpoint's are BC's
     vecnorm = env if isinstance(env, VecNormalize) else None
     remaining = config.n_timesteps - model.num_timesteps
     if remaining > 0:
@@ -551,6 +553,23 @@ def warm_start(model, env, source: Mapping[str, Any]) -> None:
     if source.get("log_std") is not None:
         with th.no_grad():
             model.policy.log_std.fill_(float(source["log_std"]))
+
+
+def freeze_observation_statistics(env) -> None:
+    """Stop ``VecNormalize`` ``env`` updating its observation statistics (its reward statistics
+    still update). bc-ppo keeps BC's: the policy was fitted on observations normalised by them,
+    and letting PPO's rollouts move them shifts every input of the warm-started policy. Measured
+    on the arms: with updating statistics the BC policy's 35 % fell to 0 % within 16k steps while
+    its weights were still BC's (critic warm-up); frozen, it stayed at 55-75 %."""
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
+
+    class FrozenRunningMeanStd(RunningMeanStd):
+        def update(self, arr: np.ndarray) -> None:  # frozen: the statistics stay as they are
+            return None
+
+    frozen = FrozenRunningMeanStd(shape=env.obs_rms.mean.shape)
+    frozen.mean, frozen.var, frozen.count = env.obs_rms.mean, env.obs_rms.var, env.obs_rms.count
+    env.obs_rms = frozen
 
 
 def _record_wall_time(out: Path, seconds: float) -> None:

@@ -243,6 +243,11 @@ def test_bc_ppo_continues_the_bc_policy_with_ppo(tmp_path, demos):
         assert th.max(th.abs(a - b)) < 0.01
     assert th.max(th.abs(model.policy.log_std + 3.0)) < 0.01  # ppo.yml's log_std_init is -1
     assert (out / "bc" / "imitation_log.json").is_file() and (out / "config.yml").is_file()
+    # PPO's rollouts did not move BC's observation statistics: the policy was fitted on them
+    bc_stats = read_meta(out / "bc" / "final_model.zip")["obs_normalization"]
+    stats = meta["obs_normalization"]
+    for key in ("mean", "var", "count"):
+        np.testing.assert_array_equal(stats[key], bc_stats[key])
 
 
 def test_warm_start_copies_the_bc_policy_and_its_statistics(tmp_path, demos):
