@@ -2,10 +2,13 @@
 
     findpath benchmark --timesteps 30000 --seeds 3 --eval-episodes 500
     findpath benchmark --tiers random,random-hard --address auto      # on a running Ray cluster
+    findpath benchmark --local --algos bc,dagger,bc-ppo --seeds 5     # without Ray, one run at a time
 
-Policies: ``ppo``, ``sac``, ``td3`` from scratch and ``residual-ppo``, ``residual-sac``,
-``residual-td3`` on the expert, on each env and tier (the env's ``scenario``, default
-``random``), ``--seeds`` seeds each. Steps:
+Policies: ``ppo``, ``sac``, ``td3`` from scratch, ``residual-ppo``, ``residual-sac``,
+``residual-td3`` on the expert, and ``bc``, ``dagger``, ``bc-ppo`` learnt from it
+(:mod:`agents.imitation`), on each env and tier (the env's ``scenario``, default ``random``),
+``--seeds`` seeds each. Each run's budget is its hyperparameter block's ``n_timesteps`` unless
+``--timesteps`` is given (BC and DAgger are sized by epochs and rounds, not steps). Steps:
 
 1. **train** each (policy, env, tier, seed) as one Ray Tune trial (:func:`benchmark_trial`, one
    CPU, one thread, :mod:`agents.sweep`): ``findpath train``'s :func:`agents.train.train` in a
@@ -14,7 +17,11 @@ Policies: ``ppo``, ``sac``, ``td3`` from scratch and ``residual-ppo``, ``residua
    ``best_model.zip``. The Tune experiment lives in ``<runs-dir>/tune``: rerunning the same
    command resumes it (``Tuner.restore``), finished trials kept, interrupted ones restarted
    from their last checkpoint. Each trial's final checkpoint (models, EvalCallback log,
-   TensorBoard log, held-out table) is copied to ``<runs-dir>/<policy>/<env>/<tier>/seed<k>/``;
+   TensorBoard log, held-out table) is copied to ``<runs-dir>/<policy>/<env>/<tier>/seed<k>/``.
+   ``--local`` runs the same trials (:func:`run_trial`) one after another in this process into
+   those directories, without Ray: a finished run is kept, an interrupted one continues from its
+   last checkpoint, so seeds, policies or tiers can be added to a runs directory later (a run
+   trained with other settings is refused, naming them);
 2. **evaluate** each run's ``best_model.zip`` (chosen by the EvalCallback on its own seeds) on
    ``--eval-episodes`` held-out episodes: reset seeds from :data:`HELDOUT_SEED`, disjoint from
    training seeds (``seed + i``, i < n_envs) and EvalCallback seeds (``1e6 + seed + i``); the same
@@ -54,7 +61,9 @@ import numpy as np
 
 from agents.user_input import UserError, at_least, output_dir
 
-POLICIES = ("ppo", "sac", "td3", "residual-ppo", "residual-sac", "residual-td3")
+#: what ``findpath train --algo`` learns from the expert's demonstrations (agents/imitation.py)
+IMITATION_POLICIES = ("bc", "dagger", "bc-ppo")
+POLICIES = ("ppo", "sac", "td3", "residual-ppo", "residual-sac", "residual-td3") + IMITATION_POLICIES
 ENVS = ("FindPath2Point-v0", "FindPath2Arm-v0")
 #: the tier every env has: its packaged random scenario distribution
 DEFAULT_TIER = "random"
@@ -87,8 +96,19 @@ class Run:
     def residual(self) -> bool:
         return self.policy.startswith("residual-")
 
+    @property
+    def imitation(self) -> bool:
+        return self.policy in IMITATION_POLICIES
+
     def dir(self, runs: Path) -> Path:
         return runs / self.policy / self.env / tier_slug(self.tier) / f"seed{self.seed}"
+
+
+def model_file(run_dir: Path) -> Path:
+    """The model a run is scored by: ``best_model.zip`` (chosen by its EvalCallback) if it has
+    one, else ``final_model.zip`` (BC and DAgger, which have no EvalCallback)."""
+    best = run_dir / "best_model.zip"
+    return best if best.exists() else run_dir / "final_model.zip"
 
 
 def tier_slug(tier: str) -> str:
@@ -144,7 +164,17 @@ def run_trial(spec: dict[str, Any], run_dir: Path,
     from agents.train import build_config, read_config, train, write_config
 
     run = Run(spec["policy"], spec["env"], spec["tier"], int(spec["seed"]))
-    if not (run_dir / "final_model.zip").exists():
+    if (run_dir / "final_model.zip").exists():
+        check_settings(run, run_dir, spec)
+    elif run.imitation and not (run_dir / "checkpoint.json").exists():
+        from agents.imitation import run as run_imitation
+
+        run_imitation(train_namespace(
+            algo=run.algo, env=run.env, scenario=run.tier, seed=run.seed, out=str(run_dir),
+            timesteps=(spec["timesteps"] or None) if run.policy == "bc-ppo" else None,
+            eval_freq=spec["eval_freq"], eval_episodes=spec["callback_episodes"],
+            save_freq=spec["save_freq"], no_progress_bar=True))
+    else:
         resume = (run_dir / "checkpoint.json").exists()
         if resume:
             config = read_config(run_dir)
@@ -159,9 +189,52 @@ def run_trial(spec: dict[str, Any], run_dir: Path,
             write_config(config, run_dir)
         train(config, run_dir, resume=resume, progress_bar=False, on_checkpoint=on_checkpoint,
               on_evaluation=on_evaluation)
-    summary, _ = _evaluated(run_dir, str(run_dir / "best_model.zip"), run.env, run.tier,
+    summary, _ = _evaluated(run_dir, str(model_file(run_dir)), run.env, run.tier,
                             spec["eval_episodes"], HELDOUT_SEED)
     return summary
+
+
+#: what a run's ``config.yml`` records of the protocol a row's seeds must share
+PROTOCOL_KEYS = ("n_timesteps", "eval_freq", "eval_episodes")
+
+
+def protocol(run_dir: Path) -> dict[str, Any]:
+    """``n_timesteps``, ``eval_freq``, ``eval_episodes`` of a run (None each for BC and DAgger,
+    which have neither a step budget nor an EvalCallback)."""
+    config = _read_yaml(run_dir / "config.yml")
+    if "hyperparams" in config and "n_timesteps" not in config:  # an imitation run's config
+        return dict.fromkeys(PROTOCOL_KEYS)
+    return {k: config.get(k) for k in PROTOCOL_KEYS}
+
+
+def budget(run: Run, spec: dict[str, Any]) -> int | None:
+    """The env steps ``spec`` gives ``run``: ``--timesteps``, else its hyperparameter block's."""
+    from agents.train import resolve_config
+
+    if run.policy in ("bc", "dagger"):
+        return None
+    if spec["timesteps"]:
+        return int(spec["timesteps"])
+    if run.policy == "bc-ppo":
+        block = resolve_config("bc", run.env, False, None, {}).get("ppo") or {}
+        if "n_timesteps" in block:
+            return int(block["n_timesteps"])
+    return int(resolve_config(run.algo, run.env, run.residual, spec["conf_file"], {})["n_timesteps"])
+
+
+def check_settings(run: Run, run_dir: Path, spec: dict[str, Any]) -> None:
+    """A :class:`UserError` if the finished run in ``run_dir`` was trained with other settings
+    than ``spec`` asks for (its ``config.yml``): a row pools only runs of one protocol."""
+    if run.policy in ("bc", "dagger"):
+        return  # sized by epochs and rounds, no EvalCallback: nothing of spec applies
+    config = protocol(run_dir)
+    wanted = {"n_timesteps": budget(run, spec), "eval_freq": spec["eval_freq"],
+              "eval_episodes": spec["callback_episodes"]}
+    other = {k: (config[k], v) for k, v in wanted.items() if config[k] != v}
+    if other:
+        raise UserError(f"{run_dir} was trained with {', '.join(f'{k} {a}' for k, (a, _) in other.items())}"
+                        f", not {', '.join(f'{k} {b}' for k, (_, b) in other.items())}: use its "
+                        "settings or another --runs-dir")
 
 
 def _drop_resume_state(run_dir: Path) -> None:
@@ -335,7 +408,9 @@ def _curve(run_dirs: list[Path]) -> dict[str, list] | None:
 
 def _best_dir(run_dirs: list[Path]) -> Path:
     """The seed whose EvalCallback (not held-out) evaluations reached the best success rate, ties
-    broken by mean reward (a mean reward can prefer a checkpoint with fewer successes)."""
+    broken by mean reward (a mean reward can prefer a checkpoint with fewer successes); the
+    first seed if no run has evaluations (BC, DAgger: nothing but the held-out episodes would
+    rank them, and those are not for choosing)."""
     def best(d: Path) -> tuple[float, float]:
         log = d / "evaluations.npz"
         if not log.exists():
@@ -385,14 +460,20 @@ def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int) -> dict:
 
     first = group[0]
     dirs = [r.dir(runs) for r in group]
-    evaluated = [_evaluated(d, str(d / "best_model.zip"), first.env, first.tier, episodes,
+    protocols = [protocol(d) for d in dirs]
+    if any(p != protocols[0] for p in protocols):
+        odd = next(d for d, p in zip(dirs, protocols) if p != protocols[0])
+        raise UserError(f"the runs of {first.policy} on {first.env} ({first.tier}) were trained "
+                        f"differently: {dirs[0]} with {protocols[0]}, {odd} with "
+                        f"{protocols[dirs.index(odd)]}; a row pools one protocol")
+    evaluated = [_evaluated(d, str(model_file(d)), first.env, first.tier, episodes,
                             HELDOUT_SEED) for d in dirs]
     pooled = summarize(EpisodeTable.concatenate([t for _, t in evaluated]), seed=0)
     best = _best_dir(dirs)
     best_summary = evaluated[dirs.index(best)][0]
     model = out / "models" / f"{first.policy}_{_suffix(first.env, first.tier)}.zip"
     with atomic_path(model) as tmp:
-        shutil.copyfile(best / "best_model.zip", tmp)
+        shutil.copyfile(model_file(best), tmp)
     wall = [json.loads((d / "wall_time.json").read_text())["seconds"]
             if (d / "wall_time.json").exists() else None for d in dirs]
     cfg = _read_yaml(dirs[0] / "config.yml")
@@ -401,6 +482,8 @@ def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int) -> dict:
         "model": str(model), "model_seed": group[dirs.index(best)].seed,
         "model_metrics": {m: best_summary[m] for m in MODEL_METRICS},
         "timesteps": cfg.get("n_timesteps"), "n_envs": cfg.get("n_envs"),
+        "callback": {"eval_freq": protocols[0]["eval_freq"],
+                     "eval_episodes": protocols[0]["eval_episodes"]},
         "train_wall_time_s": wall,
     })
 
@@ -515,6 +598,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="write the report from the finished runs in --runs-dir (trained by "
                              "'findpath train' into <runs-dir>/<policy>/<env>/<tier>/seed<k>, or "
                              "copied from a cluster) without starting Ray")
+    parser.add_argument("--local", action="store_true",
+                        help="train the missing runs one after another in this process, without "
+                             "Ray (a rerun continues; seeds, policies and tiers can be added "
+                             "later), then report")
+    parser.add_argument("--no-progress-bar", action="store_true", help="--local: no progress bar")
     parser.add_argument("--runs-dir", default=None,
                         help="the sweep: Tune experiment and runs (default <out>/../runs/benchmark); "
                              "on a multi-node cluster a directory every node mounts")
@@ -553,7 +641,9 @@ def run(args: argparse.Namespace) -> int:
     from agents.sweep import claim_sweep_dir, ray_session, require_sweep, restorable_experiment
     from findpath_env.records import atomic_write, provenance
 
-    if not args.report_only:
+    if args.local and (args.report_only or args.address):
+        raise UserError("--local trains here without Ray: not with --report-only or --address")
+    if not (args.report_only or args.local):
         require_sweep("benchmark")
     check_arguments(args)
     out = output_dir(args.out)
@@ -569,6 +659,9 @@ def run(args: argparse.Namespace) -> int:
                             f"{', '.join(missing[:4])}{' ...' if len(missing) > 4 else ''}")
         output_dir(out / "models")
         trials: list[dict[str, Any]] = []
+    elif args.local:
+        output_dir(out / "models")
+        trials = run_locally(runs_list, runs, args)
     else:
         resuming = claim_sweep_dir(runs, "benchmark", sweep_spec(args), "--runs-dir")
         restorable = restorable_experiment(runs / "tune", resuming)
@@ -592,6 +685,36 @@ def run(args: argparse.Namespace) -> int:
           f"{out / 'benchmark.md'}")
     write_aggregate_report(out, command)
     return 0
+
+
+def run_locally(runs_list: list[Run], runs: Path, args: argparse.Namespace) -> list[dict[str, Any]]:
+    """Every run of ``runs_list`` through :func:`run_trial` in this process, in order (finished
+    ones only checked and evaluated): the trials' records for ``benchmark.json``."""
+    from tqdm.auto import tqdm
+
+    from agents.sweep import limit_threads
+
+    limit_threads()
+    spec = {"timesteps": args.timesteps, "eval_freq": args.eval_freq,
+            "callback_episodes": args.callback_episodes, "save_freq": args.save_freq,
+            "conf_file": args.conf_file, "eval_episodes": args.eval_episodes}
+    for run in runs_list:  # every setting checked before the first (long) run starts
+        if (run.dir(runs) / "final_model.zip").exists():
+            check_settings(run, run.dir(runs), spec)
+    records = []
+    bar = tqdm(runs_list, desc="benchmark runs", unit="run", disable=args.no_progress_bar)
+    for run in bar:
+        bar.set_postfix_str(f"{run.policy} {run.env} {run.tier} seed {run.seed}")
+        run_dir = output_dir(run.dir(runs), "--runs-dir")
+        start = time.perf_counter()
+        summary = run_trial({**spec, "policy": run.policy, "env": run.env, "tier": run.tier,
+                             "seed": run.seed}, run_dir)
+        _drop_resume_state(run_dir)
+        records.append({"policy": run.policy, "env": run.env, "tier": run.tier, "seed": run.seed,
+                        "run_dir": str(run_dir), "result": {
+                            **{f"heldout_{m}": summary[m] for m in MODEL_METRICS},
+                            "wall_time_s": time.perf_counter() - start}})
+    return records
 
 
 def write_aggregate_report(out: Path, command: str) -> None:

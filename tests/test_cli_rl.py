@@ -46,6 +46,7 @@ def one_line_error(capsys, argv, match):
     (["eval", "--env", "FindPath2Point-v0", "--episodes", "0"], "--episodes must be >= 1"),
     (["benchmark", "--algos", "ppo,dqn"], "unknown policy"),
     (["benchmark", "--envs", "Nope-v0"], "unknown env"),
+    (["benchmark", "--local", "--report-only"], "--local trains here without Ray"),
     (["expert-map", "--env", "FindPath2Point-v0", "--scenario", "example3"], "use --env FindPath2Arm-v0"),
 ])
 def test_bad_input_is_one_line(capsys, tmp_path, argv, match):
@@ -155,3 +156,42 @@ def test_benchmark_report_only_from_runs_trained_by_findpath_train(tmp_path, cap
     (out / "benchmark.json").unlink()
     assert main([*argv[:7], "3", *argv[8:]]) == 2
     assert "not finished" in capsys.readouterr().err and not (out / "benchmark.json").exists()
+
+
+def test_benchmark_local_trains_only_missing_runs_and_pools_one_protocol(tmp_path, capsys):
+    """``--local`` trains without Ray into the runs layout; a rerun with more seeds trains only the
+    new seed (the finished one is not touched), BC rows are scored by their final model, a run
+    trained with other settings is refused naming the setting, and a row whose seeds were
+    trained differently is refused in ``--report-only``."""
+    runs, out = tmp_path / "runs", tmp_path / "results"
+    base = ["benchmark", "--local", "--algos", "ppo,bc", "--envs", "FindPath2Point-v0",
+            "--timesteps", "128", "--eval-freq", "64", "--callback-episodes", "1",
+            "--save-freq", "64", "--eval-episodes", "4", "--no-progress-bar",
+            "--out", str(out), "--runs-dir", str(runs)]
+    assert main([*base, "--seeds", "1"]) == 0
+    seed0 = runs / "ppo" / "FindPath2Point-v0" / "random" / "seed0" / "final_model.zip"
+    stamp = seed0.stat().st_mtime_ns
+    assert main([*base, "--seeds", "2"]) == 0
+    assert seed0.stat().st_mtime_ns == stamp
+    report = json.loads((out / "benchmark.json").read_text())
+    rows = {r["policy"]: r for r in report["rows"]}
+    assert rows["ppo"]["seeds"] == [0, 1] and rows["bc"]["seeds"] == [0, 1]
+    assert rows["ppo"]["callback"] == {"eval_freq": 64, "eval_episodes": 1}
+    assert rows["bc"]["callback"] == {"eval_freq": None, "eval_episodes": None}
+    assert (runs / "bc" / "FindPath2Point-v0" / "random" / "seed1" / "final_model.zip").exists()
+    assert len(report["trials"]) == 4
+    # other settings for finished runs: refused before anything trains
+    capsys.readouterr()
+    assert main([*base[:9], "32", *base[10:], "--seeds", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "eval_freq 64, not eval_freq 32" in err and err.count("\n") == 1
+    assert not (runs / "ppo" / "FindPath2Point-v0" / "random" / "seed2").exists()
+    # a seed trained with another budget cannot be pooled into the row
+    assert main(["train", "--algo", "ppo", "--env", "FindPath2Point-v0", "-n", "256", "--seed", "2",
+                 "--eval-freq", "64", "--eval-episodes", "1", "--no-progress-bar",
+                 "--out", str(runs / "ppo" / "FindPath2Point-v0" / "random" / "seed2")]) == 0
+    capsys.readouterr()
+    assert main(["benchmark", "--report-only", "--algos", "ppo", "--envs", "FindPath2Point-v0",
+                 "--seeds", "3", "--eval-episodes", "4", "--out", str(out),
+                 "--runs-dir", str(runs)]) == 2
+    assert "trained differently" in capsys.readouterr().err

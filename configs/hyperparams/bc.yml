@@ -17,6 +17,7 @@ FindPath2Point-v0: &point
   dagger_beta_decay: 0.0   # 0.5 in round 0, the learner alone afterwards
   warm_start_log_std: null # bc-ppo: PPO's exploration log-std after BC (null: BC's fitted one)
   ppo:                     # bc-ppo: overrides of ppo.yml's block
+    n_timesteps: 750000    # half of PPO-from-scratch's 1.5M (issue target: its final success in half the steps)
     critic_warmup: 16384   # value function only for the first 8 rollouts: the actor stays BC's
 FindPath2Arm-v0:
   <<: *point

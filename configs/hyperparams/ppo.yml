@@ -39,6 +39,7 @@ FindPathNPoint-v0:
 # sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
 residual:
   FindPath2Point-v0: &residual
+    n_timesteps: 500000       # the hard point tier: every seed past 90 % by 175k (results/residual_hard)
     residual_scale: 0.3       # action = expert + 0.3 * bound * residual (then clipped)
     critic_warmup: 8192       # value function only for the first 4 rollouts
     ent_coef: 0.0             # the residual starts at the expert: no exploration bonus needed
