@@ -634,7 +634,12 @@ def check_arguments(args: argparse.Namespace) -> None:
     for policy in args.algos:
         for env in args.envs:
             run = Run(policy, env, DEFAULT_TIER, 0)
-            check_values(resolve_config(run.algo, env, run.residual, args.conf_file, {}))
+            if run.imitation:
+                from agents.imitation import check_block
+
+                check_block(resolve_config("bc", env, False, None, {}))
+            else:
+                check_values(resolve_config(run.algo, env, run.residual, args.conf_file, {}))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -692,9 +697,11 @@ def run_locally(runs_list: list[Run], runs: Path, args: argparse.Namespace) -> l
     ones only checked and evaluated): the trials' records for ``benchmark.json``."""
     from tqdm.auto import tqdm
 
-    from agents.sweep import limit_threads
+    from agents.train import one_thread
 
-    limit_threads()
+    # torch and numba on one thread each, as in a Tune trial; numba's by call, not by
+    # NUMBA_NUM_THREADS (numba refuses a changed variable once its thread pool runs)
+    one_thread()
     spec = {"timesteps": args.timesteps, "eval_freq": args.eval_freq,
             "callback_episodes": args.callback_episodes, "save_freq": args.save_freq,
             "conf_file": args.conf_file, "eval_episodes": args.eval_episodes}

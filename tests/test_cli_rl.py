@@ -195,3 +195,8 @@ def test_benchmark_local_trains_only_missing_runs_and_pools_one_protocol(tmp_pat
                  "--seeds", "3", "--eval-episodes", "4", "--out", str(out),
                  "--runs-dir", str(runs)]) == 2
     assert "trained differently" in capsys.readouterr().err
+    # every policy's hyperparameters pass the checks (then the missing runs are named)
+    assert main(["benchmark", "--report-only", "--algos", "bc,dagger,bc-ppo,residual-td3",
+                 "--envs", "FindPath2Arm-v0", "--seeds", "1", "--out", str(out),
+                 "--runs-dir", str(runs)]) == 2
+    assert "4 run(s) not finished" in capsys.readouterr().err
