@@ -208,14 +208,13 @@ def _load_policy_member(file: str, device: str, trust_pickle: bool):
 
 
 # ---------------------------------------------------------------------- the loop
-def _view(venv, action: np.ndarray | None = None, before: np.ndarray | None = None
-          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Parameters ``(R, P)``, the ``K`` object / gripper positions ``(R, 2K)`` (object ``k`` at
     ``2k, 2k + 1``), the distances to the targets ``(R, K)`` and the control applied in the last
-    step ``(R, A)`` in action units, of the vector env's ``R`` rows. The two-object envs' task
-    output holds that control (:data:`findpath_env.envs.task.CONTROL`); the N-point env's does
-    not, so it is recomputed from the step's ``action`` and the state ``before`` it
-    (:func:`_npoint_control`; None without an ``action``)."""
+    step ``(R, A)`` in action units, of the vector env's ``R`` rows. The distances and the control
+    are the task output's columns: the two-object envs' ``TARGET_DISTANCES`` and ``CONTROL``
+    (:mod:`findpath_env.envs.task`), the N-point env's ``target_distances`` and
+    ``applied_control`` (:func:`findpath_env.envs.task_npoint.output_columns`)."""
     from findpath_env.envs.vector import template_env
 
     u = venv.unwrapped
@@ -230,24 +229,7 @@ def _view(venv, action: np.ndarray | None = None, before: np.ndarray | None = No
     state = u.state
     positions = state.reshape(len(state), k, 4)[:, :, [0, 2]].reshape(len(state), 2 * k)
     c = template.output_columns
-    control = None if action is None else _npoint_control(template, before, params, action)
-    return params, positions, out[:, c.dist:c.dist + k], control
-
-
-def _npoint_control(template, before: np.ndarray, params: np.ndarray, action: np.ndarray
-                    ) -> np.ndarray:
-    """The control ``(R, 2N)`` that FindPathNPoint-v0 applied at the start of a step, in action
-    units, as the two-object task output's ``CONTROL`` defines it: the clipped action in plain
-    mode; with the expert in the loop the first RK4 stage's ``clip(expert(s) + residual_scale B a,
-    -B, B) / B`` at the state ``before`` ``(R, 4N)`` the step."""
-    a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
-    if not template.expert_in_the_loop:
-        return a
-    bound = template.control_bound
-    with np.errstate(all="ignore"):  # a non-finite expert control only on a barrier's boundary
-        u = template.system.expert_control(before, params) / bound + \
-            template.config.residual_scale * a
-    return np.clip(np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0), -1.0, 1.0)
+    return params, positions, out[:, c.target_distances], out[:, c.applied_control]
 
 
 def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, seed: int | None,
@@ -260,12 +242,10 @@ def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, s
     finished in each step (a progress bar: :func:`agents.progress.episode_progress`)."""
     from findpath_env.envs.vector import template_env
 
-    u = venv.unwrapped
     template = template_env(venv)
     objects = len(template.object_names)
     n = venv.num_envs
     idx = [template.system.param_names.index(f"rp{k + 1}") for k in range(objects)]
-    npoint = template.system_name == "npoint"  # its control is recomputed from the pre-step state
     quota = episodes // n + (np.arange(n) < episodes % n)
     if initial_states is not None and episodes != n:
         raise ValueError(f"initial_states needs one episode per row ({n}), got {episodes}")
@@ -280,9 +260,8 @@ def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, s
     resetting = np.zeros(n, dtype=bool)  # rows the env resets (instead of stepping) this step
     while np.any(finished < quota):
         action = np.asarray(act(obs), dtype=np.float32).reshape(venv.action_space.shape)
-        before = u.state if npoint and template.expert_in_the_loop else None
         obs, reward, term, trunc, info = venv.step(action)
-        params, pos, dist, control = _view(venv, action, before)
+        params, pos, dist, control = _view(venv)
         if resetting.any():
             acc.begin(resetting, pos, dist)
         done = np.asarray(term, dtype=bool) | np.asarray(trunc, dtype=bool)

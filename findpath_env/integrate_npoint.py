@@ -110,16 +110,22 @@ def _rk4_held(s, r, lo, hi, h, work, out):
 
 
 @register_jitable
-def rk4(s, p, r, w, lo, hi, h, work, out):
+def rk4(s, p, r, w, lo, hi, h, work, out, first=None):
     """One RK4 step from ``s`` (``4N``) into ``out`` under the stage rule of
     :func:`stage_control` (``w = 0``: zero-order hold of ``clip(r)``, computed once, as
     :mod:`findpath_env.integrate` does); ``work`` is ``(7, 4N)`` scratch (rows: gradient, control,
-    k1..k4, stage state); under zero-order hold ``work[1]`` keeps the held control."""
+    k1..k4, stage state); under zero-order hold ``work[1]`` keeps the held control. ``first``
+    ``(2N,)``, if given, receives the first stage's control (the control at ``s``, which the
+    two-object ``rk4`` returns; under zero-order hold it is ``work[1]``, and ``first`` is not
+    written)."""
     if r is not None and w == 0.0:
         _rk4_held(s, r, lo, hi, h, work, out)
         return
     grad, u, k1, k2, k3, k4, st = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
     _stage(s, p, r, w, lo, hi, 0.0, None, grad, u, st, k1)
+    if first is not None:  # pruned at compile time when None
+        for j in range(len(lo)):
+            first[j] = u[j]
     _stage(s, p, r, w, lo, hi, 0.5 * h, k1, grad, u, st, k2)
     _stage(s, p, r, w, lo, hi, 0.5 * h, k2, grad, u, st, k3)
     _stage(s, p, r, w, lo, hi, h, k3, grad, u, st, k4)
@@ -132,7 +138,7 @@ def rk4(s, p, r, w, lo, hi, h, work, out):
 def rk4_closed_loop(s, p, lo, hi, h, work, out):
     """One closed-loop RK4 step from ``s`` (``4N``) into ``out``: :func:`rk4` with the law
     clipped to ``[lo, hi]`` in every stage; ``work`` is ``(7, 4N)`` scratch."""
-    rk4(s, p, None, 1.0, lo, hi, h, work, out)
+    rk4(s, p, None, 1.0, lo, hi, h, work, out, None)
 
 
 @register_jitable

@@ -9,7 +9,7 @@ import pytest
 
 import findpath_env  # noqa: F401  (registers the ids)
 from agents.cli import main
-from agents.evaluate import _npoint_control, evaluate
+from agents.evaluate import _view, evaluate
 from agents.metrics import OUTCOMES, SUCCESS, TIMEOUT, TRAP, VIOLATION, EpisodeAccumulator, \
     TrapThresholds
 from agents.model_io import load_model
@@ -77,22 +77,18 @@ def test_num_objects_reaches_the_env(capsys):
 
 
 def test_applied_control_of_the_closed_loop_is_the_experts_action():
+    """What eval reads as the applied control (the task output's ``applied_control``): under a
+    zero residual, the expert's action at the state before the step."""
     venv = gym.make_vec(f"findpath_env:{ENV}", num_envs=4, vectorization_mode="vector_entry_point",
                         num_objects=3, expert_in_the_loop=True)
     obs, _ = venv.reset(seed=1)
     t = venv.unwrapped.template
-    zero = np.zeros(venv.action_space.shape)
-    control = _npoint_control(t, venv.unwrapped.state, venv.unwrapped.params, zero)
     expert = expert_actions(obs, t.base_params, t.control_bound)  # from the float32 observation
+    assert not _view(venv)[3].any()  # nothing applied at a reset
+    venv.step(np.zeros(venv.action_space.shape, dtype=np.float32))
+    control = _view(venv)[3]
     assert control.shape == (4, 6) and np.abs(control).max() > 0.05
     np.testing.assert_allclose(control, expert, atol=1e-4)
-    # a residual adds residual_scale * a (before the clip)
-    half = np.full(venv.action_space.shape, 0.5)
-    shifted = _npoint_control(t, venv.unwrapped.state, venv.unwrapped.params, half)
-    free = np.abs(control) < 0.5  # where the expert's own control is not clipped
-    assert free.any() and not free.all()
-    np.testing.assert_allclose(shifted[free], control[free] + 0.5)
-    assert np.all(shifted[control >= 1.0] == 1.0)
     venv.close()
 
 

@@ -13,6 +13,7 @@ from gymnasium.utils.env_checker import check_env
 
 import findpath_env  # noqa: F401  (registers the ids)
 from agents.expert import LiapunovExpert
+from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
 from findpath_env.envs.task_npoint import SHAPING, decode_view, expert_actions, view_size
 from findpath_env.scenario import load_scenario
 from findpath_env.systems.npoint import NPointSystem
@@ -64,15 +65,26 @@ def _two_point_twin(env_n, expert_in_the_loop: bool):
     return env_2
 
 
-@pytest.mark.parametrize("expert_in_the_loop, scale", [(False, 1.0), (True, 0.3)])
+def _same_task_columns(env_2, env_n) -> None:
+    """The N-point task output's distances and applied control are FindPath2Point-v0's
+    ``TARGET_DISTANCES`` and ``CONTROL``, bit for bit."""
+    c = env_n.unwrapped.output_columns
+    out_2, out_n = env_2.unwrapped.task_output, env_n.unwrapped.task_output
+    assert np.array_equal(out_2[TARGET_DISTANCES], out_n[c.target_distances])
+    assert np.array_equal(out_2[CONTROL], out_n[c.applied_control])
+
+
+@pytest.mark.parametrize("expert_in_the_loop, scale", [(False, 1.5), (True, 0.3)])
 @pytest.mark.parametrize("seed", [3, 8])
 def test_two_objects_are_findpath2point_bit_for_bit(expert_in_the_loop, scale, seed):
-    """Same scenario, state and actions: the same states, rewards, ends and info, to the last
-    bit (plain mode: random actions, which end the episode in a violation; expert in the loop:
-    a random residual, which reaches the targets)."""
+    """Same scenario, state and actions: the same states, rewards, ends, info and task output's
+    distances and applied control, to the last bit (plain mode: random actions, a third of them
+    clipped, which end the episode in a violation; expert in the loop: a random residual, which
+    reaches the targets)."""
     env_n = gym.make(ID, num_objects=2, expert_in_the_loop=expert_in_the_loop)
     env_n.reset(seed=seed)
     env_2 = _two_point_twin(env_n.unwrapped, expert_in_the_loop)
+    _same_task_columns(env_2, env_n)
     rng = np.random.default_rng(seed)
     ends = None
     for _ in range(env_n.unwrapped.config.max_steps):
@@ -80,6 +92,7 @@ def test_two_objects_are_findpath2point_bit_for_bit(expert_in_the_loop, scale, s
         _, r2, term2, trunc2, i2 = env_2.step(a)
         _, rn, termn, truncn, i_n = env_n.step(a)
         assert np.array_equal(env_2.unwrapped.state, env_n.unwrapped.state)
+        _same_task_columns(env_2, env_n)
         assert (r2, term2, trunc2) == (rn, termn, truncn)
         for key in ("is_success", "time", "violation", "liapunov", "liapunov_rate", "substeps"):
             assert i2[key] == i_n[key], key
@@ -88,8 +101,49 @@ def test_two_objects_are_findpath2point_bit_for_bit(expert_in_the_loop, scale, s
         if term2 or trunc2:
             ends = i2["violation"] or ("success" if i2["is_success"] else "truncated")
             break
-    # random actions leave the arena; the expert with a small random residual gets there
-    assert ends == ("success" if expert_in_the_loop else "out_of_bounds")
+    # random actions end in a violation; the expert with a small random residual gets there
+    assert ends == "success" if expert_in_the_loop else ends in ("collision", "target", "out_of_bounds")
+
+
+@pytest.mark.parametrize("expert_in_the_loop, residual_scale", [(False, 1.0), (True, 0.5)])
+def test_applied_control_column_holds_the_control_at_the_steps_start(expert_in_the_loop,
+                                                                     residual_scale):
+    """N = 3, the vector env's rows: ``applied_control`` is the clipped action (plain mode), or
+    ``clip(expert(s) + residual_scale B clip(a), -B, B) / B`` at the state ``s`` before the step
+    (expert in the loop), computed here from the NumPy maths; 0 after a reset."""
+    n, rows = 3, 4
+    vec = gym.make_vec(ID, num_envs=rows, num_objects=n, expert_in_the_loop=expert_in_the_loop,
+                       residual_scale=residual_scale)
+    vec.reset(seed=21)
+    u = vec.unwrapped
+    c, bound = u.template.output_columns, u.template.control_bound
+    assert c.applied_control.stop - c.applied_control.start == 2 * n
+    assert not u.task_output[:, c.applied_control].any()
+    rng = np.random.default_rng(4)
+    clipped, resetting = 0, np.zeros(rows, dtype=bool)
+    for _ in range(6):
+        a = rng.uniform(-1.6, 1.6, (rows, 2 * n)).astype(np.float32)
+        before, params = u.state, u.params
+        _, _, term, trunc, _ = vec.step(a)
+        out, stepped = u.task_output, ~resetting  # NEXT_STEP autoreset: ended rows reset now
+        a_clipped = np.clip(a.astype(np.float64), -1.0, 1.0)
+        if expert_in_the_loop:
+            law = NPointSystem(n).expert_control(before, params)
+            expected = np.clip(law + residual_scale * bound * a_clipped, -bound, bound) / bound
+        else:
+            expected = a_clipped
+        clipped += np.count_nonzero(np.abs(expected[stepped]) == 1.0)
+        np.testing.assert_allclose(out[stepped, c.applied_control], expected[stepped],
+                                   rtol=1e-12, atol=1e-12)
+        assert not out[resetting, c.applied_control].any()
+        state = u.state
+        np.testing.assert_allclose(  # and the distances beside it
+            out[:, c.target_distances],
+            np.hypot(state[:, 0::4] - u.params[:, 0:2 * n:2], state[:, 2::4] - u.params[:, 1:2 * n:2]),
+            rtol=1e-14)
+        resetting = term | trunc
+    assert clipped > 0  # the clip is exercised
+    vec.close()
 
 
 @pytest.mark.parametrize("n", [3, 6])

@@ -51,7 +51,11 @@ than ``success_speed`` (1.0), or on a violation: ``collision`` (object discs of
 ``substeps``, ``arrival_time`` (``{"object_0": .., "object_{N-1}": ..}``, ``inf`` before),
 ``distance`` and ``speed`` (``(N,)`` arrays: each object's distance to its target centre and
 speed), ``clearance`` (``{"collision", "target", "out_of_bounds"}``), ``violation``,
-``liapunov``, ``liapunov_rate``.
+``liapunov``, ``liapunov_rate``. The task output (``task_output``, the vector env's ``(R, width)``
+buffer; layout ``output_columns``, :func:`~findpath_env.envs.task_npoint.output_columns`) also
+holds, as the two-object envs' ``TARGET_DISTANCES`` and ``CONTROL`` columns, the distances
+(``[target_distances]``, ``N``) and the control applied at the step's start in action units
+(``[applied_control]``, ``2N``).
 
 ## Starting state
 
@@ -157,7 +161,8 @@ class FindPathNPointEnv(FindPathEnv):
         self.output_columns = SimpleNamespace(reward=REWARD, shaping=SHAPING,
                                               terminated=TERMINATED, truncated=TRUNCATED,
                                               violation=VIOLATION, dist=c.dist, speed=c.speed,
-                                              cost=c.cost)
+                                              cost=c.cost, target_distances=c.target_distances,
+                                              applied_control=c.applied_control)
         limit = OBSERVATION_LIMITS[self.system_name]
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2 * n,), dtype=np.float32)
         self.observation_space = spaces.Box(-limit, limit, shape=(self._task.n_obs,),

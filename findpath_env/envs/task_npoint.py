@@ -47,8 +47,15 @@ arena's units (tens), clipped to ``[-1000, 1000]``; the cyclic order makes the v
 symmetric scene the same function of the scene for every object (one shared policy).
 
 **Output columns** (:func:`output_columns`): the fixed ones below, then per object its distance
-to its target (``dist``), speed, arrival time and control cost (``N`` each, object order), then
-the three clearances. **Memory**: step count, the potential, the N arrival times.
+to its target centre after the step (``dist``), speed, arrival time and control cost (``N`` each,
+object order), the applied control (``control``, ``2N``: object ``k``'s at ``2k, 2k + 1``), then
+the three clearances. The distances and the control are the two-object task's
+``TARGET_DISTANCES`` and ``CONTROL`` for N objects (``output_columns(N).target_distances`` and
+``.applied_control``): the control applied at the start of the step's decision interval in
+action units (``u / control_bound``; plain mode: the held, clipped action; expert in the loop: the
+first RK4 stage's ``clip(expert(s) + residual_scale B a, -B, B) / B``), 0 at a reset, so
+consumers (``agents/evaluate.py``'s control effort) read it instead of recomputing it.
+**Memory**: step count, the potential, the N arrival times.
 """
 
 from __future__ import annotations
@@ -104,10 +111,16 @@ def observation_names(n: int) -> tuple[str, ...]:
 
 def output_columns(n: int) -> SimpleNamespace:
     """First column of each per-object block (``dist``, ``speed``, ``arrival``, ``cost``: ``n``
-    each), of the clearances, and the row width ``width``."""
+    each; ``control``: ``2n``), of the clearances, and the row width ``width``; the slices
+    ``target_distances`` (``n``) and ``applied_control`` (``2n``) are the two-object task's
+    ``TARGET_DISTANCES`` and ``CONTROL`` (:mod:`findpath_env.envs.task`)."""
     base = FIXED_COLUMNS
+    control, clearance = base + 4 * n, base + 6 * n
     return SimpleNamespace(dist=base, speed=base + n, arrival=base + 2 * n, cost=base + 3 * n,
-                           clearance=base + 4 * n, width=base + 4 * n + len(CLEARANCE_NAMES))
+                           control=control, clearance=clearance,
+                           width=clearance + len(CLEARANCE_NAMES),
+                           target_distances=slice(base, base + n),
+                           applied_control=slice(control, control + 2 * n))
 
 
 # ---------------------------------------------------------------------------- row pieces
@@ -155,7 +168,7 @@ def _check(i, s_old, s, p, cfg, memory, out):
             memory[i, M_ARRIVAL + k] = t
         o[arrival + k] = memory[i, M_ARRIVAL + k]
     c = clearances(s_old, s, p, cfg[C_RADIUS], cfg[C_ARENA_RADIUS])
-    base = FIXED_COLUMNS + 4 * n
+    base = FIXED_COLUMNS + 6 * n
     code = -1
     for j in range(3):
         o[base + j] = c[j]
@@ -219,6 +232,8 @@ def _reset_row(i, states, params, bound, cfg, memory, obs, out, work, bar):
         out[i, j] = 0.0
     for k in range(n):
         out[i, FIXED_COLUMNS + 3 * n + k] = 0.0
+    for j in range(2 * n):  # no control applied yet
+        out[i, FIXED_COLUMNS + 4 * n + j] = 0.0
     out[i, VIOLATION] = -1.0
     out[i, BAD_ACTION] = 0.0
     out[i, SUBSTEPS] = 0.0
@@ -245,15 +260,18 @@ def _step_row(i, states, params, actions, bound, cfg, memory, obs, out, work, ba
     _bounds(b, lo, hi)
     k = cfg[C_RESIDUAL_SCALE]
     c = 0.25 * cfg[C_CONTROL_COST]
+    w = cfg[C_EXPERT_WEIGHT]
+    control = FIXED_COLUMNS + 4 * n
     for q in range(n):
         ax = min(max(a[2 * q], -1.0), 1.0)
         ay = min(max(a[2 * q + 1], -1.0), 1.0)
         r[2 * q] = k * ax * b[2 * q]
         r[2 * q + 1] = k * ay * b[2 * q + 1]
         costs[q] = c * (ax * ax + ay * ay)  # per RK4 step: a held action costs k times over k steps
+        if w == 0.0:  # the held action itself is the control in action units (u / B would round it)
+            out[i, control + 2 * q], out[i, control + 2 * q + 1] = k * ax, k * ay
     s = states[i]
     p = params[i]
-    w = cfg[C_EXPERT_WEIGHT]
     floor = potential_floor(cfg)
     tol, vmax = cfg[C_SUCCESS_TOL], cfg[C_SUCCESS_SPEED]
     reward = shaping_sum = 0.0
@@ -263,7 +281,10 @@ def _step_row(i, states, params, actions, bound, cfg, memory, obs, out, work, ba
     for _ in range(int(cfg[C_FRAME_SKIP])):
         for j in range(m):  # loops: numba's slice assignment checks for overlap and copies
             s_old[j] = s[j]
-        rk4(s_old, p, r, w, lo, hi, cfg[C_DT], work, new)
+        rk4(s_old, p, r, w, lo, hi, cfg[C_DT], work, new, u)  # u: the first stage's control
+        if n_sub == 0 and w != 0.0:  # the control at the decision's start, in action units
+            for j in range(2 * n):
+                out[i, control + j] = u[j] / b[j]
         finite = True
         for j in range(m):
             finite = finite and np.isfinite(new[j])
