@@ -202,7 +202,7 @@ def protocol(run_dir: Path) -> dict[str, Any]:
     """``n_timesteps``, ``eval_freq``, ``eval_episodes`` of a run (None each for BC and DAgger,
     which have neither a step budget nor an EvalCallback)."""
     config = _read_yaml(run_dir / "config.yml")
-    if "hyperparams" in config and "n_timesteps" not in config:  # an imitation run's config
+    if "imitation" in config:  # BC's or DAgger's config (bc-ppo's is its PPO run's)
         return dict.fromkeys(PROTOCOL_KEYS)
     return {k: config.get(k) for k in PROTOCOL_KEYS}
 

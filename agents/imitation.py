@@ -42,6 +42,13 @@ run on the native vector env, each step acting with the expert with probability
 otherwise (``beta_0 = dagger_beta``: the expert mixed in in round 0; decay 0: the learner alone
 afterwards); the expert labels every state visited; the labelled states join the data; and the
 policy is trained again on all of it (continuing from its weights, ``n_epochs`` passes).
+The policy kept is the best of the sequence on the rounds' own rollouts, as Ross et al.'s
+guarantee is for the best (or the mixture) of the policies, not the last
+(``dagger_select: best``, the default; ``last`` keeps the last): each round whose rollouts the
+learner ran alone (``beta_r = 0``) measures the policy fitted so far, a last check of
+``dagger_episodes`` episodes measures the final fit, and ties go to the later policy (more
+data). On the points one seed in five ended at 54 % with ``last`` while its rounds had reached
+100 % (README). These rollouts are training data, never the held-out episodes.
 
 **BC + PPO.** BC into ``OUT/bc/``, then ``findpath train``'s PPO run in ``OUT`` whose model starts
 from the BC policy's weights and the demonstrations' normalisation statistics
@@ -55,6 +62,7 @@ function learns, for the first ``critic_warmup`` steps. The exploration noise is
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 from pathlib import Path
 from typing import Any, Callable
@@ -66,6 +74,8 @@ from agents.user_input import UserError, output_dir
 from agents.train import IMITATION_ALGOS
 
 LOSSES = ("nll", "mse")
+#: which of DAgger's policies is kept: the best on its learner-only rollouts, or the last
+DAGGER_SELECT = ("best", "last")
 #: keys of a bc.yml block, each with its check
 BC_KEYS: dict[str, Callable[[Any], bool]] = {
     "demo_episodes": lambda v: _is_int(v, 1),
@@ -79,6 +89,7 @@ BC_KEYS: dict[str, Callable[[Any], bool]] = {
     "dagger_episodes": lambda v: _is_int(v, 1),
     "dagger_beta": lambda v: _is_number(v) and 0 <= v <= 1,
     "dagger_beta_decay": lambda v: _is_number(v) and 0 <= v <= 1,
+    "dagger_select": lambda v: v in DAGGER_SELECT,
     "warm_start_log_std": lambda v: v is None or (_is_number(v) and -20 <= v <= 2),
     "ppo": lambda v: isinstance(v, dict),
 }
@@ -89,11 +100,14 @@ BC_KEY_RANGES = {
     "learning_rate": "a number > 0", "weight_decay": "a number >= 0", "n_envs": "an integer >= 1",
     "dagger_rounds": "an integer >= 0", "dagger_episodes": "an integer >= 1",
     "dagger_beta": "a number in [0, 1]", "dagger_beta_decay": "a number in [0, 1]",
+    "dagger_select": f"one of {list(DAGGER_SELECT)}",
     "warm_start_log_std": "null or a number in [-20, 2]",
     "ppo": "a mapping of ppo.yml keys",
 }
 #: keys a bc.yml block may leave out
-OPTIONAL_KEYS = ("warm_start_log_std", "ppo")
+OPTIONAL_KEYS = ("warm_start_log_std", "ppo", "dagger_select")
+#: the value of an optional key a block leaves out
+DEFAULTS = {"dagger_select": "best"}
 #: DAgger round r's vector env is reset with seed ``seed + DAGGER_SEED_OFFSET + r * n_envs``
 #: (away from the demonstrations' seeds ``seed + k`` and findpath train's evaluation seeds)
 DAGGER_SEED_OFFSET = 3_000_000
@@ -369,16 +383,37 @@ def train_imitation(config: dict[str, Any], ppo_config: RunConfig, out: Path,
         def learner(o: np.ndarray) -> np.ndarray:
             return model.policy.predict(norm(o), deterministic=True)[0]
 
+        best: dict[str, Any] = {}
+
+        def keep_if_best(stats: dict[str, float], r: int) -> None:
+            """The policy fitted so far, if the learner alone did at least as well as the best."""
+            if stats["beta"] == 0 and stats["success_rate"] >= best.get("success_rate", -1.0):
+                best.update(round=r, success_rate=stats["success_rate"],
+                            weights=copy.deepcopy(model.policy.state_dict()))
+
+        episodes = int(block["dagger_episodes"])
         for r in range(rounds):
             beta = float(block["dagger_beta"]) * float(block["dagger_beta_decay"]) ** r
             new_obs, new_act, stats = dagger_rollout(
-                rollout_env, learner, expert.actions, beta, int(block["dagger_episodes"]),
+                rollout_env, learner, expert.actions, beta, episodes,
                 seed + DAGGER_SEED_OFFSET + r * rollout_env.num_envs)
+            stats["beta"] = beta
+            keep_if_best(stats, r)
             obs, actions = np.concatenate([obs, new_obs]), np.concatenate([actions, new_act])
             round_losses, optimizer = fit(model.policy, norm(obs), actions, block, seed + r + 1,
                                           optimizer, progress, desc=f"DAgger round {r}")
-            log["rounds"].append({"round": r, "beta": beta, "new_samples": int(len(new_obs)),
+            log["rounds"].append({"round": r, "new_samples": int(len(new_obs)),
                                   "samples": int(len(obs)), **stats, "losses": round_losses})
+        if block.get("dagger_select", DEFAULTS["dagger_select"]) == "best" and rounds:
+            _, _, final = dagger_rollout(  # the final fit's check: the learner alone
+                rollout_env, learner, expert.actions, 0.0, episodes,
+                seed + DAGGER_SEED_OFFSET + rounds * rollout_env.num_envs)
+            keep_if_best({**final, "beta": 0.0}, rounds)
+            log["final_check"] = final
+            if best:
+                model.policy.load_state_dict(best["weights"])
+                log["selected"] = {"policy_of_round": best["round"],
+                                   "success_rate": best["success_rate"]}
         rollout_env.close()
     path = out / "final_model.zip"
     _save(model, venv, path, ppo_config, config["algo"], demos)

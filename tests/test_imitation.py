@@ -176,6 +176,7 @@ def test_bc_without_demos_collects_them_and_says_how_to_make_them(tmp_path, caps
     ((), "missing", ["--demos", "findpath demos"]),
     (("loss=huber",), None, ["loss", "nll"]),
     (("dagger_beta=2",), None, ["dagger_beta", "[0, 1]"]),
+    (("dagger_select=mean",), None, ["dagger_select", "best"]),
     (("n_epocs=3",), None, ["unknown", "n_epocs"]),
     (("ppo.n_steps=0",), None, ["n_steps", "positive integer"]),
 ])
@@ -208,6 +209,35 @@ def test_dagger_aggregates_more_expert_labelled_data_each_round(tmp_path, demos)
     assert 0 < rounds[0]["expert_share"] < 1 and rounds[1]["expert_share"] == 0
     assert read_meta(out / "final_model.zip")["imitation"] == "dagger"
     PPO.load(out / "final_model.zip", device="cpu")
+
+
+def test_dagger_keeps_the_policy_that_did_best_on_its_learner_only_rollouts(tmp_path, demos,
+                                                                          monkeypatch):
+    """Scripted rollout success rates: round 0 (expert mixed in: not a measure of the learner)
+    0.9, round 1 (the policy fitted after round 0) 1.0, round 2 0.2, the final check 0.0. The
+    policy kept is round 1's, which is what a one-round run ending there ('last') saves."""
+    import agents.imitation as imitation
+
+    real = imitation.dagger_rollout
+    scripted = iter([0.9, 1.0, 0.2, 0.0])
+
+    def rollout(*args, **kwargs):
+        states, labels, stats = real(*args, **kwargs)
+        return states, labels, {**stats, "success_rate": next(scripted)}
+
+    monkeypatch.setattr(imitation, "dagger_rollout", rollout)
+    common = ("dagger_episodes=1", "n_epochs=1")
+    assert train(tmp_path / "best", "dagger", "dagger_rounds=3", *common, demos=demos) == 0
+    log = json.loads((tmp_path / "best" / "imitation_log.json").read_text())
+    assert log["selected"] == {"policy_of_round": 1, "success_rate": 1.0}
+    assert log["final_check"]["success_rate"] == 0.0 and len(log["rounds"]) == 3
+    monkeypatch.setattr(imitation, "dagger_rollout", real)
+    assert train(tmp_path / "one", "dagger", "dagger_rounds=1", "dagger_select=last", *common,
+                 demos=demos) == 0
+    assert "selected" not in json.loads((tmp_path / "one" / "imitation_log.json").read_text())
+    kept, one = (PPO.load(tmp_path / d / "final_model.zip", device="cpu").policy.state_dict()
+                 for d in ("best", "one"))
+    assert all(th.equal(kept[k], one[k]) for k in kept)
 
 
 def test_dagger_rollout_labels_every_visited_state_with_the_expert():

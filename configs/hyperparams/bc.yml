@@ -15,6 +15,7 @@ FindPath2Point-v0: &point
   dagger_episodes: 10      # episodes per DAgger round, labelled by the expert
   dagger_beta: 0.5         # round r acts with the expert w.p. beta * beta_decay^r at each step:
   dagger_beta_decay: 0.0   # 0.5 in round 0, the learner alone afterwards
+  dagger_select: best      # keep the policy that did best on its learner-only rounds (or: last)
   warm_start_log_std: null # bc-ppo: PPO's exploration log-std after BC (null: BC's fitted one)
   ppo:                     # bc-ppo: overrides of ppo.yml's block
     n_timesteps: 750000    # half of PPO-from-scratch's 1.5M (issue target: its final success in half the steps)
