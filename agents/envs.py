@@ -41,10 +41,11 @@ def check_scenario(env_id: str, scenario: str | None, env_kwargs: dict | None = 
     from gymnasium.envs.registration import load_env_creator
 
     from findpath_env.random_scenarios import resolve_scenario
+    from findpath_env.systems import spec
 
     env_class = load_env_creator(gym.spec(env_id).entry_point)
     system = getattr(env_class, "system_name", None)
-    if system == "npoint":
+    if system and spec(system).variable_objects:
         from findpath_env.envs.npoint import npoint_distribution
 
         default = inspect.signature(env_class).parameters["num_objects"].default

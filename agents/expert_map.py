@@ -26,6 +26,7 @@ import numpy as np
 
 from agents.user_input import UserError, at_least, output_dir
 from agents.metrics import OUTCOMES
+from findpath_env.systems import spec
 
 #: cell value of a grid point that is not an admissible initial state
 INADMISSIBLE = -1
@@ -37,8 +38,9 @@ def grid_states(system: str, base_state: np.ndarray, nx: int, ny: int,
                 x_range: tuple[float, float], y_range: tuple[float, float]
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Axes ``(nx,)``, ``(ny,)`` and states ``(ny, nx, 8)``: ``base_state`` with object 1's
-    position (points: x1, x3) or robot 1's joints (arms: x1 angle, x3 extension) on the grid."""
-    xs = np.linspace(*x_range, nx, endpoint=system != "arm")
+    position (points: x1, x3) or robot 1's joints (arms: x1 angle, x3 extension) on the grid
+    (an angle, the spec's ``map_periodic_x``, without its endpoint)."""
+    xs = np.linspace(*x_range, nx, endpoint=not spec(system).map_periodic_x)
     ys = np.linspace(*y_range, ny)
     states = np.broadcast_to(np.asarray(base_state, dtype=np.float64), (ny, nx, 8)).copy()
     states[..., 0] = xs[None, :]
@@ -66,17 +68,12 @@ def expert_map(env_id: str, scenario_name: str, nx: int, ny: int,
 
     scenario = load_scenario(scenario_name)
     system = scenario.system
-    expected = {"point": "FindPath2Point-v0", "arm": "FindPath2Arm-v0"}[system]
+    system_spec = spec(system)
+    expected = system_spec.env_id
     if env_id != expected:
         raise UserError(f"scenario {scenario_name!r} is a {system} scenario: use --env {expected}")
-    prm = scenario.parameters
-    if system == "arm":
-        x_range = x_range or (0.0, 2 * np.pi)
-        lo, hi = float(prm["min_extension"]), float(prm["max_extension"])
-        pad = 0.02 * (hi - lo)
-        y_range = y_range or (lo + pad, hi - pad)
-    else:
-        x_range, y_range = x_range or (-30.0, 30.0), y_range or (-20.0, 20.0)
+    default_x, default_y = system_spec.map_ranges(scenario.parameters)
+    x_range, y_range = x_range or default_x, y_range or default_y
     xs, ys, states = grid_states(system, np.array(scenario.initial_state), nx, ny, x_range, y_range)
     ok = admissible(scenario, states)
     start = states[ok]
@@ -100,7 +97,7 @@ def expert_map(env_id: str, scenario_name: str, nx: int, ny: int,
     rates = {name: float(np.mean(outcome == k)) for k, name in enumerate(OUTCOMES)}
     return {"env": env_id, "scenario": scenario_name, "system": system,
             "axes": {"x": xs.tolist(), "y": ys.tolist(),
-                     "labels": ["x1 (rad)", "x3 (m)"] if system == "arm" else ["x1", "x3"]},
+                     "labels": list(system_spec.position_labels)},
             "outcomes": list(OUTCOMES), "inadmissible": INADMISSIBLE, "grid": grid.tolist(),
             "time_to_target": np.where(np.isnan(time), None, time).tolist(),
             "admissible_cells": int(ok.sum()), "rates": rates}

@@ -51,6 +51,8 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from findpath_env.systems import SPECS
+
 #: outcome codes of :attr:`EpisodeTable.outcome`
 OUTCOMES = ("success", "violation", "trap", "timeout")
 SUCCESS, VIOLATION, TRAP, TIMEOUT = range(4)
@@ -68,17 +70,9 @@ class TrapThresholds:
     duration: float  #: ... for at least this long (time units), outside its target disk
 
 
-#: Per system. Point masses move over ~25 units at speeds ~1-5 (Example 1): 0.05/s is < 0.2 % of
-#: the course per second. Arm grippers move over ~1 m at <= 1 m/s: 0.002 m/s. Both for 3 time
-#: units, about a tenth of an episode and longer than any slow-down of the expert near an
-#: antitarget seen on the paper's examples.
+#: Per system: its spec's ``trap_speed`` and ``trap_duration`` (the reasons are given there)
 TRAP_THRESHOLDS: dict[str, TrapThresholds] = {
-    "point": TrapThresholds(speed=0.05, duration=3.0),
-    "arm": TrapThresholds(speed=0.002, duration=3.0),
-}
-#: N point masses (FindPathNPoint-v0) move in the same arena at the same speeds and bound as the
-#: two point masses (its distribution: ring of targets, arena radius ring + 33, B = 15)
-TRAP_THRESHOLDS["npoint"] = TRAP_THRESHOLDS["point"]
+    name: TrapThresholds(speed=s.trap_speed, duration=s.trap_duration) for name, s in SPECS.items()}
 
 
 def is_collision(name: str) -> bool:

@@ -134,8 +134,8 @@ def clearances(traj: Trajectory) -> dict[str, float]:
     arms: ``base`` (gripper vs the other base disk), ``segment`` (gripper vs the other arm's
     base-to-gripper segment), ``links`` (segment vs segment), joint and speed limits."""
     sc = traj.scenario
-    names, _, key = geometry.CLEARANCES[sc.system]
-    values = geometry.clearances(sc.system, traj.states, sc.params, sc.safety[key])
+    names = geometry.clearance_names(sc.system)
+    values = geometry.clearances(sc.system, traj.states, sc.params, sc.safety_radius)
     return dict(zip(names, values.min(axis=0).tolist()))
 
 
@@ -342,7 +342,7 @@ def _indices(traj: Trajectory, times: Iterable[float]) -> list[int]:
 
 def _paths(traj: Trajectory, title: str) -> Figure:
     sc = traj.scenario
-    labels = ("z1", "z3") if sc.system == "arm" else ("x1 / y1", "x3 / y3")
+    labels = get_system(sc.system).spec.scene_axis_labels
     return scene_figure(sc.system, sc.params, traj.states, traj.times, title,
                         instants=_indices(traj, INSTANTS[sc.name]), xlabel=labels[0],
                         ylabel=labels[1])

@@ -35,6 +35,7 @@ from numba.extending import register_jitable
 
 from findpath_env._numba import MATHS_STAMP
 from findpath_env.geometry import point_distance, point_segment_distance
+from findpath_env.systems import npoint
 from findpath_env.systems.npoint import (
     NPointSystem, check_num_objects, dynamics_into, expert_control_into, n_params,
 )
@@ -43,7 +44,7 @@ from findpath_env.systems.npoint import (
 OUTCOMES = ("success", "violation", "trap", "timeout")
 SUCCESS, VIOLATION, TRAP, TIMEOUT = range(4)
 #: violation codes of :func:`rollouts`
-VIOLATIONS = ("collision", "target", "out_of_bounds", "non_finite")
+VIOLATIONS = npoint.TASK_CLEARANCES + ("non_finite",)
 #: columns of :func:`rollouts`' output: outcome, violation code (-1: none), end time, RK4 steps,
 #: objects inside their own target disk at the end
 O_OUTCOME, O_VIOLATION, O_TIME, O_STEPS, O_HOME = range(5)

@@ -44,8 +44,8 @@ from findpath_env.scenario import (
 )
 from findpath_env.systems import SYSTEMS, get_system
 
-#: sampled parameter field -> its positions in ``systems.<system>.PARAMS`` (same for both)
-SAMPLED_FIELDS = {"p1": (0, 1), "p2": (2, 3)}
+#: sampled parameter field -> the names of its entries in the system's ``PARAMS``
+SAMPLED_FIELDS = {"p1": ("p1c1", "p1c2"), "p2": ("p2c1", "p2c2")}
 TOP_LEVEL = {"name", "system", "base", "description", "t_final", "control_bound", "frame_skip",
              "parameters", "sample", "max_tries"}
 
@@ -201,10 +201,12 @@ def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random sce
     p_low, p_high = base.params.copy(), base.params.copy()
     sampled = check_mapping(sample.get("parameters", {}), "sample.parameters")
     check_known_keys(sampled, SAMPLED_FIELDS, "sample.parameters")
-    for field, idx in SAMPLED_FIELDS.items():
+    P = get_system(base.system).spec.P
+    for field, names in SAMPLED_FIELDS.items():
         if field in sampled:
-            low, high = _box(sampled[field], len(idx), f"sample.parameters.{field}")
-            p_low[list(idx)], p_high[list(idx)] = low, high
+            low, high = _box(sampled[field], len(names), f"sample.parameters.{field}")
+            idx = [getattr(P, name) for name in names]
+            p_low[idx], p_high[idx] = low, high
     max_tries = data.get("max_tries", 1000)
     if isinstance(max_tries, bool) or not isinstance(max_tries, int) or max_tries < 1:
         raise ScenarioError(f"max_tries must be an integer >= 1, got {max_tries!r}")

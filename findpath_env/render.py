@@ -10,7 +10,10 @@
 Colours: object / robot 1 is blue, 2 is orange (N point masses: matplotlib's ``tab10`` cycle,
 :func:`colour`); everything is drawn in its owner's colour. The
 antitargets of one object are the other's things: its target (filled disk), its avoidance disk
-(points, dashed), its base disk (arms, hatched) and its moving link disk (arms, dashed). Pure NumPy + matplotlib; nothing here imports the agents or torch.
+(points, dashed), its base disk (arms, hatched) and its moving link disk (arms, dashed). What
+differs between the systems is read from their specs (:class:`findpath_env.systems.SystemSpec`:
+``bases``, ``workspace_radius``, ``moving_disks``, ``moving_disk_name``, ``scene_instants``,
+``object_label``, ``variable_objects``). Pure NumPy + matplotlib; nothing here imports the agents or torch.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from findpath_env.records import footer
-from findpath_env.systems import System, get_system
+from findpath_env.systems import System, get_system, spec
 
 #: colour of object / robot 1 and 2
 COLOURS = ("tab:blue", "tab:orange")
@@ -56,29 +59,11 @@ def positions(system_name: str, params: np.ndarray, states: np.ndarray) -> np.nd
 
 
 def bases(system_name: str, params: np.ndarray) -> np.ndarray | None:
-    """Arm base centres ``(2, 2)`` (``None`` for the point masses)."""
-    if system_name != "arm":
-        return None
+    """Base centres ``(K, 2)`` of the spec's ``bases`` (``None`` for a system without)."""
     system = get_system(system_name)
-    return np.stack([_pair(system, params, "b1c1", "b1c2"), _pair(system, params, "b2c1", "b2c2")])
-
-
-def link_disks(params: np.ndarray, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The arms' moving link disks (the antitargets V3/W3): centres ``(T, 2, 2)`` and radii
-    ``(T, 2)``. The centre honours ``link_sign`` (``-1`` the paper's ``(x3 - r)/2``, ``+1`` the
-    real link's ``(x3 + r)/2``); the radius is ``(x3 - r)/2 + eps``."""
-    system = get_system("arm")
-    s = np.asarray(states, dtype=np.float64).reshape(-1, 8)
-    base = bases("arm", params)
-    sign = _param(system, params, "link_sign")
-    centres, radii = np.empty((len(s), 2, 2)), np.empty((len(s), 2))
-    for k, (ia, ie, r, eps) in enumerate(((0, 2, "r1", "eps1"), (4, 6, "r2", "eps2"))):
-        rk, ek = _param(system, params, r), _param(system, params, eps)
-        ext = 0.5 * (s[:, ie] + sign * rk)
-        direction = np.stack([np.cos(s[:, ia]), np.sin(s[:, ia])], axis=-1)
-        centres[:, k] = base[k] + ext[:, None] * direction
-        radii[:, k] = 0.5 * (s[:, ie] - rk) + ek
-    return centres, radii
+    if not system.spec.bases:
+        return None
+    return np.stack([_pair(system, params, cx, cy) for cx, cy, _ in system.spec.bases])
 
 
 def scene_limits(system_name: str, params: np.ndarray, states: np.ndarray, pad: float = 0.08,
@@ -92,11 +77,11 @@ def scene_limits(system_name: str, params: np.ndarray, states: np.ndarray, pad: 
     p = np.asarray(params, dtype=np.float64)
     boxes = [np.stack([_pair(system, p, f"p{k}c1", f"p{k}c2"), np.full(2, _param(system, p, f"rp{k}"))])
              for k in (1, 2)]
-    if system_name == "arm":
-        reach = "max_extension" if workspace else None
-        for k, b in enumerate(bases(system_name, p)):
-            boxes.append(np.stack([b, np.full(2, _param(system, p, reach or f"r{k + 1}"))]))
-    if not (workspace and system_name == "arm"):
+    fixed_view = workspace and bool(system.spec.workspace_radius)
+    for (_, _, radius), b in zip(system.spec.bases, bases(system_name, p) if system.spec.bases else ()):
+        reach = system.spec.workspace_radius if workspace else None
+        boxes.append(np.stack([b, np.full(2, _param(system, p, reach or radius))]))
+    if not fixed_view:
         xy = positions(system_name, p, states).reshape(-1, 2)
         xy = xy[np.all(np.isfinite(xy), axis=1)]
         boxes += [np.stack([q, np.zeros(2)]) for q in (xy.min(0), xy.max(0))] if len(xy) else []
@@ -125,8 +110,8 @@ def _draw_targets(ax: Axes, system: System, params: np.ndarray, labels: bool) ->
 
 def _draw_bases(ax: Axes, system: System, params: np.ndarray, labels: bool) -> None:
     """Base disks (link 1, radius r): an antitarget of the other robot's gripper."""
-    for k, centre in enumerate(bases("arm", params)):
-        r = _param(system, params, f"r{k + 1}")
+    for k, (centre, (_, _, radius)) in enumerate(zip(bases(system.name, params), system.spec.bases)):
+        r = _param(system, params, radius)
         ax.add_patch(Circle(centre, r, facecolor="none", edgecolor=COLOURS[k], hatch="//",
                             lw=1.0, alpha=0.45, zorder=1,
                             label=f"base disk {k + 1} (antitarget of {2 - k})" if labels else None))
@@ -188,26 +173,26 @@ def draw_scene(ax: Axes, system_name: str, params: np.ndarray, states: np.ndarra
     system = get_system(system_name)
     p = np.asarray(params, dtype=np.float64)
     s = np.asarray(states, dtype=np.float64).reshape(-1, 8)
-    arm = system_name == "arm"
+    system_spec = system.spec
     if instants is None:
-        instants = _default_instants(len(s), 6) if arm else np.array([len(s) - 1])
+        instants = (_default_instants(len(s), system_spec.scene_instants)
+                    if system_spec.scene_instants > 1 else np.array([len(s) - 1]))
     idx = np.asarray(instants, dtype=int)
     alphas = np.linspace(0.35, 1.0, len(idx)) if len(idx) > 1 else np.ones(1)
     xy = positions(system_name, p, s)
     _draw_targets(ax, system, p, labels)
-    if arm:
+    if system_spec.bases:
         _draw_bases(ax, system, p, labels)
-        centres, radii = link_disks(p, s[idx])
-        _draw_moving_disks(ax, centres, radii, "link disk {k} (antitarget of {o})" if labels else None, 0.5)
-        _draw_arms(ax, bases("arm", p), xy[idx], alphas, labels)
-    else:
-        rap = np.array([_param(system, p, "rap1"), _param(system, p, "rap2")])
-        _draw_moving_disks(ax, xy[idx], np.broadcast_to(rap, (len(idx), 2)),
-                           "avoidance disk {k} (antitarget of {o})" if labels else None, 0.6)
+    centres, radii = system_spec.moving_disks(s[idx], p)
+    _draw_moving_disks(ax, centres, radii,
+                       system_spec.moving_disk_name + " {k} (antitarget of {o})" if labels else None,
+                       system_spec.moving_disk_alpha)
+    if system_spec.bases:
+        _draw_arms(ax, bases(system_name, p), xy[idx], alphas, labels)
     if trail:
         for k in range(2):
             ax.plot(xy[:, k, 0], xy[:, k, 1], color=COLOURS[k], lw=1.2, zorder=3,
-                    label=("gripper" if arm else "object") + f" {k + 1} path" if labels else None)
+                    label=system_spec.object_label + f" {k + 1} path" if labels else None)
     for j, i in enumerate(idx):
         for k in range(2):
             ax.plot(*xy[i, k], "o", color=COLOURS[k], ms=5, alpha=alphas[j], zorder=6,
@@ -277,7 +262,7 @@ def render_frame(system_name: str, params: np.ndarray, trail: np.ndarray,
     (``T >= 1``; ``system_name="npoint"``: ``(T, 4N)``, drawn by :func:`draw_npoint_scene`).
     Reuses one cached figure per ``size = (W, H)``.
     """
-    npoint = system_name == "npoint"
+    npoint = spec(system_name).variable_objects
     trail = np.asarray(trail, dtype=np.float64)
     s = trail.reshape(len(trail), -1) if npoint and trail.ndim > 1 else trail.reshape(-1, 8)
     if len(s) == 0:

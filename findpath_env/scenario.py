@@ -14,7 +14,7 @@ YAML layout (``configs/paper/example3.yaml`` is a complete example)::
     dt: 0.01                        # RK4 step
     arrival_tolerance: 0.001        # 'reached its target': within this distance of the centre
     initial_state: [x1, x2, x3, x4, y1, y2, y3, y4]
-    parameters: {...}               # the system's parameters, see POINT_FIELDS / ARM_FIELDS
+    parameters: {...}               # the system's parameters: its spec's scenario_fields
     control_bound: [u1, u2, v1, v2] # |control| bounds of the environments' action scaling
     frame_skip: 1                   # optional: the envs' default RK4 steps per decision
     safety: {...}                   # physical geometry for the real-geometry checks
@@ -35,48 +35,16 @@ import numpy as np
 import yaml
 from numba.extending import register_jitable
 
-from findpath_env.geometry import CLEARANCES
-from findpath_env.systems import SYSTEMS, get_system
+from findpath_env.systems import SYSTEMS, SystemSpec, get_system
 
 
 class ScenarioError(ValueError):
     """A scenario field is missing, of the wrong type or out of its allowed range."""
 
 
-# field name -> (number of values, constraint). Constraints: "pos" > 0, "nonneg" >= 0, "any".
-_COMMON_TARGETS = {"p1": (2, "any"), "p2": (2, "any"), "rp1": (1, "pos"), "rp2": (1, "pos")}
-POINT_FIELDS: dict[str, tuple[int, str]] = {
-    **_COMMON_TARGETS,
-    "rap1": (1, "pos"), "rap2": (1, "pos"),
-    "beta1": (2, "pos"), "beta2": (2, "pos"),
-    "convergence": (4, "pos"),
-}
-ARM_FIELDS: dict[str, tuple[int, str]] = {
-    **_COMMON_TARGETS,
-    "b1": (2, "any"), "b2": (2, "any"), "r1": (1, "pos"), "r2": (1, "pos"),
-    "eps1": (1, "pos"), "eps2": (1, "pos"),
-    "m1": (1, "pos"), "m2": (1, "pos"), "m3": (1, "pos"), "m4": (1, "pos"),
-    "beta1": (6, "pos"), "beta2": (6, "pos"),
-    "convergence": (4, "pos"),
-    "accel_limit": (1, "pos"),
-    "max_angular_speed": (1, "pos"), "min_extension": (1, "pos"),
-    "max_extension": (1, "pos"), "max_linear_speed": (1, "pos"),
-}
-#: optional arm fields and their defaults (the paper's choices)
-ARM_DEFAULTS: dict[str, Any] = {
-    "link_centre": "paper", "saturation": True, "accel_limit": 1.0,
-    "max_angular_speed": 1.0, "min_extension": 1.0, "max_extension": 2.0, "max_linear_speed": 1.0,
-}
-LINK_CENTRES = {"paper": -1.0, "link": 1.0}
-#: physical geometry for the environments' real-geometry checks (docs/corrections.md#real-geometry)
-SAFETY_FIELDS = {
-    # point masses are discs of this radius: a collision is centre distance < 2 * object_radius;
-    # the arena: an object farther than arena_radius from the targets' midpoint is out of bounds
-    # (the expert goes at most 29 from it on the paper examples and the random distribution)
-    "point": {"object_radius": 0.5, "arena_radius": 45.0},
-    # arm links are capsules of this radius around the base-gripper segment
-    "arm": {"link_radius": 0.01},
-}
+# Each system's ``parameters`` fields (name -> (number of values, constraint); constraints:
+# "pos" > 0, "nonneg" >= 0, "any"), their defaults and the ``safety`` keys are its spec's
+# (``scenario_fields``, ``scenario_defaults``, ``safety_defaults``).
 TOP_LEVEL = {
     "name", "system", "description", "t_final", "dt", "arrival_tolerance", "initial_state",
     "parameters", "control_bound", "frame_skip", "safety", "paper",
@@ -153,28 +121,16 @@ def check_known_keys(keys, allowed, where: str) -> None:
 
 
 def _param_vector(system: str, prm: Mapping[str, Any]) -> np.ndarray:
-    """The system's parameter vector (``systems.<system>.PARAMS`` order) from validated fields."""
-    if system == "point":
-        values = [*prm["p1"], *prm["p2"], prm["rp1"], prm["rp2"], prm["rap1"], prm["rap2"],
-                  *prm["beta1"], *prm["beta2"], *prm["convergence"]]
-    else:
-        limit = prm["accel_limit"] if prm["saturation"] else math.inf
-        values = [*prm["p1"], *prm["p2"], prm["rp1"], prm["rp2"], *prm["b1"], *prm["b2"],
-                  prm["r1"], prm["r2"], prm["eps1"], prm["eps2"],
-                  prm["m1"], prm["m2"], prm["m3"], prm["m4"], *prm["beta1"], *prm["beta2"],
-                  *prm["convergence"], LINK_CENTRES[prm["link_centre"]], limit,
-                  prm["max_angular_speed"], prm["min_extension"], prm["max_extension"],
-                  prm["max_linear_speed"]]
-    vec = np.array(values, dtype=np.float64)
+    """The system's parameter vector (its spec's ``params`` order) from validated fields."""
+    vec = np.array(get_system(system).spec.param_vector(prm), dtype=np.float64)
     vec.setflags(write=False)
     return vec
 
 
-def _parameters(system: str, raw: Mapping) -> dict[str, Any]:
-    fields = POINT_FIELDS if system == "point" else ARM_FIELDS
-    allowed = set(fields) | (set(ARM_DEFAULTS) if system == "arm" else set())
-    check_known_keys(raw, allowed, "parameters")
-    prm: dict[str, Any] = dict(ARM_DEFAULTS) if system == "arm" else {}
+def _parameters(spec: SystemSpec, raw: Mapping) -> dict[str, Any]:
+    fields = spec.scenario_fields
+    check_known_keys(raw, set(fields) | set(spec.scenario_defaults), "parameters")
+    prm: dict[str, Any] = dict(spec.scenario_defaults)
     prm.update(raw)
     out: dict[str, Any] = {}
     for name, (n, constraint) in fields.items():
@@ -182,17 +138,11 @@ def _parameters(system: str, raw: Mapping) -> dict[str, Any]:
             raise ScenarioError(f"parameters.{name} is required ({n} number(s))")
         vals = check_numbers(prm[name], n, f"parameters.{name}", constraint)
         out[name] = vals[0] if n == 1 else vals
-    if system == "arm":
-        if prm["link_centre"] not in LINK_CENTRES:
-            raise ScenarioError(f"parameters.link_centre must be one of {sorted(LINK_CENTRES)}, "
-                                f"got {prm['link_centre']!r}")
-        if not isinstance(prm["saturation"], bool):
-            raise ScenarioError(f"parameters.saturation must be true or false, got {prm['saturation']!r}")
-        out["link_centre"] = prm["link_centre"]
-        out["saturation"] = prm["saturation"]
-        if not out["min_extension"] < out["max_extension"]:
-            raise ScenarioError("parameters.min_extension must be < parameters.max_extension, got "
-                                f"{out['min_extension']} and {out['max_extension']}")
+    if spec.check_parameters is not None:  # the system's own non-numeric fields and relations
+        try:
+            out.update(spec.check_parameters({**prm, **out}))
+        except ValueError as exc:
+            raise ScenarioError(str(exc)) from None
     # the two targets must be disjoint, or one object's goal lies inside the other's antitarget
     gap = math.dist(out["p1"], out["p2"]) - out["rp1"] - out["rp2"]
     if not gap > 0:
@@ -202,37 +152,6 @@ def _parameters(system: str, raw: Mapping) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------- admissibility
-@register_jitable
-def _point_target_margins(p):
-    """``(targets_disjoint,)``: the target disks' centre distance minus their radii."""
-    return (np.hypot(p[0] - p[2], p[1] - p[3]) - p[4] - p[5],)
-
-
-@register_jitable
-def _arm_target_margins(p):
-    """``targets_disjoint`` and, per arm, its target centre's distance from its base beyond the
-    extension limits ``min_extension`` (``p[37]``) and ``max_extension`` (``p[38]``)."""
-    reach1 = np.hypot(p[0] - p[6], p[1] - p[7])
-    reach2 = np.hypot(p[2] - p[8], p[3] - p[9])
-    return (np.hypot(p[0] - p[2], p[1] - p[3]) - p[4] - p[5],
-            reach1 - p[37], p[38] - reach1, reach2 - p[37], p[38] - reach2)
-
-
-#: system -> (names, labels, jitable ``fn(params) -> tuple``) of the conditions on the targets
-TARGET_CONDITIONS = {
-    "point": (("targets_disjoint",),
-              {"targets_disjoint": "centre distance of T1 and T2 minus their radii"},
-              _point_target_margins),
-    "arm": (("targets_disjoint", "reach1_min", "reach1_max", "reach2_min", "reach2_max"),
-            {"targets_disjoint": "centre distance of T1 and T2 minus their radii",
-             "reach1_min": "distance of T1 from base 1 minus min_extension",
-             "reach1_max": "max_extension minus distance of T1 from base 1",
-             "reach2_min": "distance of T2 from base 2 minus min_extension",
-             "reach2_max": "max_extension minus distance of T2 from base 2"},
-            _arm_target_margins),
-}
-
-
 @dataclass(frozen=True)
 class Admissibility:
     """What makes a (state, parameters) pair admissible for one system: every margin of
@@ -240,7 +159,7 @@ class Admissibility:
     (``kind`` "domain", :func:`findpath_env.systems.System.barriers`), the real-geometry
     clearances ("geometry", :mod:`findpath_env.geometry`; ``radius`` is the scenario's
     ``safety`` radius) and the conditions on the targets ("targets": disjoint and, for arms,
-    within reach). ``margins`` is jitable and takes component tuples or arrays (the house style
+    within reach: the spec's ``target_margins``). ``margins`` is jitable and takes component tuples or arrays (the house style
     of :mod:`findpath_env.systems`), so the sampler's numba kernel and the NumPy checks run the
     same source."""
 
@@ -251,10 +170,11 @@ class Admissibility:
 
     @classmethod
     def of(cls, system: str) -> "Admissibility":
-        module = get_system(system).module
-        barriers, clearances = module.barriers, CLEARANCES[system][1]
-        clearance_names = CLEARANCES[system][0]
-        target_names, target_labels, targets = TARGET_CONDITIONS[system]
+        spec = get_system(system).spec
+        module = spec.maths
+        barriers, clearances, targets = module.barriers, spec.clearances, spec.target_margins
+        clearance_names = spec.clearance_names
+        target_names, target_labels = spec.target_condition_names, spec.target_condition_labels
 
         @register_jitable
         def margins(s, p, radius):
@@ -351,19 +271,20 @@ class Scenario:
         if not isinstance(name, str) or not name:
             raise ScenarioError(f"name must be a non-empty string, got {name!r}")
         system = data["system"]
-        if system not in ("point", "arm"):
-            raise ScenarioError(f"system must be 'point' or 'arm', got {system!r}")
+        if system not in SYSTEMS:
+            raise ScenarioError(f"system must be {' or '.join(map(repr, SYSTEMS))}, got {system!r}")
+        spec = SYSTEMS[system].spec
         t_final = check_numbers(data["t_final"], 1, "t_final", "pos")[0]
         dt = check_numbers(data["dt"], 1, "dt", "pos")[0]
         if dt > t_final:
             raise ScenarioError(f"dt must be <= t_final ({t_final}), got {dt}")
         tol = check_numbers(data["arrival_tolerance"], 1, "arrival_tolerance", "pos")[0]
-        prm = _parameters(system, check_mapping(data["parameters"], "parameters"))
+        prm = _parameters(spec, check_mapping(data["parameters"], "parameters"))
         bound = check_numbers(data["control_bound"], 4, "control_bound", "pos")
         frame_skip = check_frame_skip(data.get("frame_skip", 1), step_count(t_final, dt))
         safety_raw = check_mapping(data.get("safety", {}), "safety")
-        check_known_keys(safety_raw, SAFETY_FIELDS[system], "safety")
-        safety = dict(SAFETY_FIELDS[system])
+        check_known_keys(safety_raw, spec.safety_defaults, "safety")
+        safety = dict(spec.safety_defaults)
         for key, value in safety_raw.items():
             safety[key] = check_numbers(value, 1, f"safety.{key}", "nonneg")[0]
         description = data.get("description", "")
@@ -410,8 +331,8 @@ class Scenario:
     @property
     def safety_radius(self) -> float:
         """The ``safety`` radius the real-geometry clearances use (``object_radius`` of point
-        masses, ``link_radius`` of arms: :data:`findpath_env.geometry.CLEARANCES`)."""
-        return float(self.safety[CLEARANCES[self.system][2]])
+        masses, ``link_radius`` of arms: the spec's ``safety_key``)."""
+        return float(self.safety[get_system(self.system).spec.safety_key])
 
     @property
     def times(self) -> np.ndarray:

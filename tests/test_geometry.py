@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 from findpath_env import geometry
 from findpath_env.scenario import load_scenario
+from findpath_env.systems import arm
 
 coord = st.floats(-5, 5, allow_nan=False)
 
@@ -44,9 +45,9 @@ def test_batched_equals_scalar():
     rng = np.random.default_rng(0)
     states = np.array(sc.initial_state) + rng.normal(0, 0.2, (50, 8))
     batch = geometry.clearances("arm", states, sc.params, sc.safety["link_radius"])
-    assert batch.shape == (50, len(geometry.ARM_CLEARANCES))
+    assert batch.shape == (50, len(arm.CLEARANCES))
     for s, row in zip(states, batch):
-        assert np.array_equal(row, geometry.arm_clearances(s, sc.params, sc.safety["link_radius"]))
+        assert np.array_equal(row, arm.clearances(s, sc.params, sc.safety["link_radius"]))
 
 
 def test_point_clearances_values():

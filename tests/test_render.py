@@ -9,6 +9,7 @@ from matplotlib.figure import Figure
 from findpath_env import render
 from findpath_env.integrate import get_stepper
 from findpath_env.scenario import load_scenario
+from findpath_env.systems import arm
 
 
 def _trajectory(name: str, n: int):
@@ -47,7 +48,7 @@ def test_render_frame_rejects_bad_input():
 def test_link_disks_follow_link_centre_option(centre):
     sc = load_scenario("example3").replace(parameters={"link_centre": centre})
     s = np.asarray(sc.initial_state)
-    centres, radii = render.link_disks(sc.params, s[None])
+    centres, radii = arm.moving_disks(s[None], sc.params)
     r1, eps1 = sc.parameters["r1"], sc.parameters["eps1"]
     sign = -1.0 if centre == "paper" else 1.0
     expected = np.asarray(sc.parameters["b1"]) + 0.5 * (s[2] + sign * r1) * np.array(

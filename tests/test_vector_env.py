@@ -10,7 +10,7 @@ from gymnasium.vector import AutoresetMode
 
 import findpath_env  # noqa: F401
 from findpath_env.envs.vector import FindPath2PointVectorEnv
-from findpath_env.geometry import CLEARANCES, clearances
+from findpath_env.geometry import clearances
 from findpath_env.random_scenarios import load_random_scenario
 from findpath_env.systems import get_system
 
@@ -99,7 +99,7 @@ def test_admissibility_kernel_equals_the_numpy_maths(system):
     states = states + rng.normal(0.0, 1.0, states.shape) * (random.state_high - random.state_low + 0.1)
     params[::7, 2:4] = params[::7, 0:2] + rng.normal(0.0, 0.5, (len(params[::7]), 2))
     sys_ = get_system(system)
-    key = CLEARANCES[system][2]
+    key = sys_.spec.safety_key
     expected = (np.all(sys_.barriers(states, params) > 0, axis=-1)
                 & np.all(clearances(system, states, params, random.base.safety[key]) > 0, axis=-1)
                 & (np.hypot(params[:, 0] - params[:, 2], params[:, 1] - params[:, 3])

@@ -90,9 +90,10 @@ As ``FindPath2Point-v0``: ``scenario`` (tier ``"random"``/``"random-hard"``, exa
 from __future__ import annotations
 
 from findpath_env.envs.base import FindPathEnv
+from findpath_env.systems import arm
 
 
 class FindPath2ArmEnv(FindPathEnv):
     __doc__ = __doc__
-    system_name = "arm"
-    default_success = (0.05, 0.05)
+    system_name = arm.NAME
+    default_success = arm.SPEC.success_defaults

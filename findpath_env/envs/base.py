@@ -14,8 +14,7 @@ import numpy as np
 from gymnasium import spaces
 
 from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, COST_1, DIST_1, LIAPUNOV, LIAPUNOV_RATE, OBJECT_NAMES,
-    OBSERVATION_LIMITS, OUT_BASE, REWARD, SHAPING, SPEED_1, SUBSTEPS, SUCCESS, TERMINATED, TIME,
+    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, COST_1, DIST_1, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, REWARD, SHAPING, SPEED_1, SUBSTEPS, SUCCESS, TERMINATED, TIME,
     TRUNCATED, VIOLATION, RewardConfig, TaskConfig, get_task,
 )
 from findpath_env.random_scenarios import RandomScenario, resolve_scenario
@@ -56,8 +55,9 @@ def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.
     by :meth:`Scenario.check_state` (:func:`findpath_env.scenario.admissible`: the Liapunov
     domain, real geometry and the targets)."""
     if not np.array_equal(params, base.params):
-        base = base.replace(parameters={"p1": [float(params[0]), float(params[1])],
-                                        "p2": [float(params[2]), float(params[3])]})
+        P = get_system(base.system).spec.P
+        base = base.replace(parameters={"p1": [float(params[P.p1c1]), float(params[P.p1c2])],
+                                        "p2": [float(params[P.p2c1]), float(params[P.p2c2])]})
     return base.check_state(state, where)
 
 
@@ -112,11 +112,11 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         self._cfg = self.config.vector()
         self._clearance_names = self._task.clearance_names
         self._violation_names = ("",) + self._task.violation_names  # index = code + 1
-        self._objects = self.object_names = OBJECT_NAMES[self.system_name]
+        self._objects = self.object_names = self.system.spec.object_names
         self._trail: list[np.ndarray] = []
         self._window = None
 
-        limit = OBSERVATION_LIMITS[self.system_name]
+        limit = self.system.spec.observation_limit
         self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
         self.observation_space = spaces.Box(-limit, limit, shape=(self._task.n_obs,),
                                             dtype=np.float32)

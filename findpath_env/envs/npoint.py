@@ -79,7 +79,7 @@ import numpy as np
 from gymnasium import spaces
 
 from findpath_env.envs.base import CONSTRUCTOR_KWARGS, FindPathEnv, task_config
-from findpath_env.envs.task import OBSERVATION_LIMITS, RewardConfig
+from findpath_env.envs.task import RewardConfig
 from findpath_env.envs.task_npoint import (
     BAD_ACTION, LIAPUNOV, LIAPUNOV_RATE, REWARD, SHAPING, SUBSTEPS, SUCCESS, TERMINATED, TIME,
     TRUNCATED, VIOLATION, NPointTaskKernels,
@@ -87,6 +87,7 @@ from findpath_env.envs.task_npoint import (
 from findpath_env.integrate_npoint import clearances
 from findpath_env.npoint_scenarios import NPointDistribution, load_npoint_distribution
 from findpath_env.scenario import ScenarioError
+from findpath_env.systems import npoint
 from findpath_env.systems.npoint import NPointSystem, check_num_objects
 
 
@@ -109,7 +110,7 @@ def npoint_distribution(num_objects: int, scenario: Any) -> NPointDistribution:
 
 class FindPathNPointEnv(FindPathEnv):
     __doc__ = __doc__
-    system_name = "npoint"
+    system_name = npoint.NAME
 
     def __init__(self, scenario: str | os.PathLike | Mapping | NPointDistribution = "random", *,
                  num_objects: int = 4, frame_skip: int | None = None,
@@ -158,7 +159,7 @@ class FindPathNPointEnv(FindPathEnv):
                                               terminated=TERMINATED, truncated=TRUNCATED,
                                               violation=VIOLATION, dist=c.dist, speed=c.speed,
                                               cost=c.cost)
-        limit = OBSERVATION_LIMITS[self.system_name]
+        limit = npoint.SPEC.observation_limit
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2 * n,), dtype=np.float32)
         self.observation_space = spaces.Box(-limit, limit, shape=(self._task.n_obs,),
                                             dtype=np.float32)

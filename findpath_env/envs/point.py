@@ -88,9 +88,10 @@ residual_scale=1.0, success_tolerance=None, success_speed=None, reward=None, ren
 from __future__ import annotations
 
 from findpath_env.envs.base import FindPathEnv
+from findpath_env.systems import point
 
 
 class FindPath2PointEnv(FindPathEnv):
     __doc__ = __doc__
-    system_name = "point"
-    default_success = (1.4, 1.0)
+    system_name = point.NAME
+    default_success = point.SPEC.success_defaults

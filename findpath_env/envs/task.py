@@ -19,7 +19,7 @@ RK4 steps (the decision interval ``frame_skip * dt``), and after every one of th
    stage, as the paper integrates). A non-finite result keeps the last state and is a
    ``non_finite`` violation;
 3. clearances: the real geometry's (:mod:`findpath_env.geometry`) and, for the point masses, the
-   arena's ``out_of_bounds`` (:data:`TASK_CLEARANCES`); the first negative one (in that order)
+   arena's ``out_of_bounds`` (the spec's ``task_clearance_names``); the first negative one (in that order)
    is the violation;
 4. success: both objects within ``success_tolerance`` of their target centres, each moving slower
    than ``success_speed`` (point: ``|velocity|``; arm: gripper speed ``sqrt((x3 x2)^2 + x4^2)``),
@@ -71,6 +71,11 @@ inside a Liapunov antitarget, reachable in plain mode where the real geometry is
 meaningless and Phi takes its floor value. ``c |a|^2 / 4`` is the mean square of the *normalised*
 action per RK4 step (in expert-in-the-loop mode: of the residual, so the pure expert pays none).
 
+**Per system**, everything here comes from the system's spec
+(:class:`findpath_env.systems.SystemSpec`): the observation, speeds, the task's clearances and the
+swept collision check are its jitable functions, the observation limit, object names and agent
+views its data; the kernels are compiled once per registered fixed-layout system.
+
 **Per-agent use** (PettingZoo): :data:`AGENT_VIEWS` reorders an observation so that agent ``k``'s
 own block comes first (:func:`agent_observation`); the step output carries the shared shaping
 term and each agent's own control cost (``COST_1``, ``COST_2``), so team and individual rewards
@@ -89,9 +94,8 @@ from numba.extending import register_jitable
 
 from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP, borrowed
-from findpath_env.geometry import CLEARANCES, arm_clearances, point_clearances, point_segment_distance
 from findpath_env.scenario import arrived, check_frame_skip
-from findpath_env.systems import SYSTEMS, arm, get_system, point
+from findpath_env.systems import SYSTEMS, SystemSpec, get_system, spec
 
 # ---------------------------------------------------------------------------- layouts
 #: columns of the per-row step output ``out`` (N, OUT_BASE + n_clearances)
@@ -117,47 +121,26 @@ N_CONFIG = 20
 #: the shaping potentials (``RewardConfig.potential``), coded as ``C_POTENTIAL``
 POTENTIALS = ("liapunov", "distance")
 
-#: observation layout of each system (documented in the env classes)
-POINT_OBSERVATION = (
-    "x1-p1c1", "x3-p1c2", "x2", "x4",          # object 1 relative to its target, velocity
-    "y1-p2c1", "y3-p2c2", "y2", "y4",          # object 2 relative to its target, velocity
-    "x1-p2c1", "x3-p2c2", "y1-p1c1", "y3-p1c2",  # each object relative to the other's target
-    "y1-x1", "y3-x3",                          # object 2 relative to object 1
-)
-ARM_OBSERVATION = (
-    "cos x1", "sin x1", "x2", "x3", "x4",      # robot 1 joint state
-    "cos y1", "sin y1", "y2", "y3", "y4",      # robot 2 joint state
-    "P0-p1c1", "P1-p1c2", "Q0-p2c1", "Q1-p2c2",  # grippers relative to their targets
-    "P0-p2c1", "P1-p2c2", "Q0-p1c1", "Q1-p1c2",  # grippers relative to the other's target
-    "P0-b2c1", "P1-b2c2", "Q0-b1c1", "Q1-b1c2",  # grippers relative to the other's base
-    "Q0-P0", "Q1-P1",                          # gripper 2 relative to gripper 1
-)
-OBSERVATIONS = {"point": POINT_OBSERVATION, "arm": ARM_OBSERVATION}
-#: observations are clipped to [-limit, limit] (far beyond anything the expert visits)
-OBSERVATION_LIMITS = {"point": 1.0e3, "arm": 10.0, "npoint": 1.0e3}
-OBJECT_NAMES = {"point": ("object_1", "object_2"), "arm": ("robot_1", "robot_2")}
+#: per fixed-layout system, agent k's view ``(order, sign)`` (k >= 1; agent 0: identity):
+#: ``obs[..., order] * sign`` puts its own block first (the spec's ``agent_views``)
+def _agent_views(system_spec: SystemSpec) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    views = []
+    for order, negated in system_spec.agent_views:
+        sign = np.ones(len(order), dtype=np.float32)
+        sign[list(negated)] = -1.0
+        views.append((np.array(order), sign))
+    return tuple(views)
 
 
-#: agent k's view: ``obs[..., order] * sign`` puts its own block first (agent 0: identity)
-_AGENT_1_VIEW = {
-    # (Y-p2, Ydot, X-p1, Xdot, Y-p1, X-p2, X-Y)
-    "point": ((4, 5, 6, 7, 0, 1, 2, 3, 10, 11, 8, 9, 12, 13), (12, 13)),
-    # (robot 2 joints, robot 1 joints, Q-p2, P-p1, Q-p1, P-p2, Q-b1, P-b2, P-Q)
-    "arm": ((5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 12, 13, 10, 11, 16, 17, 14, 15, 20, 21, 18, 19, 22, 23),
-            (22, 23)),
-}
-AGENT_VIEWS: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-for _name, (_order, _negated) in _AGENT_1_VIEW.items():
-    _sign = np.ones(len(_order), dtype=np.float32)
-    _sign[list(_negated)] = -1.0
-    AGENT_VIEWS[_name] = (np.array(_order), _sign)
+AGENT_VIEWS: dict[str, tuple[tuple[np.ndarray, np.ndarray], ...]] = {
+    name: _agent_views(s.spec) for name, s in SYSTEMS.items()}
 
 
 def agent_observation(system: str, obs: np.ndarray, agent: int) -> np.ndarray:
     """``obs`` ``(..., n_obs)`` as seen by agent ``agent`` (0 or 1): its own object first."""
     if agent == 0:
         return obs
-    order, sign = AGENT_VIEWS[system]
+    order, sign = AGENT_VIEWS[system][agent - 1]
     return obs[..., order] * sign
 
 
@@ -245,91 +228,18 @@ class TaskConfig:
         v[C_SHAPING_WEIGHT], v[C_GAMMA], v[C_LIAPUNOV_CAP] = r.shaping_weight, r.gamma, r.liapunov_cap
         v[C_SUCCESS_BONUS], v[C_VIOLATION_PENALTY] = r.success_bonus, r.violation_penalty
         v[C_CONTROL_COST] = r.control_cost
-        v[C_OBS_LIMIT] = OBSERVATION_LIMITS[self.system]
+        v[C_OBS_LIMIT] = spec(self.system).observation_limit
         v[C_FRAME_SKIP], v[C_ARENA_RADIUS] = self.frame_skip, self.arena_radius
         v[C_LIAPUNOV_SCALE] = r.liapunov_scale
         v[C_POTENTIAL], v[C_DISTANCE_SCALE] = POTENTIALS.index(r.potential), r.distance_scale
         return v
 
 
-#: the task's clearances per system: the real geometry's (:mod:`findpath_env.geometry`), and for
-#: the point masses the arena (``out_of_bounds``: how far inside ``safety.arena_radius`` of the
-#: targets' midpoint the farther object is). The arms need no arena: their joint and speed limits
-#: (``extension``, ``angular_speed``, ``linear_speed``) already bound the workspace.
-TASK_CLEARANCES = {"point": CLEARANCES["point"][0] + ("out_of_bounds",),
-                   "arm": CLEARANCES["arm"][0]}
-
-
 def violation_names(system: str) -> tuple[str, ...]:
-    """Violation names by code (``out[:, VIOLATION]``): the task's clearances, then
-    ``non_finite``."""
-    return TASK_CLEARANCES[system] + ("non_finite",)
-
-
-# ---------------------------------------------------------------------------- system pieces
-@register_jitable
-def _point_observation(s, p):
-    return (s[0] - p[0], s[2] - p[1], s[1], s[3], s[4] - p[2], s[6] - p[3], s[5], s[7],
-            s[0] - p[2], s[2] - p[3], s[4] - p[0], s[6] - p[1], s[4] - s[0], s[6] - s[2])
-
-
-@register_jitable
-def _point_speeds(s):
-    return ((s[1] * s[1] + s[3] * s[3]) ** 0.5, (s[5] * s[5] + s[7] * s[7]) ** 0.5)
-
-
-@register_jitable
-def _arm_observation(s, p):
-    P0, P1, Q0, Q1 = arm.gripper(s, p)
-    return (np.cos(s[0]), np.sin(s[0]), s[1], s[2], s[3],
-            np.cos(s[4]), np.sin(s[4]), s[5], s[6], s[7],
-            P0 - p[0], P1 - p[1], Q0 - p[2], Q1 - p[3],
-            P0 - p[2], P1 - p[3], Q0 - p[0], Q1 - p[1],
-            P0 - p[8], P1 - p[9], Q0 - p[6], Q1 - p[7],
-            Q0 - P0, Q1 - P1)
-
-
-@register_jitable
-def _arm_speeds(s):
-    return (((s[2] * s[1]) ** 2 + s[3] * s[3]) ** 0.5, ((s[6] * s[5]) ** 2 + s[7] * s[7]) ** 0.5)
-
-
-@register_jitable
-def _point_swept_collision(s0, s1, radius):
-    """Collision clearance over the whole step, the relative position moving on a straight
-    line from ``s0`` to ``s1``: fast objects cannot tunnel through each other between samples."""
-    return point_segment_distance(0.0, 0.0, s0[4] - s0[0], s0[6] - s0[2],
-                                  s1[4] - s1[0], s1[6] - s1[2]) - 2.0 * radius
-
-
-@register_jitable
-def _arm_swept_collision(s0, s1, radius):
-    """Arms are checked at the step's end only: at the paper's dt and speed limits a gripper moves
-    at most ``x3 |x2| dt`` <= 0.02 m per step (the ``links`` check also catches crossings)."""
-    return np.inf
-
-
-@register_jitable
-def _point_task_clearances(s, p, radius, arena_radius):
-    """The real geometry's ``(collision, target)`` and the arena's ``out_of_bounds`` margin:
-    ``arena_radius`` minus the farther object's distance from the targets' midpoint (a frame
-    the observation carries, so the arena keeps the task Markov and translation invariant)."""
-    c = point_clearances(s, p, radius)
-    mx, my = 0.5 * (p[0] + p[2]), 0.5 * (p[1] + p[3])
-    far = max(((s[0] - mx) ** 2 + (s[2] - my) ** 2) ** 0.5, ((s[4] - mx) ** 2 + (s[6] - my) ** 2) ** 0.5)
-    return (c[0], c[1], arena_radius - far)
-
-
-@register_jitable
-def _arm_task_clearances(s, p, radius, arena_radius):
-    """The real geometry and joint/speed limits (no arena: the limits bound the workspace)."""
-    return arm_clearances(s, p, radius)
-
-
-#: per system: maths module, observation, speeds, swept check of clearance 0, task clearances
-_PIECES = {"point": (point, _point_observation, _point_speeds, _point_swept_collision,
-                     _point_task_clearances),
-           "arm": (arm, _arm_observation, _arm_speeds, _arm_swept_collision, _arm_task_clearances)}
+    """Violation names by code (``out[:, VIOLATION]``): the task's clearances (the spec's
+    ``task_clearance_names``: the real geometry's and, for the point masses, the arena's
+    ``out_of_bounds``), then ``non_finite``."""
+    return spec(system).task_clearance_names + ("non_finite",)
 
 
 def decode_observation(system: str, obs: np.ndarray, base_params: np.ndarray
@@ -342,23 +252,7 @@ def decode_observation(system: str, obs: np.ndarray, base_params: np.ndarray
     o = np.asarray(obs, dtype=np.float64)
     params = np.broadcast_to(np.asarray(base_params, dtype=np.float64),
                              o.shape[:-1] + (len(base_params),)).copy()
-    s = np.empty(o.shape[:-1] + (8,))
-    if system == "point":
-        p2 = o[..., 0:2] - o[..., 8:10]  # X - p1 - (X - p2) = p2 - p1
-        params[..., 0:2] = 0.0
-        params[..., 2:4] = p2
-        s[..., 0], s[..., 2] = o[..., 0], o[..., 1]
-        s[..., 1], s[..., 3] = o[..., 2], o[..., 3]
-        s[..., 4], s[..., 6] = o[..., 4] + p2[..., 0], o[..., 5] + p2[..., 1]
-        s[..., 5], s[..., 7] = o[..., 6], o[..., 7]
-    else:
-        s[..., 0] = np.arctan2(o[..., 1], o[..., 0])
-        s[..., 1:4] = o[..., 2:5]
-        s[..., 4] = np.arctan2(o[..., 6], o[..., 5])
-        s[..., 5:8] = o[..., 7:10]
-        grip = get_system("arm").gripper(s, params)
-        params[..., 0:2] = grip[..., 0:2] - o[..., 10:12]
-        params[..., 2:4] = grip[..., 2:4] - o[..., 12:14]
+    s = get_system(system).spec.decode_observation(o, params)
     return s, params
 
 
@@ -369,7 +263,7 @@ def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray
     antitarget's boundary) pushed to the bound. ``agents.expert.LiapunovExpert`` and the
     PettingZoo per-agent experts both act through this function; ``system="npoint"`` (N point
     masses, ``(..., 2N)``) is :func:`findpath_env.envs.task_npoint.expert_actions`."""
-    if system == "npoint":  # imported here: task_npoint builds on this module
+    if spec(system).variable_objects:  # imported here: task_npoint builds on this module
         from findpath_env.envs.task_npoint import expert_actions as npoint_expert_actions
         return npoint_expert_actions(central_obs, base_params, control_bound)
     states, params = decode_observation(system, np.asarray(central_obs, dtype=np.float64), base_params)
@@ -436,8 +330,10 @@ def add_substep_reward(reward, shaping, costs, success, violated, cfg):
 
 
 # ---------------------------------------------------------------------------- kernels
-def _compile(name: str) -> SimpleNamespace:
-    mod, observation, speeds, swept_collision, clearances = _PIECES[name]
+def _compile(system_spec: SystemSpec) -> SimpleNamespace:
+    name, mod = system_spec.name, system_spec.maths
+    observation, speeds = system_spec.observation, system_spec.speeds
+    swept_collision, clearances = system_spec.swept_collision, system_spec.task_clearances
     rk4, stage_control = integrate.kernels(name).rk4, integrate.kernels(name).stage_control
     dynamics, gradient = mod.dynamics, mod.gradient
     liapunov, barriers, target_distance = mod.liapunov, mod.barriers, mod.target_distance
@@ -652,8 +548,9 @@ class TaskKernels:
 
     def __init__(self, system: str):
         self.system = get_system(system).name
-        self.n_obs = len(OBSERVATIONS[self.system])
-        self.clearance_names = TASK_CLEARANCES[self.system]
+        self.spec = get_system(system).spec
+        self.n_obs = self.spec.n_observations
+        self.clearance_names = self.spec.task_clearance_names
         self.violation_names = violation_names(self.system)
         self.n_out = OUT_BASE + len(self.clearance_names)
         k = _KERNELS[self.system]
@@ -674,7 +571,7 @@ class TaskKernels:
         )
 
 
-_KERNELS = {name: _compile(name) for name in SYSTEMS}
+_KERNELS = {name: _compile(s.spec) for name, s in SYSTEMS.items()}
 _TASKS: dict[str, TaskKernels] = {}
 
 

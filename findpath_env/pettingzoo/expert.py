@@ -29,6 +29,7 @@ import numpy as np
 
 from findpath_env.envs.task import agent_observation, expert_actions
 from findpath_env.envs.task_npoint import agent_expert_actions
+from findpath_env.systems import spec
 
 
 class AgentExpert:
@@ -63,7 +64,7 @@ class AgentExpert:
         if obs.shape[-1:] != (n_obs,) or obs.ndim > 2:
             raise ValueError(f"observation of {self.agent!r} must have shape ({n_obs},) or "
                              f"(N, {n_obs}), got {obs.shape}")
-        if self.system_name == "npoint":  # its own view determines the scene (task_npoint)
+        if spec(self.system_name).variable_objects:  # its own view determines the scene
             if self.expert_in_the_loop:
                 return np.zeros(obs.shape[:-1] + (2,), dtype=np.float32)
             return agent_expert_actions(obs, self.index, self.base_params, self.control_bound)

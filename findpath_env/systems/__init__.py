@@ -6,6 +6,10 @@ define the same functions (``dynamics``, ``terms``, ``barriers``, ``margins``, `
 :class:`System` exposes them on ``(..., 8)`` state arrays, batched over any leading shape, in pure
 NumPy; :mod:`findpath_env.integrate` compiles the very same functions with numba for the fast
 batched and single-state steppers.
+
+Each system module ends with its :class:`~findpath_env.systems.spec.SystemSpec` (``SPEC``);
+:data:`SPECS` registers them and :func:`spec` looks one up: the rest of the package reads a
+system's names, layouts, defaults and hooks from there instead of branching on its name.
 """
 
 from __future__ import annotations
@@ -15,7 +19,8 @@ from typing import Callable
 
 import numpy as np
 
-from findpath_env.systems import arm, point
+from findpath_env.systems import arm, npoint, point
+from findpath_env.systems.spec import SystemSpec, param_index
 
 
 def _components(a: np.ndarray, n: int, name: str) -> np.ndarray:
@@ -33,6 +38,7 @@ class System:
     def __init__(self, module: ModuleType):
         self.module = module
         self.name: str = module.NAME
+        self.spec: SystemSpec = module.SPEC
         self.control_names: tuple[str, ...] = module.CONTROLS
         self.param_names: tuple[str, ...] = module.PARAMS
         self.barrier_names: tuple[str, ...] = module.BARRIERS
@@ -89,14 +95,30 @@ class System:
         return self._call(self.module.target_distance, states, params)
 
 
-POINT = System(point)
-ARM = System(arm)
-SYSTEMS: dict[str, System] = {"point": POINT, "arm": ARM}
+#: every system's spec, by name: adding a system is adding its module here
+SPECS: dict[str, SystemSpec] = {s.name: s for s in (point.SPEC, arm.SPEC, npoint.SPEC)}
+#: the fixed-layout systems (``(..., 8)`` states), whose kernels :mod:`findpath_env.integrate`
+#: and :mod:`findpath_env.envs.task` compile; the N-point family has its own
+SYSTEMS: dict[str, System] = {s.name: System(s.maths) for s in SPECS.values()
+                              if not s.variable_objects}
+POINT, ARM = SYSTEMS[point.NAME], SYSTEMS[arm.NAME]
+
+
+def spec(name: str) -> SystemSpec:
+    """The spec of the system called ``name`` (one of :data:`SPECS`)."""
+    try:
+        return SPECS[name]
+    except KeyError:
+        raise ValueError(f"system must be one of {sorted(SPECS)}, got {name!r}") from None
 
 
 def get_system(name: str) -> System:
-    """The system called ``name`` (``"point"`` or ``"arm"``)."""
+    """The fixed-layout system called ``name`` (one of :data:`SYSTEMS`)."""
     try:
         return SYSTEMS[name]
     except KeyError:
         raise ValueError(f"system must be one of {sorted(SYSTEMS)}, got {name!r}") from None
+
+
+__all__ = ["ARM", "POINT", "SPECS", "SYSTEMS", "System", "SystemSpec", "get_system",
+           "param_index", "spec"]

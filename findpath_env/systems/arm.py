@@ -37,8 +37,14 @@ by the ``PARAMS`` positions; floats, arrays or numba all run the same source.
 
 from __future__ import annotations
 
+import math
+import sys
+
 import numpy as np
 from numba.extending import register_jitable
+
+from findpath_env.systems.shapes import point_distance, point_segment_distance, segment_distance
+from findpath_env.systems.spec import SystemSpec, param_index
 
 NAME = "arm"
 STATE = ("x1", "x2", "x3", "x4", "y1", "y2", "y3", "y4")
@@ -53,6 +59,8 @@ PARAMS = (
     "link_sign", "accel_limit",
     "max_angular_speed", "min_extension", "max_extension", "max_linear_speed",
 )
+#: named positions in ``PARAMS``: ``p[P.min_extension]``
+P = param_index(PARAMS)
 BARRIERS = ("V1", "V2", "V3", "V4", "V5", "V6", "W1", "W2", "W3", "W4", "W5", "W6")
 BARRIER_LABELS = {
     "V1": "gripper 1 vs target T2",
@@ -301,3 +309,202 @@ def target_distance(s, p):
     """Distances of gripper 1 to p1 and of gripper 2 to p2."""
     P0, P1, Q0, Q1 = gripper(s, p)
     return (((P0 - p[0]) ** 2 + (P1 - p[1]) ** 2) ** 0.5, ((Q0 - p[2]) ** 2 + (Q1 - p[3]) ** 2) ** 0.5)
+
+
+
+# ---------------------------------------------------------------------------- the task's view
+#: the observation (documented in the env class), in :func:`observation` order
+OBSERVATION = (
+    "cos x1", "sin x1", "x2", "x3", "x4",      # robot 1 joint state
+    "cos y1", "sin y1", "y2", "y3", "y4",      # robot 2 joint state
+    "P0-p1c1", "P1-p1c2", "Q0-p2c1", "Q1-p2c2",  # grippers relative to their targets
+    "P0-p2c1", "P1-p2c2", "Q0-p1c1", "Q1-p1c2",  # grippers relative to the other's target
+    "P0-b2c1", "P1-b2c2", "Q0-b1c1", "Q1-b1c2",  # grippers relative to the other's base
+    "Q0-P0", "Q1-P1",                          # gripper 2 relative to gripper 1
+)
+
+
+@register_jitable
+def observation(s, p):
+    """The task's observation of ``s`` (``OBSERVATION`` order)."""
+    P0, P1, Q0, Q1 = gripper(s, p)
+    return (np.cos(s[0]), np.sin(s[0]), s[1], s[2], s[3],
+            np.cos(s[4]), np.sin(s[4]), s[5], s[6], s[7],
+            P0 - p[0], P1 - p[1], Q0 - p[2], Q1 - p[3],
+            P0 - p[2], P1 - p[3], Q0 - p[0], Q1 - p[1],
+            P0 - p[8], P1 - p[9], Q0 - p[6], Q1 - p[7],
+            Q0 - P0, Q1 - P1)
+
+
+def decode_observation(o: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """States ``(..., 8)`` reproducing observations ``o`` ``(..., 24)``, in the world frame of
+    the (fixed) bases; writes the targets into ``params`` ``(..., P)`` (a private copy)."""
+    s = np.empty(o.shape[:-1] + (8,))
+    s[..., 0] = np.arctan2(o[..., 1], o[..., 0])
+    s[..., 1:4] = o[..., 2:5]
+    s[..., 4] = np.arctan2(o[..., 6], o[..., 5])
+    s[..., 5:8] = o[..., 7:10]
+    grip = np.stack(np.broadcast_arrays(*gripper(np.moveaxis(s, -1, 0), np.moveaxis(params, -1, 0))),
+                    axis=-1)
+    params[..., P.p1c1:P.p1c2 + 1] = grip[..., 0:2] - o[..., 10:12]
+    params[..., P.p2c1:P.p2c2 + 1] = grip[..., 2:4] - o[..., 12:14]
+    return s
+
+
+@register_jitable
+def speeds(s):
+    """Each gripper's speed ``sqrt((x3 x2)^2 + x4^2)``."""
+    return (((s[2] * s[1]) ** 2 + s[3] * s[3]) ** 0.5, ((s[6] * s[5]) ** 2 + s[7] * s[7]) ** 0.5)
+
+
+def moving_disks(states: np.ndarray, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The arms' moving link disks (the antitargets V3/W3) of ``states`` ``(T, 8)``: centres
+    ``(T, 2, 2)`` and radii ``(T, 2)``. The centre honours ``link_sign`` (``-1`` the paper's
+    ``(x3 - r)/2``, ``+1`` the real link's ``(x3 + r)/2``); the radius is ``(x3 - r)/2 + eps``."""
+    s = np.asarray(states, dtype=np.float64).reshape(-1, 8)
+    base = np.array([[params[P.b1c1], params[P.b1c2]], [params[P.b2c1], params[P.b2c2]]],
+                    dtype=np.float64)
+    sign = float(params[P.link_sign])
+    centres, radii = np.empty((len(s), 2, 2)), np.empty((len(s), 2))
+    for k, (ia, ie, r, eps) in enumerate(((0, 2, P.r1, P.eps1), (4, 6, P.r2, P.eps2))):
+        rk, ek = float(params[r]), float(params[eps])
+        ext = 0.5 * (s[:, ie] + sign * rk)
+        direction = np.stack([np.cos(s[:, ia]), np.sin(s[:, ia])], axis=-1)
+        centres[:, k] = base[k] + ext[:, None] * direction
+        radii[:, k] = 0.5 * (s[:, ie] - rk) + ek
+    return centres, radii
+
+
+def map_ranges(prm) -> tuple[tuple[float, float], tuple[float, float]]:
+    """``findpath expert-map``'s default grid of robot 1's joints: every angle, and the
+    extensions within the limits (2 % of the range inside each)."""
+    lo, hi = float(prm["min_extension"]), float(prm["max_extension"])
+    pad = 0.02 * (hi - lo)
+    return (0.0, 2 * np.pi), (lo + pad, hi - pad)
+
+
+# ---------------------------------------------------------------------------- real geometry
+CLEARANCES = ("base", "segment", "links", "extension", "angular_speed", "linear_speed")
+
+
+@register_jitable
+def clearances(s, p, link_radius):
+    """``CLEARANCES`` for the two arms; segments run from the base centres ``b1``, ``b2`` to
+    the grippers ``P``, ``Q`` and are capsules of ``link_radius``."""
+    P0, P1, Q0, Q1 = gripper(s, p)
+    b10, b11, b20, b21 = p[P.b1c1], p[P.b1c2], p[P.b2c1], p[P.b2c2]
+    base = np.minimum(point_distance(P0, P1, b20, b21) - p[P.r2],
+                      point_distance(Q0, Q1, b10, b11) - p[P.r1]) - link_radius
+    segment = np.minimum(point_segment_distance(P0, P1, b20, b21, Q0, Q1),
+                         point_segment_distance(Q0, Q1, b10, b11, P0, P1)) - 2.0 * link_radius
+    links = segment_distance(b10, b11, P0, P1, b20, b21, Q0, Q1) - 2.0 * link_radius
+    lo, hi = p[P.min_extension], p[P.max_extension]
+    extension = np.minimum(np.minimum(s[2] - lo, hi - s[2]), np.minimum(s[6] - lo, hi - s[6]))
+    angular = p[P.max_angular_speed] - np.maximum(np.abs(s[1]), np.abs(s[5]))
+    linear = p[P.max_linear_speed] - np.maximum(np.abs(s[3]), np.abs(s[7]))
+    return (base, segment, links, extension, angular, linear)
+
+
+@register_jitable
+def task_clearances(s, p, radius, arena_radius):
+    """The real geometry and joint/speed limits (no arena: the limits bound the workspace)."""
+    return clearances(s, p, radius)
+
+
+@register_jitable
+def swept_collision(s0, s1, radius):
+    """Arms are checked at the step's end only: at the paper's dt and speed limits a gripper moves
+    at most ``x3 |x2| dt`` <= 0.02 m per step (the ``links`` check also catches crossings)."""
+    return np.inf
+
+
+# ---------------------------------------------------------------------------- scenario fields
+#: the scenario YAML's ``parameters``: field -> (number of values, constraint)
+SCENARIO_FIELDS = {
+    "p1": (2, "any"), "p2": (2, "any"), "rp1": (1, "pos"), "rp2": (1, "pos"),
+    "b1": (2, "any"), "b2": (2, "any"), "r1": (1, "pos"), "r2": (1, "pos"),
+    "eps1": (1, "pos"), "eps2": (1, "pos"),
+    "m1": (1, "pos"), "m2": (1, "pos"), "m3": (1, "pos"), "m4": (1, "pos"),
+    "beta1": (6, "pos"), "beta2": (6, "pos"),
+    "convergence": (4, "pos"),
+    "accel_limit": (1, "pos"),
+    "max_angular_speed": (1, "pos"), "min_extension": (1, "pos"),
+    "max_extension": (1, "pos"), "max_linear_speed": (1, "pos"),
+}
+#: optional fields and their defaults (the paper's choices)
+SCENARIO_DEFAULTS = {
+    "link_centre": "paper", "saturation": True, "accel_limit": 1.0,
+    "max_angular_speed": 1.0, "min_extension": 1.0, "max_extension": 2.0, "max_linear_speed": 1.0,
+}
+#: ``link_centre`` -> ``link_sign``
+LINK_CENTRES = {"paper": -1.0, "link": 1.0}
+
+
+def check_parameters(prm) -> dict:
+    """The non-numeric fields ``link_centre`` and ``saturation`` of the merged ``parameters``
+    ``prm`` (checked numbers included), or a ``ValueError`` naming the field."""
+    if prm["link_centre"] not in LINK_CENTRES:
+        raise ValueError(f"parameters.link_centre must be one of {sorted(LINK_CENTRES)}, "
+                         f"got {prm['link_centre']!r}")
+    if not isinstance(prm["saturation"], bool):
+        raise ValueError(f"parameters.saturation must be true or false, got {prm['saturation']!r}")
+    if not prm["min_extension"] < prm["max_extension"]:
+        raise ValueError("parameters.min_extension must be < parameters.max_extension, got "
+                         f"{prm['min_extension']} and {prm['max_extension']}")
+    return {"link_centre": prm["link_centre"], "saturation": prm["saturation"]}
+
+
+def param_vector(prm) -> list[float]:
+    """The ``PARAMS`` vector from validated scenario fields."""
+    limit = prm["accel_limit"] if prm["saturation"] else math.inf
+    return [*prm["p1"], *prm["p2"], prm["rp1"], prm["rp2"], *prm["b1"], *prm["b2"],
+            prm["r1"], prm["r2"], prm["eps1"], prm["eps2"],
+            prm["m1"], prm["m2"], prm["m3"], prm["m4"], *prm["beta1"], *prm["beta2"],
+            *prm["convergence"], LINK_CENTRES[prm["link_centre"]], limit,
+            prm["max_angular_speed"], prm["min_extension"], prm["max_extension"],
+            prm["max_linear_speed"]]
+
+
+@register_jitable
+def target_margins(p):
+    """``targets_disjoint`` and, per arm, its target centre's distance from its base beyond the
+    extension limits ``min_extension`` and ``max_extension``."""
+    reach1 = np.hypot(p[P.p1c1] - p[P.b1c1], p[P.p1c2] - p[P.b1c2])
+    reach2 = np.hypot(p[P.p2c1] - p[P.b2c1], p[P.p2c2] - p[P.b2c2])
+    lo, hi = p[P.min_extension], p[P.max_extension]
+    return (np.hypot(p[P.p1c1] - p[P.p2c1], p[P.p1c2] - p[P.p2c2]) - p[P.rp1] - p[P.rp2],
+            reach1 - lo, hi - reach1, reach2 - lo, hi - reach2)
+
+
+SPEC = SystemSpec(
+    name=NAME, maths=sys.modules[__name__], state_names=STATE, control_names=CONTROLS,
+    params=PARAMS, P=P,
+    object_names=("robot_1", "robot_2"), object_label="gripper",
+    observation_names=OBSERVATION, observation_limit=10.0,
+    # agent 1: (robot 2 joints, robot 1 joints, Q-p2, P-p1, Q-p1, P-p2, Q-b1, P-b2, P-Q)
+    agent_views=(((5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 12, 13, 10, 11, 16, 17, 14, 15, 20, 21, 18, 19,
+                   22, 23), (22, 23)),),
+    clearance_names=CLEARANCES, task_clearance_names=CLEARANCES,
+    # arm links are capsules of this radius around the base-gripper segment
+    safety_key="link_radius", safety_defaults={"link_radius": 0.01},
+    scenario_fields=SCENARIO_FIELDS, scenario_defaults=SCENARIO_DEFAULTS,
+    target_condition_names=("targets_disjoint", "reach1_min", "reach1_max", "reach2_min",
+                            "reach2_max"),
+    target_condition_labels={
+        "targets_disjoint": "centre distance of T1 and T2 minus their radii",
+        "reach1_min": "distance of T1 from base 1 minus min_extension",
+        "reach1_max": "max_extension minus distance of T1 from base 1",
+        "reach2_min": "distance of T2 from base 2 minus min_extension",
+        "reach2_max": "max_extension minus distance of T2 from base 2"},
+    # grippers move over ~1 m at <= 1 m/s: 0.002 m/s, for 3 time units as the point masses
+    success_defaults=(0.05, 0.05), trap_speed=0.002, trap_duration=3.0,
+    env_id="FindPath2Arm-v0",
+    bases=(("b1c1", "b1c2", "r1"), ("b2c1", "b2c2", "r2")), workspace_radius="max_extension",
+    moving_disk_name="link disk", moving_disk_alpha=0.5, scene_instants=6,
+    scene_axis_labels=("z1", "z3"),
+    position_labels=("x1 (rad)", "x3 (m)"), map_ranges=map_ranges, map_periodic_x=True,
+    observation=observation, speeds=speeds, clearances=clearances, task_clearances=task_clearances,
+    swept_collision=swept_collision, target_margins=target_margins,
+    moving_disks=moving_disks, decode_observation=decode_observation, param_vector=param_vector,
+    check_parameters=check_parameters,
+)

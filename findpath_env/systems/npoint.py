@@ -40,8 +40,13 @@ this reproduces the two-point source's operations one by one, so the two agree t
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 from numba.extending import register_jitable
+
+from findpath_env.systems import point
+from findpath_env.systems.spec import SystemSpec, param_index
 
 NAME = "npoint"
 MIN_OBJECTS, MAX_OBJECTS = 2, 8
@@ -338,3 +343,24 @@ class NPointSystem:
     def target_distance(self, states, params) -> np.ndarray:
         """Distance of each object to its own target centre, ``(..., N)``."""
         return self._apply(target_distance_into, self.num_objects, states, params)
+
+
+#: the task's clearances (:func:`findpath_env.integrate_npoint.clearances`), in violation order
+TASK_CLEARANCES = ("collision", "target", "out_of_bounds")
+
+#: the N-point family: its layouts depend on ``num_objects`` (the functions above), so the
+#: fixed-layout fields are empty; its kernels are :mod:`findpath_env.integrate_npoint` and
+#: :mod:`findpath_env.envs.task_npoint`
+SPEC = SystemSpec(
+    name=NAME, maths=sys.modules[__name__], state_names=(), control_names=(), params=(),
+    P=param_index(()), object_names=(), object_label="object", observation_names=(),
+    observation_limit=1.0e3, agent_views=(), clearance_names=TASK_CLEARANCES[:2],
+    task_clearance_names=TASK_CLEARANCES, safety_key="object_radius",
+    safety_defaults={}, scenario_fields={}, scenario_defaults={},
+    target_condition_names=(), target_condition_labels={},
+    success_defaults=None,  # the distribution's (npoint_scenarios)
+    # N point masses move in the same arena at the same speeds and bound as the two point masses
+    # (its distribution: ring of targets, arena radius ring + 33, B = 15)
+    trap_speed=point.SPEC.trap_speed, trap_duration=point.SPEC.trap_duration,
+    env_id="FindPathNPoint-v0", variable_objects=True,
+)

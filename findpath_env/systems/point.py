@@ -28,7 +28,13 @@ kernels of :mod:`findpath_env.integrate`. Use :class:`findpath_env.systems.Syste
 
 from __future__ import annotations
 
+import sys
+
+import numpy as np
 from numba.extending import register_jitable
+
+from findpath_env.systems.shapes import point_distance, point_segment_distance
+from findpath_env.systems.spec import SystemSpec, param_index
 
 NAME = "point"
 STATE = ("x1", "x2", "x3", "x4", "y1", "y2", "y3", "y4")
@@ -38,6 +44,8 @@ PARAMS = (
     "p1c1", "p1c2", "p2c1", "p2c2", "rp1", "rp2", "rap1", "rap2",
     "b11", "b12", "b21", "b22", "a1x", "a1y", "a2x", "a2y",
 )
+#: named positions in ``PARAMS``: ``p[P.rap2]``
+P = param_index(PARAMS)
 #: antitarget functions, in the order :func:`barriers` returns them
 BARRIERS = ("V1", "V2", "W1", "W2")
 BARRIER_LABELS = {
@@ -146,3 +154,139 @@ def target_distance(s, p):
         ((s[0] - p[0]) ** 2 + (s[2] - p[1]) ** 2) ** 0.5,
         ((s[4] - p[2]) ** 2 + (s[6] - p[3]) ** 2) ** 0.5,
     )
+
+
+
+# ---------------------------------------------------------------------------- the task's view
+#: the observation (documented in the env class), in :func:`observation` order
+OBSERVATION = (
+    "x1-p1c1", "x3-p1c2", "x2", "x4",          # object 1 relative to its target, velocity
+    "y1-p2c1", "y3-p2c2", "y2", "y4",          # object 2 relative to its target, velocity
+    "x1-p2c1", "x3-p2c2", "y1-p1c1", "y3-p1c2",  # each object relative to the other's target
+    "y1-x1", "y3-x3",                          # object 2 relative to object 1
+)
+
+
+@register_jitable
+def observation(s, p):
+    """The task's observation of ``s`` (``OBSERVATION`` order)."""
+    return (s[0] - p[0], s[2] - p[1], s[1], s[3], s[4] - p[2], s[6] - p[3], s[5], s[7],
+            s[0] - p[2], s[2] - p[3], s[4] - p[0], s[6] - p[1], s[4] - s[0], s[6] - s[2])
+
+
+def decode_observation(o: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """States ``(..., 8)`` reproducing observations ``o`` ``(..., 14)``; writes the targets into
+    ``params`` ``(..., P)`` (a private copy). Translation invariant: ``p1`` at the origin."""
+    s = np.empty(o.shape[:-1] + (8,))
+    p2 = o[..., 0:2] - o[..., 8:10]  # X - p1 - (X - p2) = p2 - p1
+    params[..., P.p1c1:P.p1c2 + 1] = 0.0
+    params[..., P.p2c1:P.p2c2 + 1] = p2
+    s[..., 0], s[..., 2] = o[..., 0], o[..., 1]
+    s[..., 1], s[..., 3] = o[..., 2], o[..., 3]
+    s[..., 4], s[..., 6] = o[..., 4] + p2[..., 0], o[..., 5] + p2[..., 1]
+    s[..., 5], s[..., 7] = o[..., 6], o[..., 7]
+    return s
+
+
+@register_jitable
+def speeds(s):
+    """Each object's speed ``|velocity|``."""
+    return ((s[1] * s[1] + s[3] * s[3]) ** 0.5, (s[5] * s[5] + s[7] * s[7]) ** 0.5)
+
+
+def moving_disks(states: np.ndarray, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The avoidance disks (the antitargets V2/W2) of ``states`` ``(T, 8)``: centres
+    ``(T, 2, 2)`` (the objects) and radii ``(T, 2)`` (``rap1``, ``rap2``)."""
+    s = np.asarray(states, dtype=np.float64).reshape(-1, 8)
+    centres = np.stack([s[:, [0, 2]], s[:, [4, 6]]], axis=1)
+    rap = np.array([params[P.rap1], params[P.rap2]], dtype=np.float64)
+    return centres, np.broadcast_to(rap, (len(s), 2))
+
+
+def map_ranges(prm) -> tuple[tuple[float, float], tuple[float, float]]:
+    """``findpath expert-map``'s default grid of object 1's position: the paper examples'
+    arena."""
+    return (-30.0, 30.0), (-20.0, 20.0)
+
+
+# ---------------------------------------------------------------------------- real geometry
+CLEARANCES = ("collision", "target")
+
+
+@register_jitable
+def clearances(s, p, object_radius):
+    """``(collision, target)`` for the point masses (``CLEARANCES`` order): discs of radius
+    ``object_radius``; ``target`` is how far each centre is outside the other's target disk."""
+    collision = point_distance(s[0], s[2], s[4], s[6]) - 2.0 * object_radius
+    target = np.minimum(point_distance(s[0], s[2], p[P.p2c1], p[P.p2c2]) - p[P.rp2],
+                        point_distance(s[4], s[6], p[P.p1c1], p[P.p1c2]) - p[P.rp1])
+    return (collision, target)
+
+
+@register_jitable
+def task_clearances(s, p, radius, arena_radius):
+    """The real geometry's ``(collision, target)`` and the arena's ``out_of_bounds`` margin:
+    ``arena_radius`` minus the farther object's distance from the targets' midpoint (a frame
+    the observation carries, so the arena keeps the task Markov and translation invariant)."""
+    c = clearances(s, p, radius)
+    mx, my = 0.5 * (p[0] + p[2]), 0.5 * (p[1] + p[3])
+    far = max(((s[0] - mx) ** 2 + (s[2] - my) ** 2) ** 0.5, ((s[4] - mx) ** 2 + (s[6] - my) ** 2) ** 0.5)
+    return (c[0], c[1], arena_radius - far)
+
+
+@register_jitable
+def swept_collision(s0, s1, radius):
+    """Collision clearance over the whole step, the relative position moving on a straight
+    line from ``s0`` to ``s1``: fast objects cannot tunnel through each other between samples."""
+    return point_segment_distance(0.0, 0.0, s0[4] - s0[0], s0[6] - s0[2],
+                                  s1[4] - s1[0], s1[6] - s1[2]) - 2.0 * radius
+
+
+# ---------------------------------------------------------------------------- scenario fields
+#: the scenario YAML's ``parameters``: field -> (number of values, constraint)
+SCENARIO_FIELDS = {
+    "p1": (2, "any"), "p2": (2, "any"), "rp1": (1, "pos"), "rp2": (1, "pos"),
+    "rap1": (1, "pos"), "rap2": (1, "pos"),
+    "beta1": (2, "pos"), "beta2": (2, "pos"),
+    "convergence": (4, "pos"),
+}
+
+
+def param_vector(prm) -> list[float]:
+    """The ``PARAMS`` vector from validated scenario fields."""
+    return [*prm["p1"], *prm["p2"], prm["rp1"], prm["rp2"], prm["rap1"], prm["rap2"],
+            *prm["beta1"], *prm["beta2"], *prm["convergence"]]
+
+
+@register_jitable
+def target_margins(p):
+    """``(targets_disjoint,)``: the target disks' centre distance minus their radii."""
+    return (np.hypot(p[P.p1c1] - p[P.p2c1], p[P.p1c2] - p[P.p2c2]) - p[P.rp1] - p[P.rp2],)
+
+
+SPEC = SystemSpec(
+    name=NAME, maths=sys.modules[__name__], state_names=STATE,
+    control_names=CONTROLS, params=PARAMS, P=P,
+    object_names=("object_1", "object_2"), object_label="object",
+    observation_names=OBSERVATION, observation_limit=1.0e3,
+    # agent 1: (Y-p2, Ydot, X-p1, Xdot, Y-p1, X-p2, X-Y)
+    agent_views=(((4, 5, 6, 7, 0, 1, 2, 3, 10, 11, 8, 9, 12, 13), (12, 13)),),
+    clearance_names=CLEARANCES, task_clearance_names=CLEARANCES + ("out_of_bounds",),
+    safety_key="object_radius",
+    # point masses are discs of this radius: a collision is centre distance < 2 * object_radius;
+    # the arena: an object farther than arena_radius from the targets' midpoint is out of bounds
+    # (the expert goes at most 29 from it on the paper examples and the random distribution)
+    safety_defaults={"object_radius": 0.5, "arena_radius": 45.0},
+    scenario_fields=SCENARIO_FIELDS, scenario_defaults={},
+    target_condition_names=("targets_disjoint",),
+    target_condition_labels={"targets_disjoint": "centre distance of T1 and T2 minus their radii"},
+    # point masses move over ~25 units at speeds ~1-5 (Example 1): 0.05/s is < 0.2 % of the
+    # course per second, for 3 time units: about a tenth of an episode and longer than any
+    # slow-down of the expert near an antitarget seen on the paper's examples
+    success_defaults=(1.4, 1.0), trap_speed=0.05, trap_duration=3.0,
+    env_id="FindPath2Point-v0", moving_disk_name="avoidance disk", moving_disk_alpha=0.6,
+    position_labels=("x1", "x3"), map_ranges=map_ranges,
+    observation=observation, speeds=speeds, clearances=clearances, task_clearances=task_clearances,
+    swept_collision=swept_collision, target_margins=target_margins,
+    moving_disks=moving_disks, decode_observation=decode_observation, param_vector=param_vector,
+)
