@@ -154,20 +154,22 @@ def raw_positions(path: Path) -> list[int]:
     return hits
 
 
+def _assert_clean(finder, allowed: dict[str, str], hint: str) -> None:
+    """No module outside systems/ has a hit of ``finder`` unless ``allowed`` names it, and every
+    module ``allowed`` names still has one (a stale entry fails, so the list only shrinks)."""
+    found = {p.relative_to(ROOT).as_posix(): finder(p) for p in _outside_systems()}
+    offenders = {f: lines for f, lines in found.items() if lines and f not in allowed}
+    assert not offenders, f"{hint}: {offenders}"
+    stale = [f for f in allowed if not found.get(f)]
+    assert not stale, f"allowed but clean now, drop them from the allow-list: {stale}"
+
+
 def test_no_system_name_literals_outside_systems():
-    found = {p.relative_to(ROOT).as_posix(): name_literals(p) for p in _outside_systems()}
-    offenders = {f: lines for f, lines in found.items() if lines and f not in NAME_ALLOWED}
-    assert not offenders, f"branch on the spec instead of a system's name: {offenders}"
-    stale = [f for f in NAME_ALLOWED if not found.get(f)]
-    assert not stale, f"allowed but clean now, drop them from NAME_ALLOWED: {stale}"
+    _assert_clean(name_literals, NAME_ALLOWED, "branch on the spec instead of a system's name")
 
 
 def test_no_raw_parameter_positions_outside_systems():
-    found = {p.relative_to(ROOT).as_posix(): raw_positions(p) for p in _outside_systems()}
-    offenders = {f: lines for f, lines in found.items() if lines and f not in RAW_ALLOWED}
-    assert not offenders, f"use the spec's named indices (p[P.name]): {offenders}"
-    stale = [f for f in RAW_ALLOWED if not found.get(f)]
-    assert not stale, f"allowed but clean now, drop them from RAW_ALLOWED: {stale}"
+    _assert_clean(raw_positions, RAW_ALLOWED, "use the spec's named indices (p[P.name])")
 
 
 def test_the_checks_see_what_they_guard(tmp_path):
