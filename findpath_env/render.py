@@ -13,7 +13,8 @@ antitargets of one object are the other's things: its target (filled disk), its 
 (points, dashed), its base disk (arms, hatched) and its moving link disk (arms, dashed). What
 differs between the systems is read from their specs (:class:`findpath_env.systems.SystemSpec`:
 ``bases``, ``workspace_radius``, ``moving_disks``, ``moving_disk_name``, ``scene_instants``,
-``object_label``, ``variable_objects``). Pure NumPy + matplotlib; nothing here imports the agents or torch.
+``object_label``, ``variable_objects``). Pure NumPy + matplotlib; nothing here imports the
+agents or torch.
 """
 
 from __future__ import annotations
@@ -78,8 +79,9 @@ def scene_limits(system_name: str, params: np.ndarray, states: np.ndarray, pad: 
     boxes = [np.stack([_pair(system, p, f"p{k}c1", f"p{k}c2"), np.full(2, _param(system, p, f"rp{k}"))])
              for k in (1, 2)]
     fixed_view = workspace and bool(system.spec.workspace_radius)
-    for (_, _, radius), b in zip(system.spec.bases, bases(system_name, p) if system.spec.bases else ()):
-        reach = system.spec.workspace_radius if workspace else None
+    reach = system.spec.workspace_radius if workspace else None
+    base_centres = bases(system_name, p) if system.spec.bases else ()
+    for (_, _, radius), b in zip(system.spec.bases, base_centres):
         boxes.append(np.stack([b, np.full(2, _param(system, p, reach or radius))]))
     if not fixed_view:
         xy = positions(system_name, p, states).reshape(-1, 2)
@@ -110,7 +112,8 @@ def _draw_targets(ax: Axes, system: System, params: np.ndarray, labels: bool) ->
 
 def _draw_bases(ax: Axes, system: System, params: np.ndarray, labels: bool) -> None:
     """Base disks (link 1, radius r): an antitarget of the other robot's gripper."""
-    for k, (centre, (_, _, radius)) in enumerate(zip(bases(system.name, params), system.spec.bases)):
+    centres = bases(system.name, params)
+    for k, (centre, (_, _, radius)) in enumerate(zip(centres, system.spec.bases)):
         r = _param(system, params, radius)
         ax.add_patch(Circle(centre, r, facecolor="none", edgecolor=COLOURS[k], hatch="//",
                             lw=1.0, alpha=0.45, zorder=1,
@@ -184,9 +187,8 @@ def draw_scene(ax: Axes, system_name: str, params: np.ndarray, states: np.ndarra
     if system_spec.bases:
         _draw_bases(ax, system, p, labels)
     centres, radii = system_spec.moving_disks(s[idx], p)
-    _draw_moving_disks(ax, centres, radii,
-                       system_spec.moving_disk_name + " {k} (antitarget of {o})" if labels else None,
-                       system_spec.moving_disk_alpha)
+    label = system_spec.moving_disk_name + " {k} (antitarget of {o})" if labels else None
+    _draw_moving_disks(ax, centres, radii, label, system_spec.moving_disk_alpha)
     if system_spec.bases:
         _draw_arms(ax, bases(system_name, p), xy[idx], alphas, labels)
     if trail:

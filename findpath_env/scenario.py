@@ -159,9 +159,9 @@ class Admissibility:
     (``kind`` "domain", :func:`findpath_env.systems.System.barriers`), the real-geometry
     clearances ("geometry", :mod:`findpath_env.geometry`; ``radius`` is the scenario's
     ``safety`` radius) and the conditions on the targets ("targets": disjoint and, for arms,
-    within reach: the spec's ``target_margins``). ``margins`` is jitable and takes component tuples or arrays (the house style
-    of :mod:`findpath_env.systems`), so the sampler's numba kernel and the NumPy checks run the
-    same source."""
+    within reach: the spec's ``target_margins``). ``margins`` is jitable and takes component
+    tuples or arrays (the house style of :mod:`findpath_env.systems`), so the sampler's numba
+    kernel and the NumPy checks run the same source."""
 
     names: tuple[str, ...]
     kinds: tuple[str, ...]

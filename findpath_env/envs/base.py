@@ -14,7 +14,8 @@ import numpy as np
 from gymnasium import spaces
 
 from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, COST_1, DIST_1, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, REWARD, SHAPING, SPEED_1, SUBSTEPS, SUCCESS, TERMINATED, TIME,
+    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, COST_1, DIST_1, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, REWARD,
+    SHAPING, SPEED_1, SUBSTEPS, SUCCESS, TERMINATED, TIME,
     TRUNCATED, VIOLATION, RewardConfig, TaskConfig, get_task,
 )
 from findpath_env.random_scenarios import RandomScenario, resolve_scenario

@@ -19,8 +19,8 @@ RK4 steps (the decision interval ``frame_skip * dt``), and after every one of th
    stage, as the paper integrates). A non-finite result keeps the last state and is a
    ``non_finite`` violation;
 3. clearances: the real geometry's (:mod:`findpath_env.geometry`) and, for the point masses, the
-   arena's ``out_of_bounds`` (the spec's ``task_clearance_names``); the first negative one (in that order)
-   is the violation;
+   arena's ``out_of_bounds`` (the spec's ``task_clearance_names``); the first negative one (in
+   that order) is the violation;
 4. success: both objects within ``success_tolerance`` of their target centres, each moving slower
    than ``success_speed`` (point: ``|velocity|``; arm: gripper speed ``sqrt((x3 x2)^2 + x4^2)``),
    and no violation;
@@ -121,8 +121,6 @@ N_CONFIG = 20
 #: the shaping potentials (``RewardConfig.potential``), coded as ``C_POTENTIAL``
 POTENTIALS = ("liapunov", "distance")
 
-#: per fixed-layout system, agent k's view ``(order, sign)`` (k >= 1; agent 0: identity):
-#: ``obs[..., order] * sign`` puts its own block first (the spec's ``agent_views``)
 def _agent_views(system_spec: SystemSpec) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     views = []
     for order, negated in system_spec.agent_views:
@@ -132,6 +130,8 @@ def _agent_views(system_spec: SystemSpec) -> tuple[tuple[np.ndarray, np.ndarray]
     return tuple(views)
 
 
+#: per fixed-layout system, agent k's view ``(order, sign)`` (k >= 1; agent 0: identity):
+#: ``obs[..., order] * sign`` puts its own block first (the spec's ``agent_views``)
 AGENT_VIEWS: dict[str, tuple[tuple[np.ndarray, np.ndarray], ...]] = {
     name: _agent_views(s.spec) for name, s in SYSTEMS.items()}
 

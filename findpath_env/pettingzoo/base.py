@@ -200,9 +200,9 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         """Per agent, ``(order, sign)`` with ``obs[order] * sign`` its view of the centralised
         observation (``None``: all of it / no sign flips). Two objects: agent 0 sees it as it
         is, agent 1 through :data:`~findpath_env.envs.task.AGENT_VIEWS` (the spec's
-        ``agent_views``: what ``agent_observation(system, obs, 1)`` computes, without its ``obs[..., order]``, 3x
-        slower than plain indexing on one observation); N objects: agent ``k`` its own view,
-        block ``k`` (:mod:`findpath_env.envs.task_npoint`)."""
+        ``agent_views``: what ``agent_observation(system, obs, 1)`` computes, without its
+        ``obs[..., order]``, 3x slower than plain indexing on one observation); N objects:
+        agent ``k`` its own view, block ``k`` (:mod:`findpath_env.envs.task_npoint`)."""
         central = self.centralised
         if central.system_name in AGENT_VIEWS:
             return [(None, None), *AGENT_VIEWS[central.system_name]]

@@ -344,8 +344,8 @@ def decode_observation(o: np.ndarray, params: np.ndarray) -> np.ndarray:
     s[..., 1:4] = o[..., 2:5]
     s[..., 4] = np.arctan2(o[..., 6], o[..., 5])
     s[..., 5:8] = o[..., 7:10]
-    grip = np.stack(np.broadcast_arrays(*gripper(np.moveaxis(s, -1, 0), np.moveaxis(params, -1, 0))),
-                    axis=-1)
+    grip = gripper(np.moveaxis(s, -1, 0), np.moveaxis(params, -1, 0))
+    grip = np.stack(np.broadcast_arrays(*grip), axis=-1)
     params[..., P.p1c1:P.p1c2 + 1] = grip[..., 0:2] - o[..., 10:12]
     params[..., P.p2c1:P.p2c2 + 1] = grip[..., 2:4] - o[..., 12:14]
     return s
@@ -484,6 +484,8 @@ SPEC = SystemSpec(
     # agent 1: (robot 2 joints, robot 1 joints, Q-p2, P-p1, Q-p1, P-p2, Q-b1, P-b2, P-Q)
     agent_views=(((5, 6, 7, 8, 9, 0, 1, 2, 3, 4, 12, 13, 10, 11, 16, 17, 14, 15, 20, 21, 18, 19,
                    22, 23), (22, 23)),),
+    # no arena: the joint and speed limits (extension, angular_speed, linear_speed) already bound
+    # the workspace
     clearance_names=CLEARANCES, task_clearance_names=CLEARANCES,
     # arm links are capsules of this radius around the base-gripper segment
     safety_key="link_radius", safety_defaults={"link_radius": 0.01},

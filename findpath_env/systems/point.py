@@ -271,6 +271,8 @@ SPEC = SystemSpec(
     observation_names=OBSERVATION, observation_limit=1.0e3,
     # agent 1: (Y-p2, Ydot, X-p1, Xdot, Y-p1, X-p2, X-Y)
     agent_views=(((4, 5, 6, 7, 0, 1, 2, 3, 10, 11, 8, 9, 12, 13), (12, 13)),),
+    # the task adds the arena (out_of_bounds: how far inside safety.arena_radius of the targets'
+    # midpoint the farther object is)
     clearance_names=CLEARANCES, task_clearance_names=CLEARANCES + ("out_of_bounds",),
     safety_key="object_radius",
     # point masses are discs of this radius: a collision is centre distance < 2 * object_radius;

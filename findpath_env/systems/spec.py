@@ -66,7 +66,8 @@ class SystemSpec:
     object_names: tuple[str, ...]
     #: what the objects are called in figures ("object", "gripper")
     object_label: str
-    #: the observation's entries, and the limit observations are clipped to (``[-lim, lim]``)
+    #: the observation's entries, and the limit observations are clipped to (``[-lim, lim]``,
+    #: far beyond anything the expert visits)
     observation_names: tuple[str, ...]
     observation_limit: float
     #: agent ``k``'s view of the centralised observation: ``(order, negated)`` for k >= 1 (agent
