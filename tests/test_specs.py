@@ -55,6 +55,8 @@ def test_registry_names_and_lookup():
 @pytest.mark.parametrize("s", FIXED, ids=lambda s: s.name)
 def test_fixed_spec_matches_its_maths(s):
     m = s.maths
+    # the fixed-layout kernels (integrate.py, envs/task.py) and Scenario take 8 states, 4 controls
+    assert s.state_size == 8 and len(s.control_names) == 4
     assert s.params == m.PARAMS and s.state_names == m.STATE and s.control_names == m.CONTROLS
     assert tuple(s.P._fields) == s.params and tuple(s.P) == tuple(range(len(s.params)))
     assert all(type(i) is int for i in s.P)
