@@ -216,12 +216,13 @@ def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     (:mod:`findpath_env.envs.task`), the N-point env's ``target_distances`` and
     ``applied_control`` (:func:`findpath_env.envs.task_npoint.output_columns`)."""
     from findpath_env.envs.vector import template_env
+    from findpath_env.systems import spec
 
     u = venv.unwrapped
     params = u.params
     out = u.task_output
     template = template_env(venv)
-    if template.system_name != "npoint":
+    if not spec(template.system_name).variable_objects:
         from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
 
         return params, u.system.gripper(u.state, params), out[:, TARGET_DISTANCES], out[:, CONTROL]
