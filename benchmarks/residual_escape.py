@@ -1,0 +1,108 @@
+"""How much room a residual has on the arm hard tier: open-loop pushes against the expert's traps.
+
+On ``FindPath2Arm-v0``'s ``random-hard`` tier the expert is trapped in about half the episodes
+(both grippers stopped at an equilibrium of its flow). Residual PPO did not beat it
+(``results/residual_explore/``). This asks whether the simplest residuals could: in the
+expert-in-the-loop mode (``findpath train --residual``), each episode runs with the same constant
+residual ``a`` (normalised, in ``[-1, 1]^4``) for the first ``--push`` seconds and zero afterwards,
+for each of the 16 sign patterns of ``a`` at magnitudes 0.5 and 1 (32 pushes), at residual scale
+``s`` (applied control ``clip(expert + s * bound * a)``). The same ``--episodes`` reset seeds for
+every push. Per (scale, push duration): the expert's success, the best single push's, and the
+success of an *oracle* that picks, per episode, any push that succeeds (an upper bound on what
+these open-loop pushes can give a policy that does not know the future).
+
+    python benchmarks/residual_escape.py --episodes 200
+
+Writes ``results/residual_escape.json`` / ``.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np  # noqa: E402
+from tqdm import tqdm  # noqa: E402
+
+from agents.envs import make_vector, one_numba_thread, residual_env_kwargs  # noqa: E402
+from agents.metrics import bootstrap_ci  # noqa: E402
+from findpath_env.records import atomic_write, provenance  # noqa: E402
+
+ENV, TIER = "FindPath2Arm-v0", "random-hard"
+#: the pushes: every sign pattern of the four actions, at two magnitudes
+PUSHES = [m * np.array(signs, dtype=np.float32)
+          for m in (0.5, 1.0) for signs in itertools.product((-1.0, 1.0), repeat=4)]
+
+
+def successes(venv, push: np.ndarray, seconds: float, seed: int) -> np.ndarray:
+    """``(episodes,)`` bool: each sub-env's first episode ended in success, with ``push`` held
+    for its first ``seconds`` (the env's ``time`` info) and the zero residual afterwards."""
+    n = venv.num_envs
+    _, info = venv.reset(seed=seed)
+    done, won = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    while not done.all():
+        early = np.asarray(info["time"]) < seconds
+        action = np.where(early[:, None], push[None, :], 0.0).astype(np.float32)
+        _, _, term, trunc, info = venv.step(action)
+        ended = (np.asarray(term) | np.asarray(trunc)) & ~done  # later episodes are not counted
+        won |= ended & np.asarray(info["is_success"], dtype=bool)
+        done |= ended
+    return won
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--episodes", type=int, default=200)
+    ap.add_argument("--scales", type=float, nargs="+", default=[0.3, 1.0])
+    ap.add_argument("--push", type=float, nargs="+", default=[3.0, 8.0], help="push durations (s)")
+    ap.add_argument("--seed", type=int, default=7_000_000)
+    ap.add_argument("--out", type=Path, default=Path("results"))
+    args = ap.parse_args()
+    one_numba_thread()
+    rng = np.random.default_rng(0)
+    rows = []
+    for scale in args.scales:
+        venv = make_vector(ENV, args.episodes, scenario=TIER, **residual_env_kwargs(scale))
+        expert = successes(venv, np.zeros(4, dtype=np.float32), 0.0, args.seed)
+        for seconds in args.push:
+            won = np.stack([successes(venv, p, seconds, args.seed)
+                            for p in tqdm(PUSHES, desc=f"scale {scale}, push {seconds} s")])
+            best = int(np.argmax(won.mean(axis=1)))
+            oracle = expert | won.any(axis=0)
+            rows.append({"scale": scale, "push_s": seconds,
+                         "expert": float(expert.mean()), "expert_ci": bootstrap_ci(expert, rng),
+                         "best_push": PUSHES[best].tolist(), "best_push_success": float(won[best].mean()),
+                         "best_push_ci": bootstrap_ci(won[best], rng),
+                         "oracle": float(oracle.mean()), "oracle_ci": bootstrap_ci(oracle, rng),
+                         "failures_rescued": float(won.any(axis=0)[~expert].mean())})
+        venv.close()
+    prov = provenance(" ".join(["python", "benchmarks/residual_escape.py", *sys.argv[1:]]))
+    atomic_write(args.out / "residual_escape.json", json.dumps(
+        {"provenance": prov, "env": ENV, "tier": TIER, "episodes": args.episodes, "seed": args.seed,
+         "rows": rows}, indent=1))
+    pct = lambda v, ci: f"{100 * v:.1f} % [{100 * ci[0]:.1f}, {100 * ci[1]:.1f}]"  # noqa: E731
+    lines = ["# Open-loop residual pushes against the expert's traps (arm hard tier)", "",
+             f"{args.episodes} episodes of `{ENV}` `scenario={TIER}` (reset seeds {args.seed}..), "
+             "expert in the loop, each of 32 constant residuals (16 sign patterns x magnitudes 0.5, "
+             "1) held for the first `push` seconds, then zero. Oracle: an episode counts if the "
+             "expert or any push succeeds in it. 95 % bootstrap CIs over episodes.", "",
+             "| residual scale | push (s) | expert | best single push | oracle over the 32 pushes "
+             "| expert's failures rescued |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['scale']} | {r['push_s']} | {pct(r['expert'], r['expert_ci'])} | "
+                     f"{pct(r['best_push_success'], r['best_push_ci'])} | {pct(r['oracle'], r['oracle_ci'])} | "
+                     f"{100 * r['failures_rescued']:.1f} % |")
+    lines += ["", prov["markdown"]]
+    atomic_write(args.out / "residual_escape.md", "\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
