@@ -1,0 +1,173 @@
+"""Mutation testing (mutmut) of the modules that carry headline numbers, one module at a time.
+
+    python benchmarks/mutation.py                      # every module (about 2 hours on 2 cores)
+    python benchmarks/mutation.py evaluate reproduce   # some of them
+
+For each module, in a scratch copy of the checkout's files (tracked and untracked, not ignored;
+the checkout itself is untouched), ``[tool.mutmut]`` of ``pyproject.toml`` is narrowed to that
+module and the test files that exercise it (a mutant runs only the selected tests that call the
+mutated function, fastest first, stopping at the first failure), and ``mutmut run --max-children
+1`` runs under ``nice`` with one thread. Where a module mixes the functions that compute its
+numbers with plotting, argparse or file-format code, only the listed functions are mutated
+(mutmut's own mutant-name filter; results/mutation_report.md says which and why). Prints one
+score row per module and the surviving mutants; ``mutmut show NAME`` in the scratch directory
+(printed) shows a survivor's diff. The report is results/mutation_report.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Target:
+    """One module to mutate: its path, the tests that exercise it, and (None: all) the functions
+    and methods (``name`` or ``Class.method``, ``*`` allowed) whose mutants are run."""
+
+    path: str
+    tests: tuple[str, ...]
+    functions: tuple[str, ...] | None = None
+
+    @property
+    def dotted(self) -> str:
+        return self.path.removesuffix(".py").replace("/", ".")
+
+    def patterns(self) -> list[str]:
+        """mutmut mutant-name patterns of :attr:`functions`."""
+        if self.functions is None:
+            return [f"{self.dotted}.*"]
+        return [f"{self.dotted}.x" + ("ǁ" + name.replace(".", "ǁ") if "." in name else "_" + name)
+                + "__mutmut_*" for name in self.functions]
+
+
+TARGETS: dict[str, Target] = {
+    "metrics": Target("agents/metrics.py", ("tests/test_metrics.py",)),
+    # findpath eval: the episode loop, what it feeds the metrics (control, distances, radii,
+    # times), the expert policies, the seeds and the cached tables; not the model-file readers
+    # (tests/test_safe_load.py, test_zoo.py), the argparse help or the CLI's printing
+    "evaluate": Target("agents/evaluate.py",
+                       ("tests/test_evaluate.py", "tests/test_mutation_pins_evaluate.py",
+                        "tests/test_safe_load.py", "tests/test_npoint_agents.py"),
+                       ("is_model_path", "load_policy", "_view", "_npoint_control", "run_episodes",
+                        "evaluate", "save_table", "load_table")),
+    # the zero-initialised actor and the critic warm-up, and train.py's residual wiring as far
+    # as mutmut can target it (it mutates whole functions): the env options of the residual mode
+    "residual": Target("agents/residual.py",
+                       ("tests/test_residual.py", "tests/test_mutation_pins_residual.py",
+                        "tests/test_train.py::test_residual_training_starts_at_the_expert",
+                        "tests/test_train.py::test_residual_training_records_its_mode"),
+                       None),
+    # the reproduction's numbers, findings and verdicts; not its figures, progress bar or prose
+    "reproduce": Target("agents/reproduce.py",
+                        ("tests/test_reproduce.py", "tests/test_mutation_pins_reproduce.py"),
+                        ("Trajectory.*", "first_times", "_with_final_control", "closed_loop",
+                         "zero_order_hold", "clearances", "_rounded", "_sig", "_times", "_shift",
+                         "summarise", "_close", "finding_*", "_passes_T2", "_ex2_record",
+                         "upward_speed_sweep", "_verdict", "analyse")),
+    # the PettingZoo per-agent reward, terminations and step
+    "pettingzoo": Target("findpath_env/pettingzoo/base.py",
+                         ("tests/test_pettingzoo.py", "tests/test_mutation_pins_pettingzoo.py")),
+}
+#: train.py's residual wiring, mutated with the residual target
+RESIDUAL_WIRING = Target("agents/train.py", (), ("env_options",))
+
+
+def _narrow(pyproject: str, only_mutate: list[str], tests: tuple[str, ...]) -> str:
+    """``pyproject`` with ``[tool.mutmut]``'s ``only_mutate`` and test selection replaced."""
+    pyproject, n1 = re.subn(r"only_mutate = \[.*?\n\]", "only_mutate = " + json.dumps(only_mutate),
+                            pyproject, flags=re.S)
+    pyproject, n2 = re.subn(r"pytest_add_cli_args_test_selection = \[.*?\]",
+                            "pytest_add_cli_args_test_selection = " + json.dumps(list(tests)),
+                            pyproject, flags=re.S)
+    if (n1, n2) != (1, 1):
+        raise SystemExit("pyproject.toml: [tool.mutmut] has no only_mutate / test selection list")
+    return pyproject
+
+
+def scratch_copy(name: str, target: Target, root: Path) -> Path:
+    """A fresh copy of the checkout's files under ``root / name`` with the narrowed config."""
+    work = root / name
+    shutil.rmtree(work, ignore_errors=True)
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=REPO,
+                           check=True, capture_output=True, text=True).stdout.split("\0")
+    for rel in filter(None, files):
+        if (REPO / rel).is_file():
+            (work / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(REPO / rel, work / rel)
+    paths = [target.path] + ([RESIDUAL_WIRING.path] if name == "residual" else [])
+    pyproject = work / "pyproject.toml"
+    pyproject.write_text(_narrow(pyproject.read_text(), paths, target.tests))
+    return work
+
+
+def score(work: Path, targets: list[Target]) -> tuple[Counter, list[str]]:
+    """``(counts by status, surviving mutant names)`` of the selected mutants, from mutmut's own
+    result files; ``killed`` includes timeouts."""
+    from fnmatch import fnmatch
+
+    from mutmut.stats import status_by_exit_code
+
+    counts: Counter = Counter()
+    survivors = []
+    for target in targets:
+        meta = json.loads((work / "mutants" / (target.path + ".meta")).read_text())
+        patterns = target.patterns()
+        for key, code in sorted(meta["exit_code_by_key"].items()):
+            if not any(fnmatch(key, p) for p in patterns):
+                continue
+            status = status_by_exit_code[code]
+            status = "killed" if status == "timeout" else status
+            counts[status] += 1
+            if status == "survived":
+                survivors.append(key)
+    return counts, survivors
+
+
+def run(name: str, root: Path) -> tuple[Counter, list[str]]:
+    target = TARGETS[name]
+    work = scratch_copy(name, target, root)
+    targets = [target] + ([RESIDUAL_WIRING] if name == "residual" else [])
+    patterns = [p for t in targets for p in t.patterns()]
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    with open(work / "mutmut.log", "w") as log:
+        subprocess.run(["nice", "-n", "19", sys.executable, "-m", "mutmut", "run", "--max-children",
+                        "1", *patterns], cwd=work, env=env, check=False, stdout=log, stderr=log)
+    return score(work, targets)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("modules", nargs="*", metavar="MODULE",
+                        help=f"some of {list(TARGETS)} (default: all)")
+    parser.add_argument("--workdir", type=Path, default=Path("/tmp/findpath-mutation"),
+                        help="scratch copies go in WORKDIR/MODULE (replaced)")
+    args = parser.parse_args()
+    unknown = sorted(set(args.modules) - set(TARGETS))
+    if unknown:
+        parser.error(f"unknown module(s) {unknown}; choose from {list(TARGETS)}")
+    print("| module | mutants | killed | survived | no tests | score |\n|---|---|---|---|---|---|")
+    found = {}
+    for name in args.modules or list(TARGETS):
+        counts, survivors = run(name, args.workdir)
+        total = sum(counts.values())
+        found[name] = survivors
+        print(f"| {TARGETS[name].path} | {total} | {counts['killed']} | {counts['survived']} | "
+              f"{counts['no tests']} | {100 * counts['killed'] / max(total, 1):.1f} % |", flush=True)
+    for name, survivors in found.items():
+        print(f"\n{name}: {len(survivors)} survivors (mutmut show NAME in {args.workdir / name})")
+        print("\n".join(f"    {s}" for s in survivors))
+
+
+if __name__ == "__main__":
+    main()
