@@ -38,6 +38,8 @@ class Target:
     path: str
     tests: tuple[str, ...]
     functions: tuple[str, ...] | None = None
+    #: mutmut's process_isolation ("fork": its default)
+    isolation: str = "fork"
 
     @property
     def dotted(self) -> str:
@@ -74,7 +76,11 @@ TARGETS: dict[str, Target] = {
                         ("Trajectory.*", "first_times", "_with_final_control", "closed_loop",
                          "zero_order_hold", "clearances", "_rounded", "_sig", "_times", "_shift",
                          "summarise", "_close", "finding_*", "_passes_T2", "_ex2_record",
-                         "upward_speed_sweep", "_verdict", "analyse")),
+                         "upward_speed_sweep", "_verdict", "analyse"),
+                        # forked straight from mutmut's process, every worker of this module
+                        # is SIGTERMed as its first test starts (mutmut 3.10); the fork server
+                        # (a clean process per mutant) works
+                        isolation="forkserver"),
     # the PettingZoo per-agent reward, terminations and step
     "pettingzoo": Target("findpath_env/pettingzoo/base.py",
                          ("tests/test_pettingzoo.py", "tests/test_mutation_pins_pettingzoo.py")),
@@ -83,8 +89,10 @@ TARGETS: dict[str, Target] = {
 RESIDUAL_WIRING = Target("agents/train.py", (), ("env_options",))
 
 
-def _narrow(pyproject: str, only_mutate: list[str], tests: tuple[str, ...]) -> str:
-    """``pyproject`` with ``[tool.mutmut]``'s ``only_mutate`` and test selection replaced."""
+def _narrow(pyproject: str, only_mutate: list[str], tests: tuple[str, ...],
+            isolation: str = "fork") -> str:
+    """``pyproject`` with ``[tool.mutmut]``'s ``only_mutate``, test selection and process
+    isolation replaced."""
     pyproject, n1 = re.subn(r"only_mutate = \[.*?\n\]", "only_mutate = " + json.dumps(only_mutate),
                             pyproject, flags=re.S)
     pyproject, n2 = re.subn(r"pytest_add_cli_args_test_selection = \[.*?\]",
@@ -92,7 +100,7 @@ def _narrow(pyproject: str, only_mutate: list[str], tests: tuple[str, ...]) -> s
                             pyproject, flags=re.S)
     if (n1, n2) != (1, 1):
         raise SystemExit("pyproject.toml: [tool.mutmut] has no only_mutate / test selection list")
-    return pyproject
+    return pyproject.replace("[tool.mutmut]\n", f"[tool.mutmut]\nprocess_isolation = {json.dumps(isolation)}\n", 1)
 
 
 def scratch_copy(name: str, target: Target, root: Path) -> Path:
@@ -107,7 +115,7 @@ def scratch_copy(name: str, target: Target, root: Path) -> Path:
             shutil.copy2(REPO / rel, work / rel)
     paths = [target.path] + ([RESIDUAL_WIRING.path] if name == "residual" else [])
     pyproject = work / "pyproject.toml"
-    pyproject.write_text(_narrow(pyproject.read_text(), paths, target.tests))
+    pyproject.write_text(_narrow(pyproject.read_text(), paths, target.tests, target.isolation))
     return work
 
 

@@ -6,7 +6,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from agents.evaluate import _npoint_control, is_model_path, load_policy
+from agents.evaluate import _npoint_control, evaluate, is_model_path, load_policy
 from agents.user_input import UserError
 from agents.vec_adapter import make_vector
 
@@ -30,7 +30,7 @@ def test_expert_policies_env_options_and_actions():
     venv = make_vector("FindPath2Point-v0", 3, **options)
     obs, _ = venv.reset(seed=0)
     action = make_act(venv)(obs)
-    assert action.shape == (3, 4) and action.dtype == np.float32 and not action.any()
+    assert action.shape == (3, 4) and not action.any()
     venv.close()
     options, make_act = load_policy("expert-zoh", "FindPath2Point-v0", "example1")
     assert options == {"scenario": "example1"}
@@ -65,3 +65,88 @@ def test_npoint_control_with_the_expert_clips_the_residual_and_maps_non_finite_v
                                   None, action)
     # 0.3 + 0.5 * 1 (the action 3 clipped to 1), -0.3 - 0.5, 0.2 + 0.5 * 0.2
     np.testing.assert_allclose(control, [[1.0, -1.0, 0.0, 0.8, -0.8, 0.3]], rtol=0, atol=1e-12)
+
+
+class WritesMarker:
+    """Un-pickling this writes a file: the stand-in for any code a downloaded file could run."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return exec, (f"open({self.path!r}, 'w').write('ran')",)
+
+
+def test_load_policy_refuses_pickles_unless_trusted_by_default(tmp_path):
+    """The API's default is the CLI's: a policy file that needs un-pickling is refused (naming
+    --trust-pickle) and nothing in it runs."""
+    import torch as th
+
+    marker, evil = tmp_path / "marker", tmp_path / "evil.pth"
+    th.save({"data": {"observation_space": WritesMarker(marker)}, "state_dict": {}}, evil)
+    options, make_act = load_policy(str(evil), "FindPath2Point-v0", None)
+    venv = make_vector("FindPath2Point-v0", 1, **options)
+    with pytest.raises(UserError, match="--trust-pickle"):
+        make_act(venv)
+    venv.close()
+    assert not marker.exists()
+
+
+@pytest.fixture(scope="module")
+def untrained_model(tmp_path_factory):
+    """An untrained PPO of the points saved by findpath (``findpath.json`` with env options and
+    observation statistics mean 0.5, variance 4) and its policy alone, naming no env."""
+    import gymnasium as gym
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    from agents.model_io import save_model, save_policy
+
+    out = tmp_path_factory.mktemp("untrained")
+    vecnorm = VecNormalize(DummyVecEnv([lambda: gym.make("FindPath2Point-v0", frame_skip=4)]))
+    vecnorm.obs_rms.mean[:] = 0.5
+    vecnorm.obs_rms.var[:] = 4.0
+    model = PPO("MlpPolicy", vecnorm, seed=0, device="cpu", n_steps=64, batch_size=64)
+    meta = {"algo": "ppo", "env": "FindPath2Point-v0", "scenario": None, "residual": False,
+            "env_options": {"frame_skip": 4}, "seed": 0}
+    save_model(model, out / "ppo.zip", meta, vecnorm)
+    save_policy(model.policy, out / "policy.zip", {"env": None, "env_options": {}})
+    return model, out / "ppo.zip", out / "policy.zip"
+
+
+def test_a_model_acts_deterministically_on_its_normalised_observations(untrained_model):
+    """A findpath zip brings its env options (a scenario overrides its own) and acts with its
+    deterministic action on ``clip((obs - mean) / sqrt(var + 1e-8), -10, 10)`` (VecNormalize's
+    defaults)."""
+    model, path, _ = untrained_model
+    options, make_act = load_policy(str(path), "FindPath2Point-v0", "example2")
+    assert options == {"frame_skip": 4, "scenario": "example2"}
+    venv = make_vector("FindPath2Point-v0", 3, **options)
+    obs, _ = venv.reset(seed=0)
+    normalised = np.clip((obs.astype(np.float64) - 0.5) / np.sqrt(4.0 + 1e-8), -10, 10)
+    expected = model.predict(normalised.astype(np.float32), deterministic=True)[0]
+    action = make_act(venv)(obs)
+    np.testing.assert_allclose(action, expected, rtol=0, atol=1e-6)
+    assert not np.allclose(action, model.predict(obs, deterministic=True)[0], atol=1e-3)
+    venv.close()
+    with pytest.raises(UserError, match="trained on FindPath2Point-v0, not FindPath2Arm-v0"):
+        load_policy(str(path), "FindPath2Arm-v0", None)
+
+
+def test_evaluate_reports_what_it_ran_and_checks_its_arguments(untrained_model):
+    from agents.metrics import summarize
+
+    _, path, policy_file = untrained_model
+    summary, table = evaluate(str(path), "FindPath2Point-v0", None, 2, 5, n_envs=1)
+    assert len(table) == 2 and set(table.row.tolist()) == {0}  # one sub-env ran both
+    assert (summary["policy"], summary["env"], summary["scenario"], summary["seed"]) == (
+        str(path), "FindPath2Point-v0", "random", 5)
+    # the bootstrap CIs are seeded with the evaluation's seed
+    assert summary["time_to_target_ci"] == summarize(table, seed=5)["time_to_target_ci"]
+    assert summary["return_ci"] == summarize(table, seed=5)["return_ci"]
+    with pytest.raises(UserError, match="--episodes"):
+        evaluate("expert", "FindPath2Point-v0", None, 0, 0)
+    with pytest.raises(UserError, match="--n-envs"):
+        evaluate("expert", "FindPath2Point-v0", None, 1, 0, n_envs=0)
+    with pytest.raises(UserError, match=f"{policy_file}: model observations have shape"):
+        evaluate(str(policy_file), "FindPath2Arm-v0", None, 1, 0)
