@@ -70,20 +70,27 @@ TARGETS: dict[str, Target] = {
                         "tests/test_train.py::test_residual_training_starts_at_the_expert",
                         "tests/test_train.py::test_residual_training_records_its_mode"),
                        None),
-    # the reproduction's numbers, findings and verdicts; not its figures, progress bar or prose
+    # the reproduction's findings and their verdicts ("confirmed", above / below, who arrives
+    # first). Not its simulations, per-example summaries, figures or prose: tests/test_reproduce.py
+    # checks those through one whole reproduction (a module fixture, 20-40 s here), which mutmut
+    # would rerun for every mutant; the tests selected here feed the findings hand-made runs
     "reproduce": Target("agents/reproduce.py",
-                        ("tests/test_reproduce.py", "tests/test_mutation_pins_reproduce.py"),
-                        ("Trajectory.*", "first_times", "_with_final_control", "closed_loop",
-                         "zero_order_hold", "clearances", "_rounded", "_sig", "_times", "_shift",
-                         "summarise", "_close", "finding_*", "_passes_T2", "_ex2_record",
-                         "upward_speed_sweep", "_verdict", "analyse"),
-                        # forked straight from mutmut's process, every worker of this module
-                        # is SIGTERMed as its first test starts (mutmut 3.10); the fork server
-                        # (a clean process per mutant) works
+                        ("tests/test_reproduce.py::test_verdicts_follow_the_evidence",
+                         "tests/test_mutation_pins_reproduce.py"),
+                        ("Trajectory.arrival_times", "first_times", "_shift", "_close",
+                         "finding_zoh", "_passes_T2", "_ex2_record", "finding_ex2",
+                         "finding_ex3_saturation", "finding_ex4_gap", "finding_domain",
+                         "_verdict"),
+                        # forked straight from mutmut's process, every worker of this module is
+                        # SIGTERMed as its first test starts (mutmut 3.10; cause not found); the
+                        # fork server's workers are not
                         isolation="forkserver"),
     # the PettingZoo per-agent reward, terminations and step
     "pettingzoo": Target("findpath_env/pettingzoo/base.py",
-                         ("tests/test_pettingzoo.py", "tests/test_mutation_pins_pettingzoo.py")),
+                         ("tests/test_pettingzoo.py", "tests/test_mutation_pins_pettingzoo.py",
+                          "tests/test_bad_input.py::test_bad_pettingzoo_constructor_arguments",
+                          "tests/test_bad_input.py::test_pettingzoo_bad_action_dicts",
+                          "tests/test_bad_input.py::test_pettingzoo_bad_reset_state")),
 }
 #: train.py's residual wiring, mutated with the residual target
 RESIDUAL_WIRING = Target("agents/train.py", (), ("env_options",))

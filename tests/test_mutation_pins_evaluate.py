@@ -141,12 +141,48 @@ def test_evaluate_reports_what_it_ran_and_checks_its_arguments(untrained_model):
     assert len(table) == 2 and set(table.row.tolist()) == {0}  # one sub-env ran both
     assert (summary["policy"], summary["env"], summary["scenario"], summary["seed"]) == (
         str(path), "FindPath2Point-v0", "random", 5)
-    # the bootstrap CIs are seeded with the evaluation's seed
-    assert summary["time_to_target_ci"] == summarize(table, seed=5)["time_to_target_ci"]
-    assert summary["return_ci"] == summarize(table, seed=5)["return_ci"]
-    with pytest.raises(UserError, match="--episodes"):
+    with pytest.raises(UserError, match=r"^--episodes must be >= 1, got 0$"):
         evaluate("expert", "FindPath2Point-v0", None, 0, 0)
-    with pytest.raises(UserError, match="--n-envs"):
+    with pytest.raises(UserError, match=r"^--n-envs must be >= 1, got 0$"):
         evaluate("expert", "FindPath2Point-v0", None, 1, 0, n_envs=0)
     with pytest.raises(UserError, match=f"{policy_file}: model observations have shape"):
         evaluate(str(policy_file), "FindPath2Arm-v0", None, 1, 0)
+
+
+def test_evaluate_seeds_the_bootstrap_with_its_seed_and_is_quiet_by_default(capsys, monkeypatch):
+    import agents.progress
+    from agents.metrics import summarize
+
+    monkeypatch.setattr(agents.progress, "SHOW_AFTER", 0.0)  # a bar would show at once
+    summary, table = evaluate("expert", "FindPath2Point-v0", None, 6, 11)
+    assert capsys.readouterr().err == ""  # no progress bar unless asked for
+    assert summary["time_to_target_ci"] == summarize(table, seed=11)["time_to_target_ci"]
+    assert summary["time_to_target_ci"] != summarize(table, seed=0)["time_to_target_ci"]
+
+
+def test_evaluate_refuses_pickles_unless_trusted_by_default(tmp_path):
+    import torch as th
+
+    marker, evil = tmp_path / "marker", tmp_path / "evil.pth"
+    th.save({"data": {"observation_space": WritesMarker(marker)}, "state_dict": {}}, evil)
+    with pytest.raises(UserError, match="--trust-pickle"):
+        evaluate(str(evil), "FindPath2Point-v0", None, 1, 0)
+    assert not marker.exists()
+
+
+def test_npoint_view_reads_each_objects_position_and_target_distance():
+    """FindPathNPoint-v0: object i is at ``(s[4i], s[4i+2])`` of the state ``(x, x', y, y')``
+    blocks and its target at ``(p[2i], p[2i+1])`` (docs/npoint.md's layouts); the metrics get
+    those positions and the distances between them."""
+    from agents.evaluate import _view
+
+    venv = make_vector("FindPathNPoint-v0", 2, num_objects=3)
+    venv.reset(seed=4)
+    params, positions, distances, control = _view(venv)
+    state = venv.unwrapped.state
+    expected = np.stack([state[:, [4 * i, 4 * i + 2]] for i in range(3)], axis=1)  # (R, 3, 2)
+    np.testing.assert_array_equal(positions, expected.reshape(2, 6))
+    targets = np.stack([params[:, [2 * i, 2 * i + 1]] for i in range(3)], axis=1)
+    np.testing.assert_allclose(distances, np.linalg.norm(expected - targets, axis=2), rtol=1e-6)
+    assert control is None  # no step yet
+    venv.close()

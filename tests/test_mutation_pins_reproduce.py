@@ -166,3 +166,9 @@ def test_ex3_saturation_verdict_is_about_58_until_about_1_6():
         assert _ex3_saturation(rate, until)["confirmed"] is True, (rate, until)
     for rate, until in ((61.0, 160), (55.0, 160), (58.0, 177), (58.0, 143)):
         assert _ex3_saturation(rate, until)["confirmed"] is False, (rate, until)
+
+
+def test_verdict_is_confirmed_only_when_the_finding_says_so():
+    assert reproduce._verdict({"confirmed": True}) == "**confirmed**"
+    assert reproduce._verdict({"confirmed": False}) == "**refuted**"
+    assert reproduce._verdict({"spec": "no verdict"}) == "**refuted**"
