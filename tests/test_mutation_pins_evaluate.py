@@ -9,6 +9,7 @@ import pytest
 from agents.evaluate import _npoint_control, evaluate, is_model_path, load_policy
 from agents.user_input import UserError
 from agents.vec_adapter import make_vector
+from findpath_env.scenario import load_scenario
 
 
 def test_is_model_path_tells_model_files_from_the_expert_policies(tmp_path, monkeypatch):
@@ -186,3 +187,20 @@ def test_npoint_view_reads_each_objects_position_and_target_distance():
     np.testing.assert_allclose(distances, np.linalg.norm(expected - targets, axis=2), rtol=1e-6)
     assert control is None  # no step yet
     venv.close()
+
+
+def test_initial_states_start_the_first_episodes():
+    """Example 1's targets are p1 = (12, 0) and p2 = (-12, 0): started there at rest, row 0 is a
+    success in its first step; row 1, started as the paper's Example 1, takes its ~25 time units."""
+    from agents.evaluate import run_episodes
+    from agents.metrics import SUCCESS
+
+    venv = make_vector("FindPath2Point-v0", 2, scenario="example1", expert_in_the_loop=True)
+    at_targets = [12.0, 0, 0, 0, -12.0, 0, 0, 0]
+    paper = list(load_scenario("example1").initial_state)
+    table = run_episodes(venv, lambda o: np.zeros((2, 4), np.float32), 2, 0,
+                         initial_states=np.array([at_targets, paper]))
+    venv.close()
+    by_row = {int(r): k for k, r in enumerate(table.row)}
+    assert table.outcome[by_row[0]] == SUCCESS and table.steps[by_row[0]] == 1
+    assert table.outcome[by_row[1]] == SUCCESS and table.time[by_row[1]] > 24.5

@@ -106,9 +106,10 @@ def test_ex2_verdict_needs_above_at_the_papers_speed_and_below_exactly_at_or_und
     assert reproduce.finding_ex2(_ex2_run(*below), good)["confirmed"] is False  # the paper's
 
 
-def _ex4_gap(robot2_arrival):
+def _ex4_gap(robot2_arrival, n: int = 3000):
+    """finding_ex4_gap on ``n`` hand-made samples (3000: more than the paper's 46.9 / dt =
+    2758.8), robot 2's distance at sample k being k."""
     scenario = load_scenario("example4")
-    n = 3000  # more samples than the paper's 46.9 / dt = 2758.8
     distances = np.stack([np.zeros(n), np.arange(n, dtype=float)], axis=1)
     run = HandMadeRun(scenario, (36.3, robot2_arrival), np.zeros((n, 8)),
                       {"target_distance": distances})
@@ -124,6 +125,11 @@ def test_ex4_gap_is_0_07_within_0_01_and_read_at_the_papers_time():
     assert _ex4_gap(46.815)["confirmed"] is False  # 0.085
     assert _ex4_gap(46.845)["confirmed"] is False  # 0.055
     assert _ex4_gap(46.95)["confirmed"] is False  # arrives after the paper
+    # times and the gap to 4 decimals, as every reported time
+    found = _ex4_gap(46.82513)
+    assert found["ours"] == 46.8251 and found["paper_minus_ours"] == 0.0749
+    # a run shorter than the paper's time is read at its last sample
+    assert _ex4_gap(46.825, n=100)["distance_at_paper_time"] == 99.0
     missing = _ex4_gap(None)
     assert missing["confirmed"] is False and missing["paper_minus_ours"] is None
 
