@@ -204,3 +204,12 @@ def test_initial_states_start_the_first_episodes():
     by_row = {int(r): k for k, r in enumerate(table.row)}
     assert table.outcome[by_row[0]] == SUCCESS and table.steps[by_row[0]] == 1
     assert table.outcome[by_row[1]] == SUCCESS and table.time[by_row[1]] > 24.5
+
+
+def test_the_table_keeps_each_real_geometry_clearance_and_no_info_masks():
+    """The points' clearances are ``collision`` and ``target`` (docs/corrections.md, real
+    geometry) and the arena's ``out_of_bounds`` (README); the vector env's ``_name`` masks are not
+    clearances. Example 1's expert keeps all three positive."""
+    summary, table = evaluate("expert", "FindPath2Point-v0", "example1", 1, 0)
+    assert table.clearance_names == ("collision", "target", "out_of_bounds")
+    assert table.min_clearance.shape == (1, 3) and np.all(table.min_clearance > 0)

@@ -69,3 +69,14 @@ def test_bad_action_keys_are_named_one_by_one():
         with pytest.raises(ValueError, match=f"^{re.escape(message)}$"):
             env.step(actions)
     env.close()
+
+
+def test_a_finished_episode_takes_no_more_actions():
+    env = two_point_v0.parallel_env(scenario="example1", max_cycles=1)
+    env.reset(seed=0)
+    a = np.zeros(2, dtype=np.float32)
+    env.step({"object_0": a, "object_1": a})  # truncated: no live agents left
+    assert env.agents == [] and env.step({}) == ({}, {}, {}, {}, {})
+    with pytest.raises(RuntimeError, match=r"^the episode is over \(no live agents\); call reset\(\)$"):
+        env.step({"object_0": a})
+    env.close()
