@@ -24,7 +24,8 @@ def test_define_module_builds_the_parts_of_a_pettingzoo_module():
     assert issubclass(parallel_class, FindPathParallelEnv) and issubclass(raw_env, FindPathAECEnv)
     assert (parallel_class.__name__, parallel_class.__qualname__, parallel_class.__module__) == (
         "TwoPointParallelEnv", "TwoPointParallelEnv", "some.module")
-    assert (raw_env.__qualname__, raw_env.__module__) == ("raw_env", "some.module")
+    assert (raw_env.__name__, raw_env.__qualname__, raw_env.__module__) == (
+        "raw_env", "raw_env", "some.module")
     assert env.__module__ == parallel_env.__module__ == "some.module"
     assert parallel_class.__doc__ == "The docs." and "two_point_v0" in raw_env.__doc__
     assert "two_point_v0" in env.__doc__ and "two_point_v0" in parallel_env.__doc__
