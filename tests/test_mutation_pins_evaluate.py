@@ -213,3 +213,20 @@ def test_the_table_keeps_each_real_geometry_clearance_and_no_info_masks():
     summary, table = evaluate("expert", "FindPath2Point-v0", "example1", 1, 0)
     assert table.clearance_names == ("collision", "target", "out_of_bounds")
     assert table.min_clearance.shape == (1, 3) and np.all(table.min_clearance > 0)
+
+
+def test_path_ratio_of_a_first_episode_is_the_closed_loops():
+    """``sum_k path_k / sum_k |start_k - target_k|`` (agents/metrics.py) of Example 1's first
+    and only episode, from the paper's closed loop simulated here: the path starts at the
+    initial state, not at the origin."""
+    from findpath_env.integrate import get_stepper
+
+    _, table = evaluate("expert", "FindPath2Point-v0", "example1", 1, 0)
+    scenario = load_scenario("example1")
+    states, _ = get_stepper("point").simulate(scenario.initial_state, scenario.params,
+                                              scenario.dt, int(table.steps[0]))
+    objects = [states[:, [0, 2]], states[:, [4, 6]]]  # (x1, x3) and (y1, y3)
+    targets = [np.array(scenario.parameters["p1"]), np.array(scenario.parameters["p2"])]
+    path = sum(np.linalg.norm(np.diff(o, axis=0), axis=1).sum() for o in objects)
+    straight = sum(np.linalg.norm(o[0] - t) for o, t in zip(objects, targets))
+    assert table.path_ratio[0] == pytest.approx(path / straight, rel=1e-9)
