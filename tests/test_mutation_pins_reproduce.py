@@ -168,6 +168,13 @@ def test_ex3_saturation_verdict_is_about_58_until_about_1_6():
         [EX3_UNSATURATED_ARRIVAL] * 2, abs=0.01)
     assert found["without_saturation"]["max_dLdt"] <= 0
     assert found["without_saturation"]["min_barrier"] > 0
+    # dL/dt = 0 (at rest) is not an increase: zeros after t = 1.6 leave its last positive time
+    scenario = load_scenario("example3")
+    rate = np.zeros(400)
+    rate[0], rate[1:161] = 58.0, 1.0
+    resting = reproduce.finding_ex3_saturation(
+        HandMadeRun(scenario, states=np.zeros((400, 8)), evaluation={"liapunov_rate": rate}))
+    assert resting["last_time_dLdt_positive"] == 1.6 and resting["confirmed"] is True
     for rate, until in ((60.8, 160), (55.2, 160), (58.0, 175), (58.0, 145)):
         assert _ex3_saturation(rate, until)["confirmed"] is True, (rate, until)
     for rate, until in ((61.0, 160), (55.0, 160), (58.0, 177), (58.0, 143)):
