@@ -81,3 +81,42 @@ def test_a_finished_episode_takes_no_more_actions():
     with pytest.raises(RuntimeError, match=r"^the episode is over \(no live agents\); call reset\(\)$"):
         env.step({"object_0": a})
     env.close()
+
+
+def _target_distances(env) -> tuple[float, float]:
+    """Each object's distance to its own target centre, from the centralised state."""
+    central = env.centralised
+    p = dict(zip(central.system.param_names, central.params))
+    P0, P1, Q0, Q1 = central.system.gripper(central.state, central.params)
+    return (math.hypot(P0 - p["p1c1"], P1 - p["p1c2"]), math.hypot(Q0 - p["p2c1"], Q1 - p["p2c2"]))
+
+
+def test_arrival_step_pays_the_bonus_on_top_of_the_own_progress_and_observations_follow():
+    """Example 1 driven by the per-agent experts with ``local_ratio = 1``: in the step where
+    object_0 arrives its reward is ``w (gamma phi' - phi) - c |a|^2 / 4 + bonus``; in every step
+    object_1 observes the centralised observation from its side (``agent_observation``)."""
+    from findpath_env.envs.task import agent_observation
+    from findpath_env.pettingzoo import AgentExpert
+
+    env = two_point_v0.parallel_env(scenario="example1", local_ratio=1.0)
+    experts = {a: AgentExpert(env, a) for a in env.possible_agents}
+    weights = env.centralised.config.reward
+    w, gamma, c, bonus = (weights.shaping_weight, weights.gamma, weights.control_cost,
+                          weights.success_bonus)
+    obs, _ = env.reset()
+    phi0 = -math.log1p(_target_distances(env)[0] ** 2 / 2)
+    for _ in range(2000):
+        actions = {a: experts[a].predict(obs[a])[0] for a in env.agents}
+        obs, rewards, _, _, infos = env.step(actions)
+        np.testing.assert_array_equal(obs["object_1"],
+                                      agent_observation("point", env.state(), 1))
+        phi = -math.log1p(_target_distances(env)[0] ** 2 / 2)
+        if infos["object_0"]["is_success"]:
+            a = np.clip(np.asarray(actions["object_0"], dtype=float), -1, 1)
+            expected = w * (gamma * phi - phi0) - c * float(np.sum(a ** 2)) / 4 + bonus
+            assert math.isclose(rewards["object_0"], expected, rel_tol=1e-9, abs_tol=1e-12)
+            break
+        phi0 = phi
+    else:
+        pytest.fail("object_0 never arrived")
+    env.close()
