@@ -230,3 +230,13 @@ def test_path_ratio_of_a_first_episode_is_the_closed_loops():
     path = sum(np.linalg.norm(np.diff(o, axis=0), axis=1).sum() for o in objects)
     straight = sum(np.linalg.norm(o[0] - t) for o, t in zip(objects, targets))
     assert table.path_ratio[0] == pytest.approx(path / straight, rel=1e-9)
+
+
+def test_an_autoreset_starts_the_next_episodes_sums_afresh():
+    """One sub-env, Example 1 twice: both episodes start from the scenario's state, so the second
+    has the first's time, steps, path ratio and control effort (nothing carried over)."""
+    _, table = evaluate("expert", "FindPath2Point-v0", "example1", 2, 0, n_envs=1)
+    assert len(table) == 2
+    for field in ("time", "steps", "path_ratio", "control_effort", "ret"):
+        values = getattr(table, field)
+        assert values[1] == pytest.approx(values[0], rel=1e-12), field
