@@ -1,6 +1,6 @@
 """Mutation testing (mutmut) of the modules that carry headline numbers, one module at a time.
 
-    python benchmarks/mutation.py                      # every module (about 2 hours on 2 cores)
+    python benchmarks/mutation.py                      # every module (hours on 2 busy cores)
     python benchmarks/mutation.py evaluate reproduce   # some of them
 
 For each module, in a scratch copy of the checkout's files (tracked and untracked, not ignored;
@@ -171,14 +171,16 @@ def main() -> None:
     unknown = sorted(set(args.modules) - set(TARGETS))
     if unknown:
         parser.error(f"unknown module(s) {unknown}; choose from {list(TARGETS)}")
-    print("| module | mutants | killed | survived | no tests | score |\n|---|---|---|---|---|---|")
+    print("| module | mutants | killed | survived | no tests | not checked | score |\n"
+          "|---|---|---|---|---|---|---|")
     found = {}
     for name in args.modules or list(TARGETS):
         counts, survivors = run(name, args.workdir)
-        total = sum(counts.values())
+        checked = counts["killed"] + counts["survived"] + counts["no tests"]
         found[name] = survivors
-        print(f"| {TARGETS[name].path} | {total} | {counts['killed']} | {counts['survived']} | "
-              f"{counts['no tests']} | {100 * counts['killed'] / max(total, 1):.1f} % |", flush=True)
+        print(f"| {TARGETS[name].path} | {sum(counts.values())} | {counts['killed']} | "
+              f"{counts['survived']} | {counts['no tests']} | {counts['not checked']} | "
+              f"{100 * counts['killed'] / max(checked, 1):.1f} % |", flush=True)
     for name, survivors in found.items():
         print(f"\n{name}: {len(survivors)} survivors (mutmut show NAME in {args.workdir / name})")
         print("\n".join(f"    {s}" for s in survivors))
