@@ -27,6 +27,29 @@ def _module(n: int) -> SimpleNamespace:
                            parallel_env=functools.partial(n_point_v0.parallel_env, num_objects=n))
 
 
+#: the seed of max_cycles_test's episodes (it resets and samples actions without one)
+MAX_CYCLES_SEED = 0
+
+
+def _seeded(factory, seed: int):
+    """``factory``'s envs, reset with ``seed`` when no seed is given and with seeded action
+    spaces: PettingZoo's max_cycles_test resets and samples unseeded, and a random episode of 8
+    objects under full random thrust can end in a collision before its 4 cycles (about one run in
+    20 did), which would make the test depend on the clock's entropy."""
+    def make(**kwargs):
+        env = factory(**kwargs)
+        reset = env.reset
+
+        def seeded_reset(seed_=None, options=None, **rest):
+            return reset(seed=seed if seed_ is None else seed_, options=options, **rest)
+
+        env.reset = lambda seed=None, options=None: seeded_reset(seed, options)
+        for k, agent in enumerate(env.possible_agents):
+            env.action_space(agent).seed(seed + k)
+        return env
+    return make
+
+
 @pytest.mark.parametrize("n", NS)
 def test_pettingzoo_api_and_seed_tests(n):
     module = _module(n)
@@ -37,7 +60,8 @@ def test_pettingzoo_api_and_seed_tests(n):
     assert [str(w.message) for w in record if UNKNOWN_OPTION not in str(w.message)] == []
     seed_test(module.env, num_cycles=30)
     parallel_seed_test(module.parallel_env, num_cycles=30)
-    max_cycles_test(module)
+    max_cycles_test(SimpleNamespace(env=_seeded(module.env, MAX_CYCLES_SEED),
+                                    parallel_env=_seeded(module.parallel_env, MAX_CYCLES_SEED)))
 
 
 @pytest.mark.parametrize("n", NS)
