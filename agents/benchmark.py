@@ -556,6 +556,8 @@ def plot_curves(curves: dict, out: Path, envs: list[str], tiers: list[str], head
     names = []
     for env in envs:
         for tier in tiers:
+            if not any(c is not None and (e, t) == (env, tier) for (_, e, t), c in curves.items()):
+                continue  # no policy with an EvalCallback (BC, DAgger): no figure
             fig, ax = plt.subplots(figsize=(7, 4.2))
             quantity = "success rate"
             for (policy, e, t), c in curves.items():
