@@ -1,12 +1,10 @@
 """agents/evaluate.py: behaviour that mutation testing (results/mutation_report.md) found unpinned."""
 
-import warnings
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from agents.evaluate import _npoint_control, evaluate, is_model_path, load_policy
+from agents.evaluate import evaluate, is_model_path, load_policy
 from agents.user_input import UserError
 from agents.vec_adapter import make_vector
 from findpath_env.scenario import load_scenario
@@ -38,34 +36,6 @@ def test_expert_policies_env_options_and_actions():
     assert load_policy("expert-zoh", "FindPath2Point-v0", None)[0] == {}
     with pytest.raises(UserError, match="--policy must be one of"):
         load_policy("no-such-policy", "FindPath2Point-v0", None)
-
-
-def _npoint_template(expert_in_the_loop: bool, expert_control=None):
-    """The parts of FindPathNPoint-v0's template env that ``_npoint_control`` reads."""
-    return SimpleNamespace(expert_in_the_loop=expert_in_the_loop, control_bound=10.0,
-                           system=SimpleNamespace(expert_control=expert_control),
-                           config=SimpleNamespace(residual_scale=0.5))
-
-
-def test_npoint_control_is_the_clipped_action_in_plain_mode():
-    action = np.array([[1.5, -3.0, 0.25, -0.5]], dtype=np.float32)
-    control = _npoint_control(_npoint_template(False), None, None, action)
-    np.testing.assert_array_equal(control, [[1.0, -1.0, 0.25, -0.5]])
-
-
-def test_npoint_control_with_the_expert_clips_the_residual_and_maps_non_finite_values():
-    """``clip(expert / B + scale * clip(a, -1, 1), -1, 1)`` with bound B = 10 and scale 0.5; a
-    non-finite expert control (on a barrier's boundary) gives +-1 or 0, silently."""
-    def expert_control(state, params):  # (inf, -inf, nan, 3, -3, 2): division by zero inside
-        return np.array([[1.0, -1.0, 0.0, 3.0, -3.0, 2.0]]) / np.array([0, 0, 0, 1, 1, 1.0])
-
-    action = np.array([[0.0, 0.0, 0.0, 3.0, -3.0, 0.2]])
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")  # no RuntimeWarning from the non-finite values
-        control = _npoint_control(_npoint_template(True, expert_control), np.zeros((1, 12)),
-                                  None, action)
-    # 0.3 + 0.5 * 1 (the action 3 clipped to 1), -0.3 - 0.5, 0.2 + 0.5 * 0.2
-    np.testing.assert_allclose(control, [[1.0, -1.0, 0.0, 0.8, -0.8, 0.3]], rtol=0, atol=1e-12)
 
 
 class WritesMarker:
@@ -185,7 +155,7 @@ def test_npoint_view_reads_each_objects_position_and_target_distance():
     np.testing.assert_array_equal(positions, expected.reshape(2, 6))
     targets = np.stack([params[:, [2 * i, 2 * i + 1]] for i in range(3)], axis=1)
     np.testing.assert_allclose(distances, np.linalg.norm(expected - targets, axis=2), rtol=1e-6)
-    assert control is None  # no step yet
+    assert control.shape == (2, 6) and not control.any()  # no step yet: the reset's zeros
     venv.close()
 
 
