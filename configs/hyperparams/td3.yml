@@ -34,7 +34,8 @@ residual:
     env_kwargs: {reward: {control_cost: 0.1}}
     residual_scale: 0.3
     learning_starts: 0
-    critic_warmup: 5000
+    critic_warmup: 20000      # critic only for the first 20k steps: with 5000, two of five point
+                              # seeds were at 18 % and 34 % at 10k steps (README, RL baselines)
     noise_std: 0.05
   FindPath2Arm-v0:
     <<: *residual
