@@ -100,6 +100,12 @@ class Run:
     def imitation(self) -> bool:
         return self.policy in IMITATION_POLICIES
 
+    @property
+    def steps_sized(self) -> bool:
+        """Trained for a number of env steps under an EvalCallback (all but BC and DAgger, which
+        are sized by epochs and rounds)."""
+        return self.policy not in ("bc", "dagger")
+
     def dir(self, runs: Path) -> Path:
         return runs / self.policy / self.env / tier_slug(self.tier) / f"seed{self.seed}"
 
@@ -171,7 +177,7 @@ def run_trial(spec: dict[str, Any], run_dir: Path,
 
         run_imitation(train_namespace(
             algo=run.algo, env=run.env, scenario=run.tier, seed=run.seed, out=str(run_dir),
-            timesteps=(spec["timesteps"] or None) if run.policy == "bc-ppo" else None,
+            timesteps=(spec["timesteps"] or None) if run.steps_sized else None,
             eval_freq=spec["eval_freq"], eval_episodes=spec["callback_episodes"],
             save_freq=spec["save_freq"], no_progress_bar=True))
     else:
@@ -211,7 +217,7 @@ def budget(run: Run, spec: dict[str, Any]) -> int | None:
     """The env steps ``spec`` gives ``run``: ``--timesteps``, else its hyperparameter block's."""
     from agents.train import resolve_config
 
-    if run.policy in ("bc", "dagger"):
+    if not run.steps_sized:
         return None
     if spec["timesteps"]:
         return int(spec["timesteps"])
@@ -225,8 +231,8 @@ def budget(run: Run, spec: dict[str, Any]) -> int | None:
 def check_settings(run: Run, run_dir: Path, spec: dict[str, Any]) -> None:
     """A :class:`UserError` if the finished run in ``run_dir`` was trained with other settings
     than ``spec`` asks for (its ``config.yml``): a row pools only runs of one protocol."""
-    if run.policy in ("bc", "dagger"):
-        return  # sized by epochs and rounds, no EvalCallback: nothing of spec applies
+    if not run.steps_sized:
+        return  # no step budget, no EvalCallback: nothing of spec applies
     config = protocol(run_dir)
     wanted = {"n_timesteps": budget(run, spec), "eval_freq": spec["eval_freq"],
               "eval_episodes": spec["callback_episodes"]}
