@@ -5,7 +5,8 @@
 
 In one process, on CPU with torch and numba at one thread each:
 
-* env-steps/s of ``gym.make_vec("FindPathNPoint-v0", num_objects=8, num_envs=4096)`` (native
+* env-steps/s of ``gym.make_vec("FindPathNPoint-v0", num_objects=8, num_envs=4096,
+  frame_skip=10)`` (native
   vector env, random actions, its NEXT_STEP autoreset included) against VMAS ``navigation`` with
   ``n_agents=8``, ``num_envs=4096``, ``device="cpu"``, random actions (``max_steps=None``: no
   resets on VMAS's side, its most favourable setting), timed in alternating rounds; the ratio is
@@ -40,6 +41,9 @@ from findpath_env.records import atomic_write, provenance  # noqa: E402
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 NUM_ENVS = 4096
 ENV_ID = "FindPathNPoint-v0"
+#: the decision interval timed: the two-point tier's 10 RK4 steps, twice the N-point default's 5,
+#: so the rates below are per step of the more expensive setting (results/bench_vmas.md's runs)
+FRAME_SKIP = 10
 OBJECTS = range(2, 9)
 
 
@@ -89,7 +93,7 @@ def random_action_substeps(num_objects: int, steps: int) -> dict[str, float]:
     """Mean RK4 steps per env step and episode ends per row-step of FindPathNPoint-v0 under random
     actions (measured outside the timed rounds: the counting would cost time)."""
     env = gym.make_vec(ENV_ID, num_envs=NUM_ENVS, vectorization_mode="vector_entry_point",
-                       num_objects=num_objects)
+                       num_objects=num_objects, frame_skip=FRAME_SKIP)
     env.reset(seed=1)
     rng = np.random.default_rng(1)
     substeps, ends = [], []
@@ -112,7 +116,8 @@ def main(argv: list[str] | None = None) -> int:
     numba.set_num_threads(1)
     fp_steps, vmas_steps, scan_steps, rounds = (10, 3, 5, 2) if args.quick else (100, 20, 40, 7)
 
-    head = {"FindPathNPoint-v0 N=8": VectorTimer(ENV_ID, NUM_ENVS, fp_steps, num_objects=8),
+    head = {"FindPathNPoint-v0 N=8": VectorTimer(ENV_ID, NUM_ENVS, fp_steps, num_objects=8,
+                                                    frame_skip=FRAME_SKIP),
             "VMAS navigation n_agents=8": VmasTimer(vmas, "navigation", NUM_ENVS, vmas_steps,
                                                     n_agents=8)}
     rates = alternate_rounds(head, rounds, "FindPathNPoint vs VMAS rounds")
@@ -123,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
     vmas_step = head["VMAS navigation n_agents=8"].describe()
     n_obs = head["FindPathNPoint-v0 N=8"].env.single_observation_space.shape[0]
 
-    scan = {n: VectorTimer(ENV_ID, NUM_ENVS, scan_steps, num_objects=n) for n in OBJECTS}
+    scan = {n: VectorTimer(ENV_ID, NUM_ENVS, scan_steps, num_objects=n, frame_skip=FRAME_SKIP) for n in OBJECTS}
     scan_rates = alternate_rounds(scan, rounds, "N = 2..8 rounds")
     base = np.array(scan_rates[2])
     by_n = {}
@@ -178,7 +183,7 @@ def main(argv: list[str] | None = None) -> int:
               "per agent, observations and rewards; `max_steps=None`, and VMAS never resets by "
               "itself (its `done` only flags envs whose agents are all on their goals), so no "
               "resets are timed: VMAS's most favourable setting.",
-              "", f"## Step cost against N ({NUM_ENVS} envs, frame_skip 10, random actions)", "",
+              "", f"## Step cost against N ({NUM_ENVS} envs, frame_skip {FRAME_SKIP}, random actions)", "",
               "| N | env-steps / s | µs per row-step | cost / cost at N = 2 (median of per-round "
               "ratios) | RK4 steps per step (random actions) | µs per row RK4 step |",
               "|---|---|---|---|---|---|"]

@@ -52,11 +52,11 @@ def test_gymnasium_check_env(n):
 
 def _two_point_twin(env_n, expert_in_the_loop: bool):
     """FindPath2Point-v0 on the scenario FindPathNPoint-v0 (N = 2) just drew: its targets and
-    initial state, the distribution's step, horizon, bound, decision interval and safety."""
+    initial state, the distribution's step, horizon, bound and safety, the env's decision interval."""
     d = env_n.distribution
     p, s = env_n.params, env_n.state
     scenario = load_scenario("example1").replace(
-        t_final=d.t_final, control_bound=[d.control_bound] * 4, frame_skip=d.frame_skip,
+        t_final=d.t_final, control_bound=[d.control_bound] * 4, frame_skip=env_n.frame_skip,
         safety={"object_radius": d.object_radius, "arena_radius": d.arena_radius},
         initial_state=s.tolist(), parameters={"p1": p[0:2].tolist(), "p2": p[2:4].tolist()})
     env_2 = gym.make("FindPath2Point-v0", scenario=scenario, expert_in_the_loop=expert_in_the_loop)
@@ -74,14 +74,15 @@ def _same_task_columns(env_2, env_n) -> None:
     assert np.array_equal(out_2[CONTROL], out_n[c.applied_control])
 
 
-@pytest.mark.parametrize("expert_in_the_loop, scale", [(False, 1.5), (True, 0.3)])
-@pytest.mark.parametrize("seed", [3, 8])
-def test_two_objects_are_findpath2point_bit_for_bit(expert_in_the_loop, scale, seed):
+@pytest.mark.parametrize("expert_in_the_loop, scale, seed, frame_skip",
+                         [(False, 1.5, 3, None), (True, 0.3, 8, None), (False, 1.5, 8, 10), (True, 0.3, 3, 10)])
+def test_two_objects_are_findpath2point_bit_for_bit(expert_in_the_loop, scale, seed, frame_skip):
     """Same scenario, state and actions: the same states, rewards, ends, info and task output's
     distances and applied control, to the last bit (plain mode: random actions, a third of them
     clipped, which end the episode in a violation; expert in the loop: a random residual, which
-    reaches the targets)."""
-    env_n = gym.make(ID, num_objects=2, expert_in_the_loop=expert_in_the_loop)
+    reaches the targets), at the N-point default decision interval and at the two-point tier's."""
+    env_n = gym.make(ID, num_objects=2, expert_in_the_loop=expert_in_the_loop, frame_skip=frame_skip)
+    assert env_n.unwrapped.frame_skip == (5 if frame_skip is None else frame_skip)
     env_n.reset(seed=seed)
     env_2 = _two_point_twin(env_n.unwrapped, expert_in_the_loop)
     _same_task_columns(env_2, env_n)

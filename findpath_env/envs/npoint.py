@@ -10,9 +10,12 @@ distribution (``configs/scenarios/npoint_random.yaml``, :mod:`findpath_env.npoin
 targets on a ring, every object's straight path blocked by another target, as in Example 1.
 Everything else is ``FindPath2Point-v0``'s (:mod:`findpath_env.envs.point`), computed by the
 N-object task kernel (:mod:`findpath_env.envs.task_npoint`): one ``step`` is one decision of
-``frame_skip`` RK4 steps (10, 0.3 time units), the same reward, success, violations and info; with
-``num_objects=2`` and the same scenario, state and actions the two envs give the same trajectory,
-rewards and info bit for bit.
+``frame_skip`` RK4 steps, the same reward, success, violations and info. The one difference is
+the default decision interval: 5 RK4 steps (0.15 time units) instead of the two-point tier's 10,
+because held over 10 steps the expert enters another object's target in a third to half of the
+episodes from N = 4 on, and then earns no more than idling (docs/npoint.md#the-decision-interval).
+With ``num_objects=2``, ``frame_skip=10`` and the same scenario, state and actions the two envs
+give the same trajectory, rewards and info bit for bit.
 
 ## Action space
 
