@@ -212,24 +212,21 @@ def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Parameters ``(R, P)``, the ``K`` object / gripper positions ``(R, 2K)`` (object ``k`` at
     ``2k, 2k + 1``), the distances to the targets ``(R, K)`` and the control applied in the last
     step ``(R, A)`` in action units, of the vector env's ``R`` rows. The distances and the control
-    are the task output's columns: the two-object envs' ``TARGET_DISTANCES`` and ``CONTROL``
-    (:mod:`findpath_env.envs.task`), the N-point env's ``target_distances`` and
-    ``applied_control`` (:func:`findpath_env.envs.task_npoint.output_columns`)."""
+    are the task output's ``target_distances`` and ``applied_control`` columns (every env's
+    ``output_columns``)."""
     from findpath_env.envs.vector import template_env
     from findpath_env.systems import spec
 
     u = venv.unwrapped
-    params = u.params
-    out = u.task_output
+    params, state = u.params, u.state
     template = template_env(venv)
-    if not spec(template.system_name).variable_objects:
-        from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
-
-        return params, u.system.gripper(u.state, params), out[:, TARGET_DISTANCES], out[:, CONTROL]
-    k = template.num_objects
-    state = u.state
-    positions = state.reshape(len(state), k, 4)[:, :, [0, 2]].reshape(len(state), 2 * k)
     c = template.output_columns
+    if spec(template.system_name).variable_objects:
+        k = template.num_objects
+        positions = state.reshape(len(state), k, 4)[:, :, [0, 2]].reshape(len(state), 2 * k)
+    else:
+        positions = u.system.gripper(state, params)
+    out = u.task_output
     return params, positions, out[:, c.target_distances], out[:, c.applied_control]
 
 

@@ -68,10 +68,11 @@ def _two_point_twin(env_n, expert_in_the_loop: bool):
 def _same_task_columns(env_2, env_n) -> None:
     """The N-point task output's distances and applied control are FindPath2Point-v0's
     ``TARGET_DISTANCES`` and ``CONTROL``, bit for bit."""
-    c = env_n.unwrapped.output_columns
+    c, c2 = env_n.unwrapped.output_columns, env_2.unwrapped.output_columns
+    assert (c2.target_distances, c2.applied_control) == (TARGET_DISTANCES, CONTROL)  # one naming
     out_2, out_n = env_2.unwrapped.task_output, env_n.unwrapped.task_output
-    assert np.array_equal(out_2[TARGET_DISTANCES], out_n[c.target_distances])
-    assert np.array_equal(out_2[CONTROL], out_n[c.applied_control])
+    assert np.array_equal(out_2[c2.target_distances], out_n[c.target_distances])
+    assert np.array_equal(out_2[c2.applied_control], out_n[c.applied_control])
 
 
 @pytest.mark.parametrize("expert_in_the_loop, scale, seed, frame_skip",

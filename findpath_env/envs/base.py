@@ -14,8 +14,8 @@ import numpy as np
 from gymnasium import spaces
 
 from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, COST_1, DIST_1, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, REWARD,
-    SHAPING, SPEED_1, SUBSTEPS, SUCCESS, TERMINATED, TIME,
+    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, CONTROL, COST_1, DIST_1, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE,
+    REWARD, SHAPING, SPEED_1, SUBSTEPS, SUCCESS, TARGET_DISTANCES, TERMINATED, TIME,
     TRUNCATED, VIOLATION, RewardConfig, TaskConfig, get_task,
 )
 from findpath_env.random_scenarios import RandomScenario, resolve_scenario
@@ -154,10 +154,13 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         read from the observation): the scenario's."""
         return self.scenario.params
 
-    #: the task output's columns that the PettingZoo env reads (per-object blocks: the first)
+    #: the task output's columns by name, as ``FindPathNPoint-v0``'s: the PettingZoo env reads
+    #: the per-object blocks (by their first column), evaluation the distances to the targets
+    #: ``(K,)`` and the control applied at the step's start in action units ``(A,)``
     output_columns = SimpleNamespace(reward=REWARD, shaping=SHAPING, terminated=TERMINATED,
                                      truncated=TRUNCATED, violation=VIOLATION, dist=DIST_1,
-                                     speed=SPEED_1, cost=COST_1)
+                                     speed=SPEED_1, cost=COST_1, target_distances=TARGET_DISTANCES,
+                                     applied_control=CONTROL)
 
     def draw_episodes(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
         """Parameters ``(k, P)`` and initial states ``(k, n_state)`` of new episodes, one per

@@ -122,11 +122,11 @@ class FindPathVectorEnv(VectorEnv):
     @property
     def task_output(self) -> np.ndarray:
         """The task kernels' output ``(N, OUT_BASE + n_clearances)`` of the last reset/step, a
-        read-only view (columns: the constants of :mod:`findpath_env.envs.task`, then the
-        clearances; e.g. ``[:, TARGET_DISTANCES]`` and ``[:, CONTROL]``; ``FindPathNPoint-v0``:
-        :func:`findpath_env.envs.task_npoint.output_columns`, e.g. ``[:, c.applied_control]``
-        for ``c = template.output_columns``). Each step writes a fresh array, so a view taken
-        earlier keeps that step's values."""
+        read-only view. Its columns by name are ``c = template.output_columns``, the same names
+        for every env (e.g. ``[:, c.target_distances]`` and ``[:, c.applied_control]``; the
+        layout: the constants of :mod:`findpath_env.envs.task` then the clearances, or
+        :func:`findpath_env.envs.task_npoint.output_columns`). Each step writes a fresh array,
+        so a view taken earlier keeps that step's values."""
         view = self._b.out.view()
         view.flags.writeable = False
         return view
