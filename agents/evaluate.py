@@ -319,8 +319,8 @@ def save_table(path: Path, summary: dict, table: EpisodeTable) -> None:
 
     fields = {f: getattr(table, f) for f in EpisodeTable.__dataclass_fields__
               if f != "clearance_names"}
-    with atomic_path(path, ".npz") as tmp:
-        with open(tmp, "wb") as fh:
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:  # to a handle: np.savez appends no ".npz" to the name
             np.savez(fh, **fields, clearance_names=np.array(table.clearance_names),
                      summary=np.array(json.dumps(summary)))
 
