@@ -23,3 +23,5 @@ FindPath2Point-v0: &point
 FindPath2Arm-v0:
   <<: *point
   dagger_rounds: 8         # arms, one seed: 99.0 % after 8 (the held expert: 98 %)
+FindPathNPoint-v0:
+  <<: *point               # N = 4 (ppo.yml's env_kwargs): the points' settings
