@@ -186,3 +186,60 @@ def test_two_object_episodes_end_as_in_findpath2point_with_the_expert_in_the_loo
         assert out[k, O_VIOLATION] == -1 or info["violation"] != ""
         outcomes.add(bool(info["is_success"]))
     assert outcomes == {True, False}  # both kinds of ending were compared
+
+
+def test_the_hard_tier_overrides_the_avoidance_radius_only():
+    default, hard = nps.load_npoint_distribution(3), nps.load_npoint_distribution(3, tier="random-hard")
+    assert nps.npoint_tiers() == ("random", "random-hard")
+    assert hard.name == "npoint_random-hard"
+    np.testing.assert_array_equal(hard.avoidance_radius, [12.0, 12.0, 12.0])
+    np.testing.assert_array_equal(default.avoidance_radius, [6.0, 6.0, 6.0])
+    for field in ("target_radius", "beta_target", "beta_object", "convergence"):
+        np.testing.assert_array_equal(getattr(hard, field), getattr(default, field), err_msg=field)
+    for field in ("ring_radius", "start_distance", "arena_radius", "target_jitter", "start_jitter",
+                  "velocity_jitter", "dt", "t_final", "frame_skip", "control_bound",
+                  "object_radius", "success_tolerance", "success_speed", "max_tries"):
+        assert getattr(hard, field) == getattr(default, field), field
+    params, states = hard.sample(np.random.default_rng(0), 20)
+    assert hard.admissible(states, params).all()
+    n = 3
+    np.testing.assert_array_equal(params[:, 3 * n:4 * n], 12.0)  # rap of every object
+    # overrides still go on top of the tier
+    assert nps.load_npoint_distribution(3, {"avoidance_radius": 9.0}, tier="random-hard").avoidance_radius[0] == 9.0
+
+
+def test_an_unknown_tier_names_the_valid_ones():
+    import gymnasium as gym
+
+    import findpath_env  # noqa: F401  (registers the envs)
+
+    with pytest.raises(ScenarioError, match=r"unknown N-point tier 'random-harder'; valid: "
+                                            r"\['random', 'random-hard'\]"):
+        gym.make("FindPathNPoint-v0", scenario="random-harder")
+    env = gym.make("FindPathNPoint-v0", num_objects=3, scenario="random-hard")
+    env.reset(seed=0)
+    np.testing.assert_array_equal(env.unwrapped.params[9:12], 12.0)
+    env.close()
+
+
+def test_the_hard_tier_traps_the_expert_more_from_three_objects_on():
+    """The closed-loop expert (per-stage law, clipped) on 200 scenarios of each tier at N = 4:
+    the hard tier's success is at least 10 points lower (measured 71.6 % and about 48 %,
+    results/expert_npoint*.md), with no violations on either."""
+    from agents.metrics import TRAP_THRESHOLDS
+    from findpath_env.integrate_npoint import O_OUTCOME, SUCCESS, VIOLATION, rollouts
+
+    trap = TRAP_THRESHOLDS["point"]
+    success = {}
+    for tier in ("random", "random-hard"):
+        dist = nps.load_npoint_distribution(4, tier=tier)
+        params, states = dist.sample(np.random.default_rng(5), 200)
+        out = rollouts(4, states, params, h=dist.dt, n_steps=dist.n_steps, frame_skip=dist.frame_skip,
+                       bound=dist.control_bound, radius=dist.object_radius,
+                       arena_radius=dist.arena_radius, success_tolerance=dist.success_tolerance,
+                       success_speed=dist.success_speed, trap_speed=trap.speed,
+                       trap_duration=trap.duration)
+        outcome = out[:, O_OUTCOME].astype(int)
+        assert not np.any(outcome == VIOLATION), tier
+        success[tier] = float(np.mean(outcome == SUCCESS))
+    assert success["random-hard"] <= success["random"] - 0.10, success
