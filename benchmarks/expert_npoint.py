@@ -34,9 +34,7 @@ from agents.metrics import TRAP_THRESHOLDS, bootstrap_ci  # noqa: E402
 from findpath_env.integrate_npoint import (  # noqa: E402
     O_HOME, O_OUTCOME, O_TIME, O_VIOLATION, OUTCOMES, SUCCESS, TRAP, VIOLATIONS, rollouts,
 )
-from findpath_env.npoint_scenarios import (  # noqa: E402
-    NPointDistribution, load_npoint_distribution, npoint_distribution_from_dict, tier_path,
-)
+from findpath_env.npoint_scenarios import NPointDistribution, npoint_distribution_from_dict  # noqa: E402
 from findpath_env.records import atomic_write, atomic_write_with, provenance  # noqa: E402
 from findpath_env.render import stamp_provenance  # noqa: E402
 from findpath_env.scenario import load_yaml  # noqa: E402
@@ -84,19 +82,15 @@ def summarize(n: int, dist: NPointDistribution, out: np.ndarray, seed: int, seco
 def write(rows: list[dict], dist: NPointDistribution, args, prov: dict) -> list[str]:
     """The json, md and png of ``rows``; ``dist`` is one of the distributions (the settings
     shared by every N). Returns the md's lines."""
-    stem = args.out / ("expert_npoint" + ("" if args.tier == "random" else f"_{args.tier}"))
+    stem = args.out / "expert_npoint"
     trap = TRAP_THRESHOLDS["point"]
     atomic_write(stem.with_suffix(".json"), json.dumps({"provenance": prov, "rows": rows}, indent=1))
     lines = [
-        "# The expert against the number of objects" + ("" if args.tier == "random" else f", tier {args.tier}"), "",
+        "# The expert against the number of objects", "",
         f"{args.episodes} closed-loop episodes per N, scenarios from "
-        + ("`configs/scenarios/npoint_random.yaml`" if args.tier == "random" else
-           f"`configs/scenarios/npoint_random.yaml` with the overrides of `configs/scenarios/npoint_{args.tier}.yaml` "
-           f"(avoidance radius {float(dist.avoidance_radius.max()):g})")
-        + " (targets on a ring of radius R, every object's straight path blocked by the target "
-        "opposite its own" + ("; N = 2 is the FindPath2Point-v0 `random` tier's distribution"
-                              if args.tier == "random" else "")
-        + f"), seeds `{args.seed} + N`. The law is recomputed in every "
+        "`configs/scenarios/npoint_random.yaml` (targets on a ring of radius R, every object's "
+        "straight path blocked by the target opposite its own; N = 2 is the FindPath2Point-v0 "
+        f"`random` tier's distribution), seeds `{args.seed} + N`. The law is recomputed in every "
         f"RK4 stage (dt = {dist.dt:g}) and clipped to the bound {dist.control_bound:g} (`expert` in "
         "`results/expert_tiers.md`). Outcomes as `agents/metrics.py`: violation = real-geometry "
         "collision, an object's centre in another's target, out of the arena or non-finite; trap = "
@@ -152,9 +146,7 @@ def main(argv: list[str] | None = None) -> None:
                     default=list(range(MIN_OBJECTS, MAX_OBJECTS + 1)))
     ap.add_argument("--chunk", type=int, default=50, help="episodes per kernel call (progress bar step)")
     ap.add_argument("--threads", type=int, default=1, help="numba threads (the machine is shared)")
-    ap.add_argument("--config", type=Path, default=CONFIG, help="a complete distribution file")
-    ap.add_argument("--tier", default="random", help="a packaged tier: random or random-hard "
-                    "(npoint_random.yaml with the tier file's overrides); not with --config")
+    ap.add_argument("--config", type=Path, default=CONFIG)
     ap.add_argument("--out", type=Path, default=REPO / "results")
     args = ap.parse_args(argv)
     if args.episodes < 1 or args.chunk < 1:
@@ -162,15 +154,9 @@ def main(argv: list[str] | None = None) -> None:
     import numba
 
     numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
-    if args.tier != "random" and args.config != CONFIG:
-        ap.error("--tier and --config exclude each other")
+    raw = load_yaml(args.config, "npoint distribution file")
     try:
-        if args.tier != "random":
-            args.config = tier_path(args.tier)
-            dists = {n: load_npoint_distribution(n, tier=args.tier) for n in args.num_objects}
-        else:
-            raw = load_yaml(args.config, "npoint distribution file")
-            dists = {n: npoint_distribution_from_dict(n, raw, str(args.config)) for n in args.num_objects}
+        dists = {n: npoint_distribution_from_dict(n, raw, str(args.config)) for n in args.num_objects}
     except ValueError as exc:
         ap.error(str(exc))
     rows = []

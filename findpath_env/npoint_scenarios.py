@@ -50,19 +50,6 @@ def default_path() -> Path:
     return config_dir() / "scenarios" / "npoint_random.yaml"
 
 
-def npoint_tiers() -> tuple[str, ...]:
-    """The packaged tiers: ``"random"`` (``npoint_random.yaml``) and the tiers whose
-    ``configs/scenarios/npoint_<tier>.yaml`` overrides some of its keys (``"random-hard"``)."""
-    return tuple(sorted(p.stem[len("npoint_"):] for p in (config_dir() / "scenarios").glob("npoint_*.yaml")))
-
-
-def tier_path(tier: str) -> Path:
-    """The YAML of a packaged tier; a ScenarioError naming the valid tiers otherwise."""
-    if tier not in npoint_tiers():
-        raise ScenarioError(f"unknown N-point tier {tier!r}; valid: {list(npoint_tiers())}")
-    return config_dir() / "scenarios" / f"npoint_{tier}.yaml"
-
-
 def _per_object(value: Any, n: int, width: int, field: str) -> np.ndarray:
     """``(n,)`` (``width`` 1) or ``(n, width)`` positive numbers from one value or one per
     object; a ScenarioError naming ``field`` and the expected length otherwise."""
@@ -303,21 +290,14 @@ def npoint_distribution_from_dict(num_objects, data: Mapping[str, Any],
     )
 
 
-def load_npoint_distribution(num_objects, overrides: Mapping[str, Any] | str | os.PathLike | None = None,
-                             tier: str = "random") -> NPointDistribution:
+def load_npoint_distribution(num_objects, overrides: Mapping[str, Any] | str | os.PathLike | None = None
+                             ) -> NPointDistribution:
     """The packaged distribution (``configs/scenarios/npoint_random.yaml``) for ``num_objects``
-    (an integer in 2..8), then a packaged ``tier``'s overrides (:func:`npoint_tiers`), then
-    ``overrides`` (a mapping or a YAML path of some of its keys) on top. Per-object fields take
-    one value for all objects or a list of N."""
+    (an integer in 2..8), with ``overrides`` (a mapping or a YAML path of some of its keys)
+    applied on top. Per-object fields take one value for all objects or a list of N."""
     n = check_num_objects(num_objects)
     data = dict(check_mapping(load_yaml(default_path(), "npoint distribution file"), str(default_path())))
     source = str(default_path())
-    if tier != "random":
-        path = tier_path(tier)
-        source = str(path)
-        tier_keys = check_mapping(load_yaml(path, "npoint distribution file"), source)
-        check_known_keys(tier_keys, KEYS, source)
-        data.update(tier_keys)
     if overrides is not None:
         if isinstance(overrides, (str, os.PathLike)):
             source = str(overrides)

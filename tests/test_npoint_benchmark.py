@@ -38,17 +38,3 @@ def test_expert_npoint_rejects_a_bad_num_objects(tmp_path):
     assert done.returncode == 2
     assert "num_objects must be an integer in 2..8, got 9" in done.stderr
     assert not list(tmp_path.iterdir())
-
-
-def test_expert_npoint_hard_tier_writes_its_own_files(tmp_path):
-    env = {**os.environ, "OMP_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
-    done = subprocess.run([sys.executable, str(SCRIPT), "--episodes", "4", "--num-objects", "3",
-                           "--tier", "random-hard", "--out", str(tmp_path)],
-                          capture_output=True, text=True, env=env, timeout=300)
-    assert done.returncode == 0, done.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "expert_npoint_random-hard.json", "expert_npoint_random-hard.md", "expert_npoint_random-hard.png"]
-    assert "npoint_random-hard.yaml` (avoidance radius 12)" in (tmp_path / "expert_npoint_random-hard.md").read_text()
-    bad = subprocess.run([sys.executable, str(SCRIPT), "--episodes", "2", "--tier", "hard",
-                          "--out", str(tmp_path / "bad")], capture_output=True, text=True, env=env, timeout=300)
-    assert bad.returncode == 2 and "unknown N-point tier 'hard'; valid: ['random', 'random-hard']" in bad.stderr

@@ -71,8 +71,7 @@ validated: inside the Liapunov domain and clear on real geometry.
 ``gymnasium.make("FindPathNPoint-v0", num_objects=4, scenario="random", frame_skip=None,
 expert_in_the_loop=False, residual_scale=1.0, success_tolerance=None, success_speed=None,
 reward=None, render_mode=None)``; ``num_objects`` is an integer in 2..8; ``scenario`` is
-``"random"`` (the packaged distribution), ``"random-hard"`` (its hard tier, docs/npoint.md), a
-mapping or YAML path of overrides of ``"random"``'s keys, or an
+``"random"`` (the packaged distribution), a mapping or YAML path of overrides of its keys, or an
 :class:`~findpath_env.npoint_scenarios.NPointDistribution`. ``make_vec`` (same keywords and
 ``num_envs``) builds the native vector env.
 """
@@ -93,30 +92,27 @@ from findpath_env.envs.task_npoint import (
     TRUNCATED, VIOLATION, NPointTaskKernels,
 )
 from findpath_env.integrate_npoint import clearances
-from findpath_env.npoint_scenarios import NPointDistribution, load_npoint_distribution, npoint_tiers
+from findpath_env.npoint_scenarios import NPointDistribution, load_npoint_distribution
 from findpath_env.scenario import ScenarioError
 from findpath_env.systems import npoint
 from findpath_env.systems.npoint import NPointSystem, check_num_objects
 
 
 def npoint_distribution(num_objects: int, scenario: Any) -> NPointDistribution:
-    """The distribution of an env: a packaged tier (``"random"``, ``"random-hard"``), overrides
-    of ``"random"`` (a mapping or YAML path) or a ready :class:`NPointDistribution` (for
-    ``num_objects`` objects)."""
+    """The distribution of an env: ``"random"`` (packaged), overrides (a mapping or YAML path)
+    or a ready :class:`NPointDistribution` (for ``num_objects`` objects)."""
     n = check_num_objects(num_objects)
     if isinstance(scenario, NPointDistribution):
         if scenario.num_objects != n:
             raise ValueError(f"scenario is a distribution of {scenario.num_objects} objects, "
                              f"but num_objects={n}")
         return scenario
-    if isinstance(scenario, str) and scenario.startswith("random") and \
-            not scenario.endswith((".yaml", ".yml")):
-        return load_npoint_distribution(n, tier=scenario)  # a tier name
+    if isinstance(scenario, str) and scenario == "random":
+        return load_npoint_distribution(n)
     if isinstance(scenario, (Mapping, str, os.PathLike)):
         return load_npoint_distribution(n, scenario)
-    raise ValueError(f"scenario must be a tier ({', '.join(map(repr, npoint_tiers()))}), a mapping "
-                     f"or YAML path of overrides of npoint_random.yaml, or an NPointDistribution, "
-                     f"got {type(scenario).__name__}")
+    raise ValueError(f"scenario must be 'random', a mapping or YAML path of overrides of "
+                     f"npoint_random.yaml, or an NPointDistribution, got {type(scenario).__name__}")
 
 
 class FindPathNPointEnv(FindPathEnv):
