@@ -92,6 +92,12 @@ def main() -> None:
     npoint = args.env == NPOINT
     if npoint and (args.what != "frame_skip" or args.tier != "random"):
         ap.error(f"--env {NPOINT} takes --what frame_skip and --tier random only")
+    if npoint:
+        from findpath_env.systems.npoint import check_num_objects
+        try:
+            [check_num_objects(n) for n in args.num_objects]
+        except ValueError as exc:
+            ap.error(f"--num-objects: {exc}")
     values = args.values or DEFAULTS[args.what]
     groups = args.num_objects if npoint else [None]
     rows = [r for n in groups
