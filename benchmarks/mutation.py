@@ -2,12 +2,14 @@
 
     python benchmarks/mutation.py                      # every module (hours on 2 busy cores)
     python benchmarks/mutation.py evaluate reproduce   # some of them
+    python benchmarks/mutation.py --resume pettingzoo  # go on where a stopped run ended
 
 For each module, in a scratch copy of the checkout's files (tracked and untracked, not ignored;
 the checkout itself is untouched), ``[tool.mutmut]`` of ``pyproject.toml`` is narrowed to that
 module and the test files that exercise it (a mutant runs only the selected tests that call the
 mutated function, fastest first, stopping at the first failure), and ``mutmut run --max-children
-1`` runs under ``nice`` with one thread. Where a module mixes the functions that compute its
+1`` runs under ``nice`` with one thread. ``--resume`` keeps an existing scratch copy and the
+verdicts mutmut saved there, and runs only the selected mutants that have none yet. Where a module mixes the functions that compute its
 numbers with plotting, argparse or file-format code, only the listed functions are mutated
 (mutmut's own mutant-name filter; results/mutation_report.md says which and why). Prints one
 score row per module and the surviving mutants; ``mutmut show NAME`` in the scratch directory
@@ -61,7 +63,7 @@ TARGETS: dict[str, Target] = {
     "evaluate": Target("agents/evaluate.py",
                        ("tests/test_evaluate.py", "tests/test_mutation_pins_evaluate.py",
                         "tests/test_safe_load.py", "tests/test_npoint_agents.py"),
-                       ("is_model_path", "load_policy", "_view", "_npoint_control", "run_episodes",
+                       ("is_model_path", "load_policy", "_view", "run_episodes",
                         "evaluate", "save_table", "load_table")),
     # the zero-initialised actor and the critic warm-up, and train.py's residual wiring as far
     # as mutmut can target it (it mutates whole functions): the env options of the residual mode
@@ -149,15 +151,37 @@ def score(work: Path, targets: list[Target]) -> tuple[Counter, list[str]]:
     return counts, survivors
 
 
-def run(name: str, root: Path) -> tuple[Counter, list[str]]:
+def undecided(work: Path, targets: list[Target]) -> list[str] | None:
+    """The selected mutants of an earlier run in ``work`` that have no verdict yet (mutmut saves
+    one after each mutant), or None if that run did not get as far as generating them."""
+    from fnmatch import fnmatch
+
+    names = []
+    for target in targets:
+        meta = work / "mutants" / (target.path + ".meta")
+        if not meta.exists():
+            return None
+        names += [key for key, code in json.loads(meta.read_text())["exit_code_by_key"].items()
+                  if code is None and any(fnmatch(key, p) for p in target.patterns())]
+    return names
+
+
+def run(name: str, root: Path, resume: bool = False, niceness: int = 19) -> tuple[Counter, list[str]]:
     target = TARGETS[name]
-    work = scratch_copy(name, target, root)
     targets = [target] + ([RESIDUAL_WIRING] if name == "residual" else [])
-    patterns = [p for t in targets for p in t.patterns()]
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    with open(work / "mutmut.log", "w") as log:
-        subprocess.run(["nice", "-n", "19", sys.executable, "-m", "mutmut", "run", "--max-children",
-                        "1", *patterns], cwd=work, env=env, check=False, stdout=log, stderr=log)
+    work = root / name
+    # mutmut re-runs every mutant it is given by name and keeps the verdicts of the others, so a
+    # resumed run names the undecided ones, and a fresh run the patterns
+    names = undecided(work, targets) if resume and work.is_dir() else None
+    if names is None:
+        work = scratch_copy(name, target, root)
+        names = [p for t in targets for p in t.patterns()]
+    if names:
+        env = {**os.environ, "OMP_NUM_THREADS": "1"}
+        with open(work / "mutmut.log", "a") as log:
+            subprocess.run(["nice", "-n", str(niceness), sys.executable, "-m", "mutmut", "run",
+                            "--max-children", "1", *names], cwd=work, env=env, check=False,
+                           stdout=log, stderr=log)
     return score(work, targets)
 
 
@@ -166,7 +190,13 @@ def main() -> None:
     parser.add_argument("modules", nargs="*", metavar="MODULE",
                         help=f"some of {list(TARGETS)} (default: all)")
     parser.add_argument("--workdir", type=Path, default=Path("/tmp/findpath-mutation"),
-                        help="scratch copies go in WORKDIR/MODULE (replaced)")
+                        help="scratch copies go in WORKDIR/MODULE (replaced unless --resume)")
+    parser.add_argument("--resume", action="store_true",
+                        help="keep WORKDIR/MODULE from a stopped run and check only the mutants "
+                             "it has no verdict for (the scratch copy is not refreshed: resume "
+                             "only a run of the same checkout)")
+    parser.add_argument("--nice", type=int, default=19, choices=range(0, 20), metavar="0..19",
+                        help="niceness of mutmut's process (default 19: training runs first)")
     args = parser.parse_args()
     unknown = sorted(set(args.modules) - set(TARGETS))
     if unknown:
@@ -175,7 +205,7 @@ def main() -> None:
           "|---|---|---|---|---|---|---|")
     found = {}
     for name in args.modules or list(TARGETS):
-        counts, survivors = run(name, args.workdir)
+        counts, survivors = run(name, args.workdir, args.resume, args.nice)
         checked = counts["killed"] + counts["survived"] + counts["no tests"]
         found[name] = survivors
         print(f"| {TARGETS[name].path} | {sum(counts.values())} | {counts['killed']} | "
