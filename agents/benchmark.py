@@ -22,7 +22,8 @@ Policies: ``ppo``, ``sac``, ``td3`` from scratch, ``residual-ppo``, ``residual-s
    those directories, without Ray: a finished run is kept, an interrupted one continues from its
    last checkpoint, so seeds, policies or tiers can be added to a runs directory later (a run
    trained with other settings is refused, naming them);
-2. **evaluate** each run's ``best_model.zip`` (chosen by the EvalCallback on its own seeds) on
+2. **evaluate** each run's ``best_model.zip`` (the EvalCallback's evaluation on its own seeds
+   with the highest success rate, ties broken by mean reward) on
    ``--eval-episodes`` held-out episodes: reset seeds from :data:`HELDOUT_SEED`, disjoint from
    training seeds (``seed + i``, i < n_envs) and EvalCallback seeds (``1e6 + seed + i``); the same
    episodes for every policy, and for the expert's rows (closed loop, and zero-order hold);
@@ -30,7 +31,7 @@ Policies: ``ppo``, ``sac``, ``td3`` from scratch, ``residual-ppo``, ``residual-s
    and per-seed success rates, and every trial's final Tune result), ``benchmark.md`` (table,
    budgets, wall times) and ``learning_curves_<env>[_<tier>].png`` (EvalCallback success rate vs
    steps, mean over seeds with a bootstrap CI across seeds); each policy/env/tier's model with the
-   best EvalCallback reward is copied to ``models/<policy>_<env>[_<tier>].zip``; the row's
+   best EvalCallback evaluation (success rate, then reward) is copied to ``models/<policy>_<env>[_<tier>].zip``; the row's
    ``model_metrics`` are that model's own held-out metrics, which
    ``findpath eval --policy models/<x>.zip --episodes E --seed HELDOUT_SEED`` reproduces exactly;
    ``aggregate.json``/``.md``/``.png`` (:mod:`agents.aggregate`): rliable's IQM, median, mean and
@@ -414,19 +415,18 @@ def _curve(run_dirs: list[Path]) -> dict[str, list] | None:
 
 def _best_dir(run_dirs: list[Path]) -> Path:
     """The seed whose EvalCallback (not held-out) evaluations reached the best success rate, ties
-    broken by mean reward (a mean reward can prefer a checkpoint with fewer successes); the
-    first seed if no run has evaluations (BC, DAgger: nothing but the held-out episodes would
-    rank them, and those are not for choosing)."""
+    broken by mean reward (:func:`agents.train.best_evaluation`, the order each run's
+    ``best_model.zip`` was chosen by); the first seed if no run has evaluations (BC, DAgger:
+    nothing but the held-out episodes would rank them, and those are not for choosing)."""
+    from agents.train import best_evaluation
+
     def best(d: Path) -> tuple[float, float]:
         log = d / "evaluations.npz"
         if not log.exists():
             return (-np.inf, -np.inf)
         with np.load(log) as data:
-            if not len(data["results"]):
-                return (-np.inf, -np.inf)
-            success = (float(np.max(data["successes"].mean(axis=1)))
-                       if "successes" in data and data["successes"].size else -np.inf)
-            return (success, float(np.max(data["results"].mean(axis=1))))
+            found = best_evaluation(data)
+        return (-np.inf, -np.inf) if found is None else found[1]
     return max(run_dirs, key=best)
 
 

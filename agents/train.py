@@ -23,7 +23,9 @@ Output directory::
     checkpoint.json         pointer to the last complete checkpoint (written last, atomically)
     checkpoints/            model, replay buffer (off-policy) and VecNormalize statistics of
                             that checkpoint (the last two as plain .npz arrays, no pickles)
-    best_model.zip          best mean reward of the EvalCallback (is_success recorded)
+    best_model.zip          the EvalCallback's best evaluation: highest success rate, ties
+                            broken by mean reward (not SB3's best mean reward: a shaped return
+                            can prefer a checkpoint that succeeds less)
     final_model.zip         at the end of training
     evaluations.npz         EvalCallback log: timesteps, results, ep_lengths, successes
     tb/                     TensorBoard logs
@@ -323,13 +325,6 @@ def _callbacks(config: RunConfig, out: Path, vecnorm, eval_env,
 
     n_envs = config.n_envs
 
-    class SaveBest(BaseCallback):
-        """Called by the EvalCallback on a new best: save the model atomically."""
-
-        def _on_step(self) -> bool:
-            save_model(self.model, out / "best_model.zip", model_meta(config), vecnorm)
-            return True
-
     class Checkpoint(BaseCallback):
         """Every ``save_freq`` steps: model, replay buffer, VecNormalize, then the pointer."""
 
@@ -346,8 +341,9 @@ def _callbacks(config: RunConfig, out: Path, vecnorm, eval_env,
 
     evaluator = _eval_callback_class()(
         out, eval_env, on_evaluation, n_eval_episodes=config.eval_episodes,
-        eval_freq=max(config.eval_freq // n_envs, 1), deterministic=True,
-        callback_on_new_best=SaveBest(), verbose=0)
+        eval_freq=max(config.eval_freq // n_envs, 1), deterministic=True, verbose=0,
+        save_best=lambda model: save_model(model, out / "best_model.zip", model_meta(config),
+                                           vecnorm))
     callbacks = [evaluator, Checkpoint(config.save_freq)]
     warmup = int(config.hyperparams.get("critic_warmup", 0) or 0)
     if (config.residual or config.warm_start) and warmup > 0:
@@ -362,21 +358,25 @@ def _eval_callback_class():
     class RunEvalCallback(EvalCallback):
         """SB3's ``EvalCallback`` for a run directory ``out``: the log ``out/evaluations.npz``
         (timesteps, results, ep_lengths, successes) is replaced atomically after every
-        evaluation, an earlier log is continued (resume), and
-        ``on_evaluation(timesteps, success_rate, mean_reward)`` is called after each evaluation.
+        evaluation, an earlier log is continued (resume), ``save_best(model)`` is called when an
+        evaluation is the best so far by :func:`best_evaluation`'s order (success rate, then mean
+        reward), and ``on_evaluation(timesteps, success_rate, mean_reward)`` after each one.
 
         SB3 writes its log itself with ``np.savez`` on every evaluation; it writes into the
         scratch folder ``out/.evaluations/`` (``log_path``), and this class copies it into place
         through :func:`findpath_env.records.atomic_path`, so a kill mid-write leaves the last
-        complete log."""
+        complete log. SB3's own best-model saving (by mean reward alone) is not used."""
 
         def __init__(self, out: Path, eval_env,
-                     on_evaluation: Callable[[int, float, float], None] | None = None, **kwargs):
+                     on_evaluation: Callable[[int, float, float], None] | None = None,
+                     save_best: Callable[[Any], None] | None = None, **kwargs):
             super().__init__(eval_env, log_path=str(out / ".evaluations"),
                              best_model_save_path=None, **kwargs)
             self.log_file = out / "evaluations.npz"
             self.on_evaluation = on_evaluation
-            if self.log_file.exists():  # resume: continue the earlier log and its best reward
+            self.save_best = save_best
+            self.best_key = (-np.inf, -np.inf)
+            if self.log_file.exists():  # resume: continue the earlier log and its best
                 with np.load(self.log_file) as data:
                     self.evaluations_timesteps = list(data["timesteps"])
                     self.evaluations_results = [list(r) for r in data["results"]]
@@ -386,6 +386,9 @@ def _eval_callback_class():
                     results = data["results"]
                     self.best_mean_reward = float(np.max(np.mean(results, axis=1))) \
                         if len(results) else -np.inf
+                    best = best_evaluation(data)
+                    if best is not None:
+                        self.best_key = best[1]
 
         def _on_step(self) -> bool:
             n_evaluations = len(self.evaluations_timesteps)
@@ -393,13 +396,39 @@ def _eval_callback_class():
             if len(self.evaluations_timesteps) > n_evaluations:  # it evaluated in this step
                 with atomic_path(self.log_file) as tmp:
                     shutil.copyfile(f"{self.log_path}.npz", tmp)
+                successes = self.evaluations_successes
+                rate = float(np.mean(successes[-1])) if successes else float("nan")
+                key = evaluation_key(rate, float(self.last_mean_reward))
+                if key > self.best_key:
+                    self.best_key = key
+                    if self.save_best is not None:
+                        self.save_best(self.model)
                 if self.on_evaluation is not None:
-                    successes = self.evaluations_successes
-                    rate = float(np.mean(successes[-1])) if successes else float("nan")
                     self.on_evaluation(int(self.num_timesteps), rate, float(self.last_mean_reward))
             return continue_training
 
     return RunEvalCallback
+
+
+def evaluation_key(success_rate: float, mean_reward: float) -> tuple[float, float]:
+    """The order evaluations are ranked in: success rate first (NaN, no ``is_success`` recorded,
+    ranks below any rate), mean reward to break ties."""
+    return (-np.inf if np.isnan(success_rate) else success_rate, mean_reward)
+
+
+def best_evaluation(log) -> tuple[int, tuple[float, float]] | None:
+    """``(index, key)`` of the best evaluation in an EvalCallback log (``evaluations.npz``'s
+    arrays: ``results`` (n_eval, episodes), optional ``successes``) by :func:`evaluation_key`,
+    the first of equals (the one the callback saved); None for an empty log."""
+    results = np.asarray(log["results"])
+    if not len(results):
+        return None
+    successes = np.asarray(log["successes"]) if "successes" in log else np.empty((0,))
+    rewards = results.mean(axis=1)
+    rates = successes.mean(axis=1) if successes.size else np.full(len(rewards), np.nan)
+    keys = [evaluation_key(float(r), float(m)) for r, m in zip(rates, rewards)]
+    best = max(range(len(keys)), key=lambda i: (keys[i], -i))
+    return best, keys[best]
 
 
 def save_checkpoint(model, out: Path, config: RunConfig, vecnorm) -> None:

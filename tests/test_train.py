@@ -138,3 +138,61 @@ def test_resume_after_sigkill_continues_the_step_count(tmp_path):
         assert int(buffer["pos"]) == ckpt["timesteps"] // 2 - 2
     # the TensorBoard run continued in place instead of starting a new one
     assert [p.name for p in (out / "tb").iterdir()] == ["run_1"]
+
+
+def test_best_evaluation_ranks_success_before_reward():
+    from agents.train import best_evaluation, evaluation_key
+
+    log = {"results": np.array([[30.0, 30.0], [10.0, 12.0], [11.0, 11.0], [50.0, 50.0]]),
+           "successes": np.array([[0, 1], [1, 1], [1, 1], [0, 0]], dtype=float)}
+    # the highest mean reward (50) succeeds nowhere; of the two at 100 % the first (11) is kept
+    assert best_evaluation(log) == (1, (1.0, 11.0))
+    assert best_evaluation({"results": np.zeros((0, 2))}) is None
+    # without is_success the reward alone ranks; NaN (no rate) ranks below any rate
+    assert best_evaluation({"results": log["results"]}) == (3, (-np.inf, 50.0))
+    assert evaluation_key(float("nan"), 1e9) < evaluation_key(0.0, -1e9)
+
+
+def test_best_model_is_saved_at_the_most_successful_evaluation(tmp_path, monkeypatch):
+    """The run's best_model.zip follows the success rate, not SB3's best mean reward, and a
+    resumed callback keeps the best of the log it continues."""
+    import gymnasium as gym
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    from agents.train import _eval_callback_class
+
+    script = iter([(0.5, 10.0), (0.8, 5.0), (0.8, 7.0), (0.6, 20.0), (0.8, 7.0)])
+
+    def scripted_evaluation(self):  # what SB3's evaluation leaves behind, from the script
+        rate, reward = next(script)
+        self.evaluations_timesteps.append(len(self.evaluations_timesteps) + 1)
+        self.evaluations_results.append([reward] * 10)
+        self.evaluations_length.append([1] * 10)
+        self.evaluations_successes.append([1.0] * int(rate * 10) + [0.0] * (10 - int(rate * 10)))
+        self.last_mean_reward = reward
+        os.makedirs(os.path.dirname(self.log_path), exist_ok=True)  # SB3's _init_callback does
+        np.savez(self.log_path, timesteps=self.evaluations_timesteps,
+                 results=self.evaluations_results, ep_lengths=self.evaluations_length,
+                 successes=self.evaluations_successes)
+        return True
+
+    monkeypatch.setattr(EvalCallback, "_on_step", scripted_evaluation)
+    saved = []
+    callback_class = _eval_callback_class()
+
+    def make():
+        made = callback_class(tmp_path, gym.make("FindPath2Point-v0"),
+                              save_best=lambda model: saved.append(len(callback.evaluations_timesteps)))
+        made.model = None  # set by SB3's init_callback; only handed to save_best here
+        return made
+
+    callback = make()
+    for _ in range(4):
+        callback._on_step()
+    assert saved == [1, 2, 3]  # 0.5; 0.8 at 5; 0.8 at 7 -- not the 0.6 at reward 20
+    with np.load(tmp_path / "evaluations.npz") as log:
+        assert log["timesteps"].tolist() == [1, 2, 3, 4]
+    callback = make()  # resume: the log's best (0.8 at 7) is the bar
+    assert callback.best_key == (0.8, 7.0)
+    callback._on_step()  # an equal evaluation is not a new best
+    assert saved == [1, 2, 3]
