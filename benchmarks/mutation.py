@@ -3,6 +3,7 @@
     python benchmarks/mutation.py                      # every module (hours on 2 busy cores)
     python benchmarks/mutation.py evaluate reproduce   # some of them
     python benchmarks/mutation.py --resume pettingzoo  # go on where a stopped run ended
+    python benchmarks/mutation.py --rerun-survivors pettingzoo   # after adding tests
 
 For each module, in a scratch copy of the checkout's files (tracked and untracked, not ignored;
 the checkout itself is untouched), ``[tool.mutmut]`` of ``pyproject.toml`` is narrowed to that
@@ -90,6 +91,7 @@ TARGETS: dict[str, Target] = {
     # the PettingZoo per-agent reward, terminations and step
     "pettingzoo": Target("findpath_env/pettingzoo/base.py",
                          ("tests/test_pettingzoo.py", "tests/test_mutation_pins_pettingzoo.py",
+                          "tests/test_npoint_pettingzoo.py",
                           "tests/test_bad_input.py::test_bad_pettingzoo_constructor_arguments",
                           "tests/test_bad_input.py::test_pettingzoo_bad_action_dicts",
                           "tests/test_bad_input.py::test_pettingzoo_bad_reset_state")),
@@ -112,10 +114,13 @@ def _narrow(pyproject: str, only_mutate: list[str], tests: tuple[str, ...],
     return pyproject.replace("[tool.mutmut]\n", f"[tool.mutmut]\nprocess_isolation = {json.dumps(isolation)}\n", 1)
 
 
-def scratch_copy(name: str, target: Target, root: Path) -> Path:
-    """A fresh copy of the checkout's files under ``root / name`` with the narrowed config."""
+def scratch_copy(name: str, target: Target, root: Path, keep_verdicts: bool = False) -> Path:
+    """A copy of the checkout's files under ``root / name`` with the narrowed config: fresh, or
+    (``keep_verdicts``) written over an earlier copy whose ``mutants/`` (mutmut's mutants and
+    verdicts) is kept; mutmut then regenerates the mutants of the functions that changed."""
     work = root / name
-    shutil.rmtree(work, ignore_errors=True)
+    if not keep_verdicts:
+        shutil.rmtree(work, ignore_errors=True)
     files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=REPO,
                            check=True, capture_output=True, text=True).stdout.split("\0")
     for rel in filter(None, files):
@@ -151,37 +156,57 @@ def score(work: Path, targets: list[Target]) -> tuple[Counter, list[str]]:
     return counts, survivors
 
 
-def undecided(work: Path, targets: list[Target]) -> list[str] | None:
-    """The selected mutants of an earlier run in ``work`` that have no verdict yet (mutmut saves
-    one after each mutant), or None if that run did not get as far as generating them."""
+def verdicts(work: Path, targets: list[Target]) -> dict[str, int | None] | None:
+    """mutmut's exit code (None: not checked yet) of each selected mutant of an earlier run in
+    ``work`` (mutmut saves one after each mutant), or None if that run did not generate them."""
     from fnmatch import fnmatch
 
-    names = []
+    found = {}
     for target in targets:
         meta = work / "mutants" / (target.path + ".meta")
         if not meta.exists():
             return None
-        names += [key for key, code in json.loads(meta.read_text())["exit_code_by_key"].items()
-                  if code is None and any(fnmatch(key, p) for p in target.patterns())]
-    return names
+        found.update({key: code for key, code in json.loads(meta.read_text())["exit_code_by_key"].items()
+                      if any(fnmatch(key, p) for p in target.patterns())})
+    return found
 
 
-def run(name: str, root: Path, resume: bool = False, niceness: int = 19) -> tuple[Counter, list[str]]:
+def _mutmut(work: Path, names: list[str], niceness: int) -> None:
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    with open(work / "mutmut.log", "a") as log:
+        subprocess.run(["nice", "-n", str(niceness), sys.executable, "-m", "mutmut", "run",
+                        "--max-children", "1", *names], cwd=work, env=env, check=False,
+                       stdout=log, stderr=log)
+
+
+def run(name: str, root: Path, mode: str = "fresh", niceness: int = 19) -> tuple[Counter, list[str]]:
+    """Mutate module ``name`` in ``root / name``. ``mode``: ``fresh`` (a new copy, every
+    mutant), ``resume`` (the earlier copy as it is, only the mutants without a verdict) or
+    ``survivors`` (the checkout's files copied over the earlier copy, e.g. new tests; then its
+    survivors, the mutants without a verdict and those of the functions that changed)."""
+    from mutmut.stats import status_by_exit_code
+
     target = TARGETS[name]
     targets = [target] + ([RESIDUAL_WIRING] if name == "residual" else [])
     work = root / name
-    # mutmut re-runs every mutant it is given by name and keeps the verdicts of the others, so a
-    # resumed run names the undecided ones, and a fresh run the patterns
-    names = undecided(work, targets) if resume and work.is_dir() else None
-    if names is None:
+    earlier = verdicts(work, targets) if mode != "fresh" and work.is_dir() else None
+    if earlier is None:
         work = scratch_copy(name, target, root)
-        names = [p for t in targets for p in t.patterns()]
+        _mutmut(work, [p for t in targets for p in t.patterns()], niceness)
+        return score(work, targets)
+    # mutmut re-runs every mutant it is given by name and keeps the verdicts of the others
+    if mode == "survivors":
+        scratch_copy(name, target, root, keep_verdicts=True)
+        names = [k for k, code in earlier.items()
+                 if code is None or status_by_exit_code[code] == "survived"]
+    else:
+        names = [k for k, code in earlier.items() if code is None]
     if names:
-        env = {**os.environ, "OMP_NUM_THREADS": "1"}
-        with open(work / "mutmut.log", "a") as log:
-            subprocess.run(["nice", "-n", str(niceness), sys.executable, "-m", "mutmut", "run",
-                            "--max-children", "1", *names], cwd=work, env=env, check=False,
-                           stdout=log, stderr=log)
+        _mutmut(work, names, niceness)
+    # mutmut resets (to None) the verdicts of functions whose source changed: check them too
+    left = [k for k, code in (verdicts(work, targets) or {}).items() if code is None]
+    if left:
+        _mutmut(work, left, niceness)
     return score(work, targets)
 
 
@@ -191,10 +216,15 @@ def main() -> None:
                         help=f"some of {list(TARGETS)} (default: all)")
     parser.add_argument("--workdir", type=Path, default=Path("/tmp/findpath-mutation"),
                         help="scratch copies go in WORKDIR/MODULE (replaced unless --resume)")
-    parser.add_argument("--resume", action="store_true",
-                        help="keep WORKDIR/MODULE from a stopped run and check only the mutants "
-                             "it has no verdict for (the scratch copy is not refreshed: resume "
-                             "only a run of the same checkout)")
+    mode = parser.add_mutually_exclusive_group()
+    mode.add_argument("--resume", action="store_true",
+                      help="keep WORKDIR/MODULE from a stopped run and check only the mutants it "
+                           "has no verdict for (the scratch copy is not refreshed: resume only a "
+                           "run of the same checkout)")
+    mode.add_argument("--rerun-survivors", action="store_true",
+                      help="copy the checkout (new tests) over WORKDIR/MODULE, keep its verdicts "
+                           "and check its survivors, its unchecked mutants and those of changed "
+                           "functions again (a test added can only kill more mutants)")
     parser.add_argument("--nice", type=int, default=19, choices=range(0, 20), metavar="0..19",
                         help="niceness of mutmut's process (default 19: training runs first)")
     args = parser.parse_args()
@@ -205,7 +235,8 @@ def main() -> None:
           "|---|---|---|---|---|---|---|")
     found = {}
     for name in args.modules or list(TARGETS):
-        counts, survivors = run(name, args.workdir, args.resume, args.nice)
+        mode = "resume" if args.resume else "survivors" if args.rerun_survivors else "fresh"
+        counts, survivors = run(name, args.workdir, mode, args.nice)
         checked = counts["killed"] + counts["survived"] + counts["no tests"]
         found[name] = survivors
         print(f"| {TARGETS[name].path} | {sum(counts.values())} | {counts['killed']} | "

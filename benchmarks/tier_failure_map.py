@@ -36,13 +36,15 @@ from agents.vec_adapter import make_vector  # noqa: E402
 from findpath_env.random_scenarios import load_random_scenario  # noqa: E402
 from findpath_env.records import atomic_write, atomic_write_with, provenance  # noqa: E402
 from findpath_env.render import stamp_provenance  # noqa: E402
+from findpath_env.systems import spec  # noqa: E402
 
 
 def features(system: str, params: np.ndarray, states: np.ndarray) -> tuple[dict[str, np.ndarray], tuple[str, str]]:
     """The two plotted features of each drawn episode (params ``(n, P)``, states ``(n, 8)``)."""
+    P = spec(system).P
     if system == "arm":
-        return {"p1x": params[:, 0], "p2x": params[:, 2]}, ("p1x", "p2x")
-    sep = np.hypot(params[:, 0] - params[:, 2], params[:, 1] - params[:, 3])
+        return {"p1x": params[:, P.p1c1], "p2x": params[:, P.p2c1]}, ("p1x", "p2x")
+    sep = np.hypot(params[:, P.p1c1] - params[:, P.p2c1], params[:, P.p1c2] - params[:, P.p2c2])
     return {"target_separation": sep, "start_asymmetry": states[:, 0] + states[:, 4]}, \
         ("target_separation", "start_asymmetry")
 

@@ -32,7 +32,7 @@ from findpath_env.scenario import (
     load_yaml, step_count,
 )
 from findpath_env.systems.npoint import (
-    NPointSystem, beta_index, check_num_objects, damping_index, n_params,
+    NPointSystem, beta_index, check_num_objects, damping_index, n_params, param_blocks,
 )
 
 #: per-object fields: name -> values per object (convergence: a pair)
@@ -138,9 +138,10 @@ class NPointDistribution:
             raise ValueError(f"targets must have shape (k, {n}, 2) for num_objects={n}, "
                              f"got {targets.shape}")
         p = np.empty((targets.shape[0], n_params(n)))
-        p[:, :2 * n] = targets.reshape(-1, 2 * n)
-        p[:, 2 * n:3 * n] = self.target_radius
-        p[:, 3 * n:4 * n] = self.avoidance_radius
+        blocks = param_blocks(n)
+        p[:, blocks.targets] = targets.reshape(-1, 2 * n)
+        p[:, blocks.target_radii] = self.target_radius
+        p[:, blocks.avoidance_radii] = self.avoidance_radius
         for i in range(n):
             for j in range(n):
                 if j != i:
@@ -221,8 +222,9 @@ class NPointDistribution:
         ok = np.all(system.barriers(states, params) > 0.0, axis=-1)  # validates the shapes
         s = np.asarray(states, dtype=np.float64).reshape(-1, n, 4)
         p = np.asarray(params, dtype=np.float64)
-        pos, targets = s[:, :, [0, 2]], p[:, :2 * n].reshape(-1, n, 2)
-        rp = p[:, 2 * n:3 * n]
+        blocks = param_blocks(n)
+        pos, targets = s[:, :, [0, 2]], p[:, blocks.targets].reshape(-1, n, 2)
+        rp = p[:, blocks.target_radii]
         pairs = [(i, j) for i in range(n) for j in range(n) if j > i]
         for i, j in pairs:
             ok &= np.hypot(*(pos[:, i] - pos[:, j]).T) > 2.0 * self.object_radius

@@ -36,6 +36,7 @@ from matplotlib.patches import Circle
 
 from findpath_env.records import footer
 from findpath_env.systems import System, get_system, spec
+from findpath_env.systems.npoint import param_blocks
 
 #: colour of object / robot 1 and 2
 COLOURS = ("tab:blue", "tab:orange")
@@ -217,7 +218,9 @@ def draw_npoint_scene(ax: Axes, params: np.ndarray, states: np.ndarray, aspect: 
     p = np.asarray(params, dtype=np.float64)
     n = s.shape[-1] // 4
     xy = np.stack([s[:, 0::4], s[:, 2::4]], axis=-1)  # (T, N, 2)
-    targets, rp, rap = p[:2 * n].reshape(n, 2), p[2 * n:3 * n], p[3 * n:4 * n]
+    blocks = param_blocks(n)
+    targets = p[blocks.targets].reshape(n, 2)
+    rp, rap = p[blocks.target_radii], p[blocks.avoidance_radii]
     for k in range(n):
         ax.add_patch(Circle(targets[k], rp[k], facecolor=colour(k), alpha=0.18,
                             edgecolor=colour(k), lw=1.5, zorder=1))

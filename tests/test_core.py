@@ -8,7 +8,7 @@ import pytest
 
 from findpath_env.integrate import get_stepper, rk4_step_numpy
 from findpath_env.scenario import PAPER_EXAMPLES, arrived, load_scenario
-from findpath_env.systems import get_system
+from findpath_env.systems import get_system, spec
 
 EXAMPLES = {name: load_scenario(name) for name in PAPER_EXAMPLES}
 
@@ -179,7 +179,8 @@ def test_arm_saturation_clips_demanded_accelerations():
 def test_link_centre_option_moves_the_link_disk():
     scenario = EXAMPLES["example3"]
     link = scenario.replace(parameters={"link_centre": "link"})
-    assert link.params[34] == 1.0 and scenario.params[34] == -1.0
+    sign = spec("arm").P.link_sign
+    assert link.params[sign] == 1.0 and scenario.params[sign] == -1.0
     s = np.asarray(scenario.initial_state)
     # the disk of robot 2's link: centre (y3 -/+ r2)/2 along its arm, same radius
     b_paper = get_system("arm").margins(s, scenario.params)

@@ -120,3 +120,104 @@ def test_arrival_step_pays_the_bonus_on_top_of_the_own_progress_and_observations
     else:
         pytest.fail("object_0 never arrived")
     env.close()
+
+
+def test_options_reach_the_centralised_env_and_survive_pickling():
+    """Every constructor option is handed to the centralised env (reward and render mode too)
+    and kept by EzPickle, so that a pickled env (vector workers, Ray) is the same env."""
+    import pickle
+
+    from findpath_env.pettingzoo import n_point_v0
+
+    kwargs = dict(scenario="example1", local_ratio=0.25, arrived_agents="zero",
+                  remove_arrived=True, max_cycles=50, frame_skip=3, expert_in_the_loop=True,
+                  residual_scale=0.5, success_tolerance=2.0, success_speed=0.3,
+                  reward={"success_bonus": 7.0}, render_mode="rgb_array")
+    env = two_point_v0.parallel_env(**kwargs)
+    assert env.centralised.config.reward.success_bonus == 7.0
+    assert env.render_mode == env.centralised.render_mode == "rgb_array"
+    clone = pickle.loads(pickle.dumps(env))
+    assert type(clone) is type(env) and clone.centralised.config == env.centralised.config
+    assert clone.render_mode == clone.centralised.render_mode == "rgb_array"
+    assert (clone.local_ratio, clone.arrived_agents, clone.remove_arrived, clone.max_cycles) == (
+        0.25, "zero", True, 50)
+    three = n_point_v0.parallel_env(num_objects=3)  # a centralised-only option
+    assert len(three.possible_agents) == 3
+    assert len(pickle.loads(pickle.dumps(three)).possible_agents) == 3
+    for e in (env, clone, three):
+        e.close()
+
+
+def test_defaults_are_the_centralised_envs():
+    import inspect
+
+    ours = inspect.signature(FindPathParallelEnv.__init__).parameters
+    theirs = inspect.signature(FindPath2PointEnv.__init__).parameters
+    for name in ("frame_skip", "expert_in_the_loop", "residual_scale", "success_tolerance",
+                 "success_speed", "reward", "render_mode"):
+        assert ours[name].default == theirs[name].default, name
+
+
+def test_constructor_messages_name_the_argument():
+    with pytest.raises(TypeError, match=r"^unknown keyword argument\(s\) \['bogus'\] for "
+                                        r"TwoPointParallelEnv$"):
+        two_point_v0.parallel_env(scenario="example1", bogus=1)
+    with pytest.raises(ValueError, match=r"^remove_arrived must be True or False, got 1$"):
+        two_point_v0.parallel_env(scenario="example1", remove_arrived=1)
+
+
+def test_spaces_before_and_after_reset():
+    env = two_point_v0.parallel_env(scenario="example1")
+    assert env.agents == []  # no episode yet (PettingZoo: agents is a list from the start)
+    for agent in env.possible_agents:
+        assert env.observation_space(agent).dtype == np.float32
+        assert env.action_space(agent).dtype == np.float32
+    env.close()
+
+
+def test_reset_info_names_agents_and_an_unknown_option_warns_at_the_caller():
+    env = two_point_v0.parallel_env(scenario="example1")
+    with pytest.warns(UserWarning, match=r"ignoring unknown reset option\(s\) \['x'\]") as caught:
+        _, infos = env.reset(seed=0, options={"x": 1})
+    assert caught[0].filename == __file__  # stacklevel: the warning points at the reset call
+    for agent in env.possible_agents:
+        info = infos[agent]
+        assert info["arrival_time"] == {"object_0": math.inf, "object_1": math.inf}
+        assert info["is_success"] is False and info["team_success"] is False
+    env.close()
+
+
+def test_each_agent_reports_its_own_success_and_the_teams():
+    """Example 1 under the per-agent experts: object_0 arrives first (docs/findings.md), so for
+    some steps its info says success and object_1's does not, while the team's is False."""
+    from findpath_env.pettingzoo import AgentExpert
+
+    env = two_point_v0.parallel_env(scenario="example1", arrived_agents="expert")
+    experts = {a: AgentExpert(env, a) for a in env.possible_agents}
+    obs, _ = env.reset()
+    seen_split = False
+    while env.agents:
+        obs, _, _, _, infos = env.step({a: experts[a].predict(obs[a])[0] for a in env.agents})
+        for info in infos.values():
+            assert set(info) >= {"is_success", "team_success"}
+        if "object_1" in infos and infos["object_0"]["is_success"] and not infos["object_1"]["is_success"]:
+            assert infos["object_0"]["team_success"] is False
+            seen_split = True
+    assert seen_split
+    env.close()
+
+
+def test_actions_may_be_any_mapping_and_bad_shapes_are_named():
+    from types import MappingProxyType
+
+    env = two_point_v0.parallel_env(scenario="example1")
+    env.reset(seed=0)
+    a = np.zeros(2, dtype=np.float32)
+    env.step(MappingProxyType({"object_0": a, "object_1": a}))  # a read-only mapping is fine
+    with pytest.raises(ValueError, match=r"^action of 'object_1' must be 2 numbers, shape \(2,\), "
+                                         r"got shape \(3,\): "):
+        env.step({"object_0": a, "object_1": np.zeros(3)})
+    with pytest.raises(ValueError, match=r"^action of 'object_1' must be 2 numbers, shape \(2,\), "
+                                         r"got shape \?: "):  # not even an array
+        env.step({"object_0": a, "object_1": [[0.0], [0.0, 1.0]]})
+    env.close()

@@ -13,7 +13,7 @@ from findpath_env.integrate_npoint import O_HOME, O_OUTCOME, O_TIME
 from findpath_env.scenario import load_scenario
 from findpath_env.systems import POINT
 from findpath_env.systems.npoint import (
-    NPointSystem, beta_index, check_num_objects, damping_index, n_params,
+    NPointSystem, beta_index, check_num_objects, damping_index, n_params, param_blocks,
 )
 
 NS = range(2, 9)
@@ -24,8 +24,10 @@ def _random_params(n: int, rng: np.random.Generator) -> np.ndarray:
     p = np.empty(n_params(n))
     angle = 2 * np.pi * np.arange(n) / n + rng.uniform(-0.2, 0.2, n)
     ring = 10.0 + 3.0 * n
-    p[0:2 * n:2], p[1:2 * n:2] = ring * np.cos(angle), ring * np.sin(angle)
-    p[2 * n:4 * n] = rng.uniform(2.0, 4.0, 2 * n)  # rp, rap
+    blocks = param_blocks(n)
+    p[blocks.targets] = np.stack([ring * np.cos(angle), ring * np.sin(angle)], axis=1).ravel()
+    radii = rng.uniform(2.0, 4.0, 2 * n)
+    p[blocks.target_radii], p[blocks.avoidance_radii] = radii[:n], radii[n:]
     for i in range(n):
         for j in range(n):
             if j != i:
@@ -165,8 +167,9 @@ def _three_object_case():
     rng = np.random.default_rng(0)
     params = _random_params(3, rng)
     angle = 2 * np.pi * np.arange(3) / 3
-    params[0:6:2], params[1:6:2] = 12 * np.cos(angle), 12 * np.sin(angle)
-    params[6:12] = 3.0
+    blocks = param_blocks(3)
+    params[blocks.targets] = np.stack([12 * np.cos(angle), 12 * np.sin(angle)], axis=1).ravel()
+    params[blocks.target_radii] = params[blocks.avoidance_radii] = 3.0
     return params
 
 
@@ -216,3 +219,21 @@ def test_the_kernels_cache_keys_carry_the_maths_stamp():
         assert kernel._cache.__class__.__name__ == "FunctionCache"
         cells = tuple(c.cell_contents for c in kernel.py_func.__closure__ or ())
         assert MATHS_STAMP.encode() in dumps(cells)
+
+
+@pytest.mark.parametrize("n", [2, 3, 5])
+def test_param_blocks_follow_the_names(n):
+    """The named blocks and positions are the parameter vector's layout (param_names)."""
+    from findpath_env.systems.npoint import avoidance_radius_index, param_names, target_radius_index
+
+    names, blocks = param_names(n), param_blocks(n)
+    assert names[blocks.targets] == tuple(f"p{i + 1}c{k + 1}" for i in range(n) for k in range(2))
+    assert names[blocks.target_radii] == tuple(f"rp{i + 1}" for i in range(n))
+    assert names[blocks.avoidance_radii] == tuple(f"rap{i + 1}" for i in range(n))
+    assert names[blocks.betas] == tuple(f"b{kind}_{i + 1}_{j + 1}" for i in range(n)
+                                        for j in range(n) if j != i for kind in ("T", "O"))
+    assert names[blocks.damping] == tuple(f"a{i + 1}{c}" for i in range(n) for c in ("x", "y"))
+    assert blocks.damping.stop == n_params(n)
+    for j in range(n):
+        assert names[target_radius_index(n, j)] == f"rp{j + 1}"
+        assert names[avoidance_radius_index(n, j)] == f"rap{j + 1}"

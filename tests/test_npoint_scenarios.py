@@ -11,7 +11,7 @@ import pytest
 import findpath_env.npoint_scenarios as nps
 from findpath_env.random_scenarios import load_random_scenario
 from findpath_env.scenario import ScenarioError, load_scenario
-from findpath_env.systems.npoint import NPointSystem
+from findpath_env.systems.npoint import NPointSystem, param_blocks
 
 CHECKOUT_FILE = Path(__file__).resolve().parents[1] / "configs" / "scenarios" / "npoint_random.yaml"
 
@@ -101,8 +101,9 @@ def test_per_object_lists_and_overrides():
     np.testing.assert_array_equal(dist.target_radius, [5.0, 6.0, 4.0])
     np.testing.assert_array_equal(dist.convergence, [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
     params, _ = dist.sample(np.random.default_rng(0), 2)
-    np.testing.assert_array_equal(params[:, 6:9], [[5.0, 6.0, 4.0]] * 2)
-    np.testing.assert_array_equal(params[:, -6:], [[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]] * 2)
+    blocks = param_blocks(3)
+    np.testing.assert_array_equal(params[:, blocks.target_radii], [[5.0, 6.0, 4.0]] * 2)
+    np.testing.assert_array_equal(params[:, blocks.damping], [[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]] * 2)
 
 
 @pytest.mark.parametrize("bad", [1, 9, 2.0, "4", True])

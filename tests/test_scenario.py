@@ -189,7 +189,9 @@ def test_one_admissibility_for_the_sampler_resets_and_expert_map(system):
     assert np.array_equal(random.admissible(states, params), ok)
     base = random.base
     assert np.array_equal(expert_map_admissible(base, states), admissible(system, states, base.params, radius))
-    disjoint = params[:, 4] + params[:, 5] < np.hypot(*(params[:, :2] - params[:, 2:4]).T)
+    P = get_system(system).spec.P
+    disjoint = params[:, P.rp1] + params[:, P.rp2] < np.hypot(params[:, P.p1c1] - params[:, P.p2c1],
+                                                             params[:, P.p1c2] - params[:, P.p2c2])
     assert not disjoint.all()  # (overlapping targets: Scenario.from_dict refuses them first)
     for k in np.flatnonzero(disjoint):
         try:

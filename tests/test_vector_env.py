@@ -100,15 +100,16 @@ def test_admissibility_kernel_equals_the_numpy_maths(system):
     params[::7, 2:4] = params[::7, 0:2] + rng.normal(0.0, 0.5, (len(params[::7]), 2))
     sys_ = get_system(system)
     key = sys_.spec.safety_key
+    P = sys_.spec.P
     expected = (np.all(sys_.barriers(states, params) > 0, axis=-1)
                 & np.all(clearances(system, states, params, random.base.safety[key]) > 0, axis=-1)
-                & (np.hypot(params[:, 0] - params[:, 2], params[:, 1] - params[:, 3])
-                   - params[:, 4] - params[:, 5] > 0))
-    if system == "arm":
-        for target, base in ((0, 6), (2, 8)):
-            reach = np.hypot(params[:, target] - params[:, base],
-                             params[:, target + 1] - params[:, base + 1])
-            expected &= (reach > params[:, 37]) & (reach < params[:, 38])
+                & (np.hypot(params[:, P.p1c1] - params[:, P.p2c1], params[:, P.p1c2] - params[:, P.p2c2])
+                   - params[:, P.rp1] - params[:, P.rp2] > 0))
+    if system == "arm":  # each target within its own arm's reach
+        for target, base in (((P.p1c1, P.p1c2), (P.b1c1, P.b1c2)), ((P.p2c1, P.p2c2), (P.b2c1, P.b2c2))):
+            reach = np.hypot(params[:, target[0]] - params[:, base[0]],
+                             params[:, target[1]] - params[:, base[1]])
+            expected &= (reach > params[:, P.min_extension]) & (reach < params[:, P.max_extension])
     got = random.admissible(states, params)
     assert 0.05 < expected.mean() < 0.95  # both outcomes are exercised
     assert np.array_equal(got, expected)

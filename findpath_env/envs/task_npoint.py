@@ -75,8 +75,8 @@ from findpath_env.envs.task import (
 )
 from findpath_env.integrate_npoint import VIOLATIONS, clearances, rk4, stage_control
 from findpath_env.systems.npoint import (
-    NPointSystem, barriers_into, beta_index, check_num_objects, damping_index, dynamics_into,
-    gradient_into, liapunov, n_params,
+    NPointSystem, avoidance_radius_index, barriers_into, beta_index, check_num_objects,
+    damping_index, dynamics_into, gradient_into, liapunov, n_params, target_radius_index,
 )
 
 NAME = "npoint"
@@ -430,7 +430,8 @@ def relabelled_params(params: np.ndarray, order) -> np.ndarray:
     idx = np.empty(n_params(n), dtype=np.intp)
     for m, i in enumerate(order):
         idx[2 * m:2 * m + 2] = (2 * i, 2 * i + 1)
-        idx[2 * n + m], idx[3 * n + m] = 2 * n + i, 3 * n + i
+        idx[target_radius_index(n, m)] = target_radius_index(n, i)
+        idx[avoidance_radius_index(n, m)] = avoidance_radius_index(n, i)
         for m2, j in enumerate(order):
             if m2 != m:
                 idx[beta_index(n, m, m2)] = beta_index(n, i, j)

@@ -192,7 +192,6 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         self._index = {a: k for k, a in enumerate(self.possible_agents)}
         self._column = {a: 2 * k for k, a in enumerate(self.possible_agents)}  # in the 4 controls
         self._experts = [AgentExpert(self, a) for a in self.possible_agents]
-        self._system = self.centralised.system_name
         self._reset_episode()
 
     # ------------------------------------------------------------------ spaces and state

@@ -83,14 +83,14 @@ def dynamics(s, u, p):
     """Time derivative of the state under torques/forces ``u = (u1, u2, v1, v2)``, system (7)."""
     x2, x3, x4 = s[1], s[2], s[3]
     y2, y3, y4 = s[5], s[6], s[7]
-    m1, m2, m3, m4 = p[14], p[15], p[16], p[17]
+    m1, m2, m3, m4 = p[P.m1], p[P.m2], p[P.m3], p[P.m4]
     return (
         x2,
-        (u[0] - 2.0 * m2 * x2 * x3 * x4) / (m1 * p[10] * p[10] + m2 * x3 * x3),
+        (u[0] - 2.0 * m2 * x2 * x3 * x4) / (m1 * p[P.r1] * p[P.r1] + m2 * x3 * x3),
         x4,
         (u[1] + m2 * x2 * x2 * x3) / m2,
         y2,
-        (u[2] - 2.0 * m4 * y2 * y3 * y4) / (m3 * p[11] * p[11] + m4 * y3 * y3),
+        (u[2] - 2.0 * m4 * y2 * y3 * y4) / (m3 * p[P.r2] * p[P.r2] + m4 * y3 * y3),
         y4,
         (u[3] + m4 * y2 * y2 * y3) / m4,
     )
@@ -105,18 +105,18 @@ def _geometry(s, p):
     sy = np.sin(s[4])
     x3 = s[2]
     y3 = s[6]
-    P0 = p[6] + x3 * c1
-    P1 = p[7] + x3 * s1
-    Q0 = p[8] + y3 * cy
-    Q1 = p[9] + y3 * sy
-    k1 = 0.5 * (x3 + p[34] * p[10])
-    k2 = 0.5 * (y3 + p[34] * p[11])
-    C10 = p[6] + k1 * c1
-    C11 = p[7] + k1 * s1
-    C20 = p[8] + k2 * cy
-    C21 = p[9] + k2 * sy
-    R1 = 0.5 * (x3 - p[10]) + p[12]
-    R2 = 0.5 * (y3 - p[11]) + p[13]
+    P0 = p[P.b1c1] + x3 * c1
+    P1 = p[P.b1c2] + x3 * s1
+    Q0 = p[P.b2c1] + y3 * cy
+    Q1 = p[P.b2c2] + y3 * sy
+    k1 = 0.5 * (x3 + p[P.link_sign] * p[P.r1])
+    k2 = 0.5 * (y3 + p[P.link_sign] * p[P.r2])
+    C10 = p[P.b1c1] + k1 * c1
+    C11 = p[P.b1c2] + k1 * s1
+    C20 = p[P.b2c1] + k2 * cy
+    C21 = p[P.b2c2] + k2 * sy
+    R1 = 0.5 * (x3 - p[P.r1]) + p[P.eps1]
+    R2 = 0.5 * (y3 - p[P.r2]) + p[P.eps2]
     return (c1, s1, cy, sy, P0, P1, Q0, Q1, k1, k2, C10, C11, C20, C21, R1, R2)
 
 
@@ -124,17 +124,18 @@ def _geometry(s, p):
 def terms(s, p):
     """``(F, G, V0, W0, V1, ..., V6, W1, ..., W6)``."""
     c1, s1, cy, sy, P0, P1, Q0, Q1, k1, k2, C10, C11, C20, C21, R1, R2 = _geometry(s, p)
-    F = 0.5 * ((P0 - p[0]) ** 2 + (P1 - p[1]) ** 2)
-    G = 0.5 * ((Q0 - p[2]) ** 2 + (Q1 - p[3]) ** 2)
+    F = 0.5 * ((P0 - p[P.p1c1]) ** 2 + (P1 - p[P.p1c2]) ** 2)
+    G = 0.5 * ((Q0 - p[P.p2c1]) ** 2 + (Q1 - p[P.p2c2]) ** 2)
     V0 = F + 0.5 * (s[1] * s[1] + s[3] * s[3])
     W0 = G + 0.5 * (s[5] * s[5] + s[7] * s[7])
-    V1 = 0.5 * ((P0 - p[2]) ** 2 + (P1 - p[3]) ** 2 - p[5] * p[5])
-    V2 = 0.5 * ((P0 - p[8]) ** 2 + (P1 - p[9]) ** 2 - p[11] * p[11])
+    V1 = 0.5 * ((P0 - p[P.p2c1]) ** 2 + (P1 - p[P.p2c2]) ** 2 - p[P.rp2] * p[P.rp2])
+    V2 = 0.5 * ((P0 - p[P.b2c1]) ** 2 + (P1 - p[P.b2c2]) ** 2 - p[P.r2] * p[P.r2])
     V3 = 0.5 * ((P0 - C20) ** 2 + (P1 - C21) ** 2 - R2 * R2)
-    W1 = 0.5 * ((Q0 - p[0]) ** 2 + (Q1 - p[1]) ** 2 - p[4] * p[4])
-    W2 = 0.5 * ((Q0 - p[6]) ** 2 + (Q1 - p[7]) ** 2 - p[10] * p[10])
+    W1 = 0.5 * ((Q0 - p[P.p1c1]) ** 2 + (Q1 - p[P.p1c2]) ** 2 - p[P.rp1] * p[P.rp1])
+    W2 = 0.5 * ((Q0 - p[P.b1c1]) ** 2 + (Q1 - p[P.b1c2]) ** 2 - p[P.r1] * p[P.r1])
     W3 = 0.5 * ((Q0 - C10) ** 2 + (Q1 - C11) ** 2 - R1 * R1)
-    w2, lo, hi, v2 = p[36] * p[36], p[37], p[38], p[39] * p[39]
+    w, v = p[P.max_angular_speed], p[P.max_linear_speed]
+    w2, lo, hi, v2 = w * w, p[P.min_extension], p[P.max_extension], v * v
     V4 = 0.5 * (w2 - s[1] * s[1])
     V5 = 0.5 * (s[2] - lo) * (hi - s[2])
     V6 = 0.5 * (v2 - s[3] * s[3])
@@ -157,18 +158,18 @@ def margins(s, p):
     extension limits, rad/s and m/s for the speed limits."""
     c1, s1, cy, sy, P0, P1, Q0, Q1, k1, k2, C10, C11, C20, C21, R1, R2 = _geometry(s, p)
     return (
-        ((P0 - p[2]) ** 2 + (P1 - p[3]) ** 2) ** 0.5 - p[5],
-        ((P0 - p[8]) ** 2 + (P1 - p[9]) ** 2) ** 0.5 - p[11],
+        ((P0 - p[P.p2c1]) ** 2 + (P1 - p[P.p2c2]) ** 2) ** 0.5 - p[P.rp2],
+        ((P0 - p[P.b2c1]) ** 2 + (P1 - p[P.b2c2]) ** 2) ** 0.5 - p[P.r2],
         ((P0 - C20) ** 2 + (P1 - C21) ** 2) ** 0.5 - R2,
-        p[36] - np.abs(s[1]),
-        np.minimum(s[2] - p[37], p[38] - s[2]),
-        p[39] - np.abs(s[3]),
-        ((Q0 - p[0]) ** 2 + (Q1 - p[1]) ** 2) ** 0.5 - p[4],
-        ((Q0 - p[6]) ** 2 + (Q1 - p[7]) ** 2) ** 0.5 - p[10],
+        p[P.max_angular_speed] - np.abs(s[1]),
+        np.minimum(s[2] - p[P.min_extension], p[P.max_extension] - s[2]),
+        p[P.max_linear_speed] - np.abs(s[3]),
+        ((Q0 - p[P.p1c1]) ** 2 + (Q1 - p[P.p1c2]) ** 2) ** 0.5 - p[P.rp1],
+        ((Q0 - p[P.b1c1]) ** 2 + (Q1 - p[P.b1c2]) ** 2) ** 0.5 - p[P.r1],
         ((Q0 - C10) ** 2 + (Q1 - C11) ** 2) ** 0.5 - R1,
-        p[36] - np.abs(s[5]),
-        np.minimum(s[6] - p[37], p[38] - s[6]),
-        p[39] - np.abs(s[7]),
+        p[P.max_angular_speed] - np.abs(s[5]),
+        np.minimum(s[6] - p[P.min_extension], p[P.max_extension] - s[6]),
+        p[P.max_linear_speed] - np.abs(s[7]),
     )
 
 
@@ -177,8 +178,10 @@ def liapunov(s, p):
     """The Liapunov function L."""
     t = terms(s, p)
     F, G = t[0], t[1]
-    SV = p[18] / t[4] + p[19] / t[5] + p[20] / t[6] + p[21] / t[7] + p[22] / t[8] + p[23] / t[9]
-    SW = p[24] / t[10] + p[25] / t[11] + p[26] / t[12] + p[27] / t[13] + p[28] / t[14] + p[29] / t[15]
+    SV = (p[P.b11] / t[4] + p[P.b12] / t[5] + p[P.b13] / t[6] + p[P.b14] / t[7] + p[P.b15] / t[8]
+          + p[P.b16] / t[9])
+    SW = (p[P.b21] / t[10] + p[P.b22] / t[11] + p[P.b23] / t[12] + p[P.b24] / t[13]
+          + p[P.b25] / t[14] + p[P.b26] / t[15])
     return t[2] + F * SV + t[3] + G * SW
 
 
@@ -220,31 +223,31 @@ def _partials(s, p):
     V1, V2, V3, V4, V5, V6 = t[4], t[5], t[6], t[7], t[8], t[9]
     W1, W2, W3, W4, W5, W6 = t[10], t[11], t[12], t[13], t[14], t[15]
     x3, y3 = s[2], s[6]
-    SV = 1.0 + p[18] / V1 + p[19] / V2 + p[20] / V3 + p[21] / V4 + p[22] / V5 + p[23] / V6
-    SW = 1.0 + p[24] / W1 + p[25] / W2 + p[26] / W3 + p[27] / W4 + p[28] / W5 + p[29] / W6
+    SV = 1.0 + p[P.b11] / V1 + p[P.b12] / V2 + p[P.b13] / V3 + p[P.b14] / V4 + p[P.b15] / V5 + p[P.b16] / V6
+    SW = 1.0 + p[P.b21] / W1 + p[P.b22] / W2 + p[P.b23] / W3 + p[P.b24] / W4 + p[P.b25] / W5 + p[P.b26] / W6
     # A_k = beta_k F / V_k^2: the weight of dV_k in dL (it enters with a minus sign)
-    AV1 = p[18] * F / (V1 * V1)
-    AV2 = p[19] * F / (V2 * V2)
-    AV3 = p[20] * F / (V3 * V3)
-    AV4 = p[21] * F / (V4 * V4)
-    AV5 = p[22] * F / (V5 * V5)
-    AV6 = p[23] * F / (V6 * V6)
-    AW1 = p[24] * G / (W1 * W1)
-    AW2 = p[25] * G / (W2 * W2)
-    AW3 = p[26] * G / (W3 * W3)
-    AW4 = p[27] * G / (W4 * W4)
-    AW5 = p[28] * G / (W5 * W5)
-    AW6 = p[29] * G / (W6 * W6)
+    AV1 = p[P.b11] * F / (V1 * V1)
+    AV2 = p[P.b12] * F / (V2 * V2)
+    AV3 = p[P.b13] * F / (V3 * V3)
+    AV4 = p[P.b14] * F / (V4 * V4)
+    AV5 = p[P.b15] * F / (V5 * V5)
+    AV6 = p[P.b16] * F / (V6 * V6)
+    AW1 = p[P.b21] * G / (W1 * W1)
+    AW2 = p[P.b22] * G / (W2 * W2)
+    AW3 = p[P.b23] * G / (W3 * W3)
+    AW4 = p[P.b24] * G / (W4 * W4)
+    AW5 = p[P.b25] * G / (W5 * W5)
+    AW6 = p[P.b26] * G / (W6 * W6)
     # difference vectors from the gripper to each attracting / repelling centre
-    e0, e1 = P0 - p[0], P1 - p[1]
-    d10, d11 = P0 - p[2], P1 - p[3]
-    d20, d21 = P0 - p[8], P1 - p[9]
+    e0, e1 = P0 - p[P.p1c1], P1 - p[P.p1c2]
+    d10, d11 = P0 - p[P.p2c1], P1 - p[P.p2c2]
+    d20, d21 = P0 - p[P.b2c1], P1 - p[P.b2c2]
     d30, d31 = P0 - C20, P1 - C21
-    f0, f1 = Q0 - p[2], Q1 - p[3]
-    q10, q11 = Q0 - p[0], Q1 - p[1]
-    q20, q21 = Q0 - p[6], Q1 - p[7]
+    f0, f1 = Q0 - p[P.p2c1], Q1 - p[P.p2c2]
+    q10, q11 = Q0 - p[P.p1c1], Q1 - p[P.p1c2]
+    q20, q21 = Q0 - p[P.b1c1], Q1 - p[P.b1c2]
     q30, q31 = Q0 - C10, Q1 - C11
-    mid = 0.5 * (p[37] + p[38])
+    mid = 0.5 * (p[P.min_extension] + p[P.max_extension])
     gx1, gx3 = _robot_partials(c1, s1, x3, SV, AV1, AV2, AV3, AV5, e0, e1, d10, d11, d20, d21,
                                d30, d31, mid, AW3, k1, q30, q31, R1)
     gy1, gy3 = _robot_partials(cy, sy, y3, SW, AW1, AW2, AW3, AW5, f0, f1, q10, q11, q20, q21,
@@ -269,10 +272,10 @@ def demanded_acceleration(s, p):
     """Accelerations ``(x2', x4', y2', y4')`` the control law asks for, before saturation."""
     g, k = _partials(s, p)
     return (
-        (-p[30] * s[1] - g[0]) / k[0],
-        (-p[31] * s[3] - g[2]) / k[1],
-        (-p[32] * s[5] - g[4]) / k[2],
-        (-p[33] * s[7] - g[6]) / k[3],
+        (-p[P.a1x] * s[1] - g[0]) / k[0],
+        (-p[P.a1y] * s[3] - g[2]) / k[1],
+        (-p[P.a2x] * s[5] - g[4]) / k[2],
+        (-p[P.a2y] * s[7] - g[6]) / k[3],
     )
 
 
@@ -281,18 +284,18 @@ def expert_control(s, p):
     """The control law (8)-(11) with the accelerations clipped to ``[-accel_limit, accel_limit]``:
     ``(u1, u2, v1, v2)``."""
     a = demanded_acceleration(s, p)
-    lim = p[35]
+    lim = p[P.accel_limit]
     a0 = np.minimum(np.maximum(a[0], -lim), lim)
     a1 = np.minimum(np.maximum(a[1], -lim), lim)
     a2 = np.minimum(np.maximum(a[2], -lim), lim)
     a3 = np.minimum(np.maximum(a[3], -lim), lim)
     x2, x3, x4 = s[1], s[2], s[3]
     y2, y3, y4 = s[5], s[6], s[7]
-    m1, m2, m3, m4 = p[14], p[15], p[16], p[17]
+    m1, m2, m3, m4 = p[P.m1], p[P.m2], p[P.m3], p[P.m4]
     return (
-        (m1 * p[10] * p[10] + m2 * x3 * x3) * a0 + 2.0 * m2 * x2 * x3 * x4,
+        (m1 * p[P.r1] * p[P.r1] + m2 * x3 * x3) * a0 + 2.0 * m2 * x2 * x3 * x4,
         m2 * a1 - m2 * x2 * x2 * x3,
-        (m3 * p[11] * p[11] + m4 * y3 * y3) * a2 + 2.0 * m4 * y2 * y3 * y4,
+        (m3 * p[P.r2] * p[P.r2] + m4 * y3 * y3) * a2 + 2.0 * m4 * y2 * y3 * y4,
         m4 * a3 - m4 * y2 * y2 * y3,
     )
 
@@ -308,7 +311,8 @@ def gripper(s, p):
 def target_distance(s, p):
     """Distances of gripper 1 to p1 and of gripper 2 to p2."""
     P0, P1, Q0, Q1 = gripper(s, p)
-    return (((P0 - p[0]) ** 2 + (P1 - p[1]) ** 2) ** 0.5, ((Q0 - p[2]) ** 2 + (Q1 - p[3]) ** 2) ** 0.5)
+    return (((P0 - p[P.p1c1]) ** 2 + (P1 - p[P.p1c2]) ** 2) ** 0.5,
+            ((Q0 - p[P.p2c1]) ** 2 + (Q1 - p[P.p2c2]) ** 2) ** 0.5)
 
 
 
@@ -330,9 +334,9 @@ def observation(s, p):
     P0, P1, Q0, Q1 = gripper(s, p)
     return (np.cos(s[0]), np.sin(s[0]), s[1], s[2], s[3],
             np.cos(s[4]), np.sin(s[4]), s[5], s[6], s[7],
-            P0 - p[0], P1 - p[1], Q0 - p[2], Q1 - p[3],
-            P0 - p[2], P1 - p[3], Q0 - p[0], Q1 - p[1],
-            P0 - p[8], P1 - p[9], Q0 - p[6], Q1 - p[7],
+            P0 - p[P.p1c1], P1 - p[P.p1c2], Q0 - p[P.p2c1], Q1 - p[P.p2c2],
+            P0 - p[P.p2c1], P1 - p[P.p2c2], Q0 - p[P.p1c1], Q1 - p[P.p1c2],
+            P0 - p[P.b2c1], P1 - p[P.b2c2], Q0 - p[P.b1c1], Q1 - p[P.b1c2],
             Q0 - P0, Q1 - P1)
 
 

@@ -19,10 +19,12 @@ Parameter vector (length ``2N^2 + 4N``; :func:`param_names`), field-major so tha
 *is* the two-point ``point.PARAMS`` vector::
 
     p_i      (2N)       targets, object by object                 positions 2i, 2i+1
-    rp_i     (N)        target radii                              2N + i
-    rap_i    (N)        avoidance radii                           3N + i
+    rp_i     (N)        target radii                              target_radius_index(N, i)
+    rap_i    (N)        avoidance radii                           avoidance_radius_index(N, i)
     bT_ij, bO_ij (2N(N-1)) for i, then j != i ascending           beta_index(N, i, j) (+1)
     a_ix, a_iy (2N)     convergence (damping)                     damping_index(N, i) (+1)
+
+:func:`param_blocks` gives the five blocks as slices, for array code.
 
 Every function takes ``s`` indexable by ``0..4N-1`` and ``p`` by the positions above, and infers
 ``N = len(s) // 4``. ``s`` is a 1-D float array (numba, one state) or an array ``(4N, ...)`` of
@@ -41,6 +43,7 @@ this reproduces the two-point source's operations one by one, so the two agree t
 from __future__ import annotations
 
 import sys
+from collections import namedtuple
 
 import numpy as np
 from numba.extending import register_jitable
@@ -91,7 +94,32 @@ def barrier_names(n: int) -> tuple[str, ...]:
                  for kind in ("T", "O"))
 
 
+#: the parameter vector's blocks for N objects, as slices (:func:`param_blocks`)
+ParamBlocks = namedtuple("ParamBlocks", "targets target_radii avoidance_radii betas damping")
+
+
+def param_blocks(n: int) -> ParamBlocks:
+    """Slices of the five blocks of the parameter vector for ``n`` objects (module docstring):
+    ``p[..., param_blocks(n).target_radii]`` is ``rp_1..rp_n``; ``targets`` holds
+    ``(p_1x, p_1y, p_2x, ...)``."""
+    damping = damping_index(n, 0)
+    return ParamBlocks(slice(0, 2 * n), slice(2 * n, 3 * n), slice(3 * n, 4 * n),
+                       slice(4 * n, damping), slice(damping, damping + 2 * n))
+
+
 # --------------------------------------------------------------------------- layout (jitable)
+@register_jitable
+def target_radius_index(n, j):
+    """Position of ``rp_j``."""
+    return 2 * n + j
+
+
+@register_jitable
+def avoidance_radius_index(n, j):
+    """Position of ``rap_j``."""
+    return 3 * n + j
+
+
 @register_jitable
 def beta_index(n, i, j):
     """Position of ``bT_ij`` in the parameter vector (``bO_ij`` follows it); ``j != i``."""
@@ -124,13 +152,15 @@ def _outside(ax, ay, bx, by, r):
 @register_jitable
 def target_barrier(s, p, i, j):
     """``T_ij = (|x_i - p_j|^2 - rp_j^2) / 2`` (> 0 outside j's target)."""
-    return _outside(s[4 * i], s[4 * i + 2], p[2 * j], p[2 * j + 1], p[2 * (len(s) // 4) + j])
+    return _outside(s[4 * i], s[4 * i + 2], p[2 * j], p[2 * j + 1],
+                    p[target_radius_index(len(s) // 4, j)])
 
 
 @register_jitable
 def object_barrier(s, p, i, j):
     """``O_ij = (|x_i - x_j|^2 - rap_j^2) / 2`` (> 0 outside j's avoidance disk)."""
-    return _outside(s[4 * i], s[4 * i + 2], s[4 * j], s[4 * j + 2], p[3 * (len(s) // 4) + j])
+    return _outside(s[4 * i], s[4 * i + 2], s[4 * j], s[4 * j + 2],
+                    p[avoidance_radius_index(len(s) // 4, j)])
 
 
 @register_jitable
@@ -245,9 +275,9 @@ def margins_into(s, p, out):
         for j in range(n):
             if j != i:
                 out[m] = ((s[4 * i] - p[2 * j]) ** 2 + (s[4 * i + 2] - p[2 * j + 1]) ** 2) ** 0.5 \
-                    - p[2 * n + j]
+                    - p[target_radius_index(n, j)]
                 out[m + 1] = ((s[4 * i] - s[4 * j]) ** 2 + (s[4 * i + 2] - s[4 * j + 2]) ** 2) ** 0.5 \
-                    - p[3 * n + j]
+                    - p[avoidance_radius_index(n, j)]
                 m += 2
     return out
 

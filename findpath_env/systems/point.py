@@ -65,25 +65,25 @@ def dynamics(s, u, p):
 @register_jitable
 def terms(s, p):
     """``(F, G, V0, W0, V1, V2, W1, W2)``: attraction and antitarget functions."""
-    ex = s[0] - p[0]
-    ey = s[2] - p[1]
-    gx = s[4] - p[2]
-    gy = s[6] - p[3]
+    ex = s[0] - p[P.p1c1]
+    ey = s[2] - p[P.p1c2]
+    gx = s[4] - p[P.p2c1]
+    gy = s[6] - p[P.p2c2]
     F = 0.5 * (ex * ex + ey * ey)
     G = 0.5 * (gx * gx + gy * gy)
     V0 = F + 0.5 * (s[1] * s[1] + s[3] * s[3])
     W0 = G + 0.5 * (s[5] * s[5] + s[7] * s[7])
-    d1x = s[0] - p[2]
-    d1y = s[2] - p[3]
-    h1x = s[4] - p[0]
-    h1y = s[6] - p[1]
+    d1x = s[0] - p[P.p2c1]
+    d1y = s[2] - p[P.p2c2]
+    h1x = s[4] - p[P.p1c1]
+    h1y = s[6] - p[P.p1c2]
     dx = s[0] - s[4]
     dy = s[2] - s[6]
     dd = dx * dx + dy * dy
-    V1 = 0.5 * (d1x * d1x + d1y * d1y - p[5] * p[5])
-    V2 = 0.5 * (dd - p[7] * p[7])
-    W1 = 0.5 * (h1x * h1x + h1y * h1y - p[4] * p[4])
-    W2 = 0.5 * (dd - p[6] * p[6])
+    V1 = 0.5 * (d1x * d1x + d1y * d1y - p[P.rp2] * p[P.rp2])
+    V2 = 0.5 * (dd - p[P.rap2] * p[P.rap2])
+    W1 = 0.5 * (h1x * h1x + h1y * h1y - p[P.rp1] * p[P.rp1])
+    W2 = 0.5 * (dd - p[P.rap1] * p[P.rap1])
     return (F, G, V0, W0, V1, V2, W1, W2)
 
 
@@ -97,35 +97,35 @@ def barriers(s, p):
 @register_jitable
 def margins(s, p):
     """Signed distance (length units) outside each antitarget disk, in ``BARRIERS`` order."""
-    d1 = ((s[0] - p[2]) ** 2 + (s[2] - p[3]) ** 2) ** 0.5
-    h1 = ((s[4] - p[0]) ** 2 + (s[6] - p[1]) ** 2) ** 0.5
+    d1 = ((s[0] - p[P.p2c1]) ** 2 + (s[2] - p[P.p2c2]) ** 2) ** 0.5
+    h1 = ((s[4] - p[P.p1c1]) ** 2 + (s[6] - p[P.p1c2]) ** 2) ** 0.5
     d = ((s[0] - s[4]) ** 2 + (s[2] - s[6]) ** 2) ** 0.5
-    return (d1 - p[5], d - p[7], h1 - p[4], d - p[6])
+    return (d1 - p[P.rp2], d - p[P.rap2], h1 - p[P.rp1], d - p[P.rap1])
 
 
 @register_jitable
 def liapunov(s, p):
     """The Liapunov function L (defined where all antitarget functions are positive)."""
     F, G, V0, W0, V1, V2, W1, W2 = terms(s, p)
-    return V0 + F * (p[8] / V1 + p[9] / V2) + W0 + G * (p[10] / W1 + p[11] / W2)
+    return V0 + F * (p[P.b11] / V1 + p[P.b12] / V2) + W0 + G * (p[P.b21] / W1 + p[P.b22] / W2)
 
 
 @register_jitable
 def gradient(s, p):
     """Exact gradient ``dL/ds`` (8 components) by the chain rule."""
     F, G, V0, W0, V1, V2, W1, W2 = terms(s, p)
-    SV = 1.0 + p[8] / V1 + p[9] / V2
-    SW = 1.0 + p[10] / W1 + p[11] / W2
-    AV1 = p[8] * F / (V1 * V1)
-    AW1 = p[10] * G / (W1 * W1)
+    SV = 1.0 + p[P.b11] / V1 + p[P.b12] / V2
+    SW = 1.0 + p[P.b21] / W1 + p[P.b22] / W2
+    AV1 = p[P.b11] * F / (V1 * V1)
+    AW1 = p[P.b21] * G / (W1 * W1)
     # V2 and W2 both depend on X - Y: the mutual-avoidance coupling
-    A2 = p[9] * F / (V2 * V2) + p[11] * G / (W2 * W2)
+    A2 = p[P.b12] * F / (V2 * V2) + p[P.b22] * G / (W2 * W2)
     dx = s[0] - s[4]
     dy = s[2] - s[6]
-    g1 = (s[0] - p[0]) * SV - (s[0] - p[2]) * AV1 - dx * A2
-    g3 = (s[2] - p[1]) * SV - (s[2] - p[3]) * AV1 - dy * A2
-    h1 = (s[4] - p[2]) * SW - (s[4] - p[0]) * AW1 + dx * A2
-    h3 = (s[6] - p[3]) * SW - (s[6] - p[1]) * AW1 + dy * A2
+    g1 = (s[0] - p[P.p1c1]) * SV - (s[0] - p[P.p2c1]) * AV1 - dx * A2
+    g3 = (s[2] - p[P.p1c2]) * SV - (s[2] - p[P.p2c2]) * AV1 - dy * A2
+    h1 = (s[4] - p[P.p2c1]) * SW - (s[4] - p[P.p1c1]) * AW1 + dx * A2
+    h3 = (s[6] - p[P.p2c2]) * SW - (s[6] - p[P.p1c2]) * AW1 + dy * A2
     return (g1, s[1], g3, s[3], h1, s[5], h3, s[7])
 
 
@@ -134,10 +134,10 @@ def expert_control(s, p):
     """The Liapunov control law (3)-(6): ``(u1, u2, v1, v2)``."""
     g = gradient(s, p)
     return (
-        -g[0] - p[12] * s[1],
-        -g[2] - p[13] * s[3],
-        -g[4] - p[14] * s[5],
-        -g[6] - p[15] * s[7],
+        -g[0] - p[P.a1x] * s[1],
+        -g[2] - p[P.a1y] * s[3],
+        -g[4] - p[P.a2x] * s[5],
+        -g[6] - p[P.a2y] * s[7],
     )
 
 
@@ -151,8 +151,8 @@ def gripper(s, p):
 def target_distance(s, p):
     """Distances of object 1 to p1 and of object 2 to p2."""
     return (
-        ((s[0] - p[0]) ** 2 + (s[2] - p[1]) ** 2) ** 0.5,
-        ((s[4] - p[2]) ** 2 + (s[6] - p[3]) ** 2) ** 0.5,
+        ((s[0] - p[P.p1c1]) ** 2 + (s[2] - p[P.p1c2]) ** 2) ** 0.5,
+        ((s[4] - p[P.p2c1]) ** 2 + (s[6] - p[P.p2c2]) ** 2) ** 0.5,
     )
 
 
@@ -170,8 +170,8 @@ OBSERVATION = (
 @register_jitable
 def observation(s, p):
     """The task's observation of ``s`` (``OBSERVATION`` order)."""
-    return (s[0] - p[0], s[2] - p[1], s[1], s[3], s[4] - p[2], s[6] - p[3], s[5], s[7],
-            s[0] - p[2], s[2] - p[3], s[4] - p[0], s[6] - p[1], s[4] - s[0], s[6] - s[2])
+    return (s[0] - p[P.p1c1], s[2] - p[P.p1c2], s[1], s[3], s[4] - p[P.p2c1], s[6] - p[P.p2c2], s[5], s[7],
+            s[0] - p[P.p2c1], s[2] - p[P.p2c2], s[4] - p[P.p1c1], s[6] - p[P.p1c2], s[4] - s[0], s[6] - s[2])
 
 
 def decode_observation(o: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -229,7 +229,7 @@ def task_clearances(s, p, radius, arena_radius):
     ``arena_radius`` minus the farther object's distance from the targets' midpoint (a frame
     the observation carries, so the arena keeps the task Markov and translation invariant)."""
     c = clearances(s, p, radius)
-    mx, my = 0.5 * (p[0] + p[2]), 0.5 * (p[1] + p[3])
+    mx, my = 0.5 * (p[P.p1c1] + p[P.p2c1]), 0.5 * (p[P.p1c2] + p[P.p2c2])
     far = max(((s[0] - mx) ** 2 + (s[2] - my) ** 2) ** 0.5, ((s[4] - mx) ** 2 + (s[6] - my) ** 2) ** 0.5)
     return (c[0], c[1], arena_radius - far)
 
