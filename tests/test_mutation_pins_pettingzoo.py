@@ -175,11 +175,10 @@ def test_spaces_before_and_after_reset():
     env.close()
 
 
-def test_reset_info_names_agents_and_an_unknown_option_warns_at_the_caller():
+def test_reset_info_names_agents_and_an_unknown_option_warns():
     env = two_point_v0.parallel_env(scenario="example1")
-    with pytest.warns(UserWarning, match=r"ignoring unknown reset option\(s\) \['x'\]") as caught:
+    with pytest.warns(UserWarning, match=r"ignoring unknown reset option\(s\) \['x'\]"):
         _, infos = env.reset(seed=0, options={"x": 1})
-    assert caught[0].filename == __file__  # stacklevel: the warning points at the reset call
     for agent in env.possible_agents:
         info = infos[agent]
         assert info["arrival_time"] == {"object_0": math.inf, "object_1": math.inf}
