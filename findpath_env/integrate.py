@@ -65,36 +65,41 @@ def jitable_as(system: str):
 def _compile(mod: ModuleType) -> SimpleNamespace:
     """The RK4 stage functions of one system module and their numba kernels. The system's maths
     enter as closure constants, so numba inlines them and caches each system's kernels."""
-    expert_control, dynamics = mod.expert_control, mod.dynamics
+    expert_control, steered_control, dynamics = mod.expert_control, mod.steered_control, mod.dynamics
     liapunov, gradient, barriers = mod.liapunov, mod.gradient, mod.barriers
     margins, target_distance = mod.margins, mod.target_distance
     tag = mod.NAME
     stamp = f"{tag}_{MATHS_STAMP}"  # the other kernels carry it in their helpers' names
 
     @jitable_as(tag)
-    def stage_control(s, p, r, w, lo, hi):
+    def stage_control(s, p, r, w, lo, hi, steer):
         """``clip(w * expert(s) + r, lo, hi)`` (``r``: the held part); the expert is not
-        evaluated when ``w == 0``."""
+        evaluated when ``w == 0``. ``steer != 0`` (with ``w != 0``): ``clip(steered(s, r), lo,
+        hi)`` instead, ``r`` entering the control law itself (the system's ``steered_control``:
+        added to the accelerations the law demands, before its speed barriers and saturation)."""
         if w != 0.0:
+            if steer != 0.0:
+                return _clip4(steered_control(s, p, r), lo, hi)
             e = expert_control(s, p)
             return _clip4((w * e[0] + r[0], w * e[1] + r[1], w * e[2] + r[2], w * e[3] + r[3]),
                           lo, hi)
         return _clip4(r, lo, hi)
 
     @jitable_as(tag)
-    def rk4(s, p, r, w, lo, hi, h):
+    def rk4(s, p, r, w, lo, hi, h, steer):
         """One RK4 step from the state tuple ``s``; returns the new state and the control
         applied in the first stage (the control 'at' the start of the step). Under zero-order
-        hold (``w == 0``) the stage control is the same in all four stages and computed once."""
+        hold (``w == 0``) the stage control is the same in all four stages and computed once.
+        ``steer``: as in :func:`stage_control` (the envs' ``residual_space="acceleration"``)."""
         held = w == 0.0
-        u1 = _clip4(r, lo, hi) if held else stage_control(s, p, r, w, lo, hi)
+        u1 = _clip4(r, lo, hi) if held else stage_control(s, p, r, w, lo, hi, steer)
         k1 = dynamics(s, u1, p)
         s2 = _axpy(s, 0.5 * h, k1)
-        k2 = dynamics(s2, u1 if held else stage_control(s2, p, r, w, lo, hi), p)
+        k2 = dynamics(s2, u1 if held else stage_control(s2, p, r, w, lo, hi, steer), p)
         s3 = _axpy(s, 0.5 * h, k2)
-        k3 = dynamics(s3, u1 if held else stage_control(s3, p, r, w, lo, hi), p)
+        k3 = dynamics(s3, u1 if held else stage_control(s3, p, r, w, lo, hi, steer), p)
         s4 = _axpy(s, h, k3)
-        k4 = dynamics(s4, u1 if held else stage_control(s4, p, r, w, lo, hi), p)
+        k4 = dynamics(s4, u1 if held else stage_control(s4, p, r, w, lo, hi, steer), p)
         c = h / 6.0
         new = (
             s[0] + c * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -111,7 +116,7 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
     @njit(cache=True, parallel=True)
     def rk4_batch(states, params, held, w, lo, hi, h, out_s, out_u):
         for i in prange(states.shape[0]):
-            new, u = rk4(_row(states, i), params[i], held[i], w, lo[i], hi[i], h)
+            new, u = rk4(_row(states, i), params[i], held[i], w, lo[i], hi[i], h, 0.0)
             _store(out_s, i, new)
             _store(out_u, i, u)
 
@@ -124,14 +129,14 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
         lo_ = (lo[0], lo[1], lo[2], lo[3])
         hi_ = (hi[0], hi[1], hi[2], hi[3])
         for i in prange(states.shape[0]):
-            new, u = rk4(_row(states, i), params, r, w, lo_, hi_, h)
+            new, u = rk4(_row(states, i), params, r, w, lo_, hi_, h, 0.0)
             _store(out_s, i, new)
             _store(out_u, i, u)
 
     @njit(cache=True)
     def rk4_single(state, params, held, w, lo, hi, h):
         s = (state[0], state[1], state[2], state[3], state[4], state[5], state[6], state[7])
-        return rk4(s, params, held, w, lo, hi, h)
+        return rk4(s, params, held, w, lo, hi, h, 0.0)
 
     @njit(cache=True)
     def simulate(state, params, held, w, lo, hi, h, out_s, out_u):
@@ -139,7 +144,7 @@ def _compile(mod: ModuleType) -> SimpleNamespace:
         s = (state[0], state[1], state[2], state[3], state[4], state[5], state[6], state[7])
         _store(out_s, 0, s)
         for k in range(out_u.shape[0]):
-            s, u = rk4(s, params, held, w, lo, hi, h)
+            s, u = rk4(s, params, held, w, lo, hi, h, 0.0)
             _store(out_s, k + 1, s)
             _store(out_u, k, u)
 
@@ -280,7 +285,7 @@ def rk4_step_numpy(system: System, states, params, held=_ZERO4, expert_weight=1.
     s = tuple(np.moveaxis(np.asarray(states, dtype=np.float64), -1, 0))
     p = np.moveaxis(np.asarray(params, dtype=np.float64), -1, 0)
     r, lo_, hi_ = (np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0) for a in (held, lo, hi))
-    new, u = _KERNELS[system.name].rk4(s, p, r, float(expert_weight), lo_, hi_, float(h))
+    new, u = _KERNELS[system.name].rk4(s, p, r, float(expert_weight), lo_, hi_, float(h), 0.0)
     return np.stack(np.broadcast_arrays(*new), -1), np.stack(np.broadcast_arrays(*u), -1)
 
 

@@ -25,7 +25,11 @@ paper's acceleration saturation the expert needs at most ``m1 r1^2 + m2 x3^2 + 2
 there); 4.5 N m and 0.9 N on the random distributions, chosen as for the points (``results/expert_bound_*``).
 Actions outside ``[-1, 1]`` are clipped. With ``expert_in_the_loop=True`` the action is a
 residual: ``clip(expert(s) + residual_scale * B * a, -B, B)`` in every RK4 stage; a zero action
-reproduces the paper's closed loop exactly.
+reproduces the paper's closed loop exactly. With ``residual_space="acceleration"`` as well, the
+residual steers the law instead: ``residual_scale * a`` (accelerations) is added to the numerators
+of the accelerations the law (8)-(11) demands, before its speed-barrier factors and its saturation
+(``systems/arm.py: steered_control``), so that it fades as a joint nears its speed limit, where a
+torque added after the law pushes the joint through it (``tests/test_residual_space.py``).
 
 ## Observation space
 
@@ -83,7 +87,8 @@ scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (one per violat
 ## Arguments
 
 As ``FindPath2Point-v0``: ``scenario`` (tier ``"random"``/``"random-hard"``, example or path),
-``frame_skip`` (default: the scenario's), ``expert_in_the_loop``, ``residual_scale``, ``success_tolerance``,
+``frame_skip`` (default: the scenario's), ``expert_in_the_loop``, ``residual_scale``,
+``residual_space`` (``"control"``, the default, or ``"acceleration"``), ``success_tolerance``,
 ``success_speed``, ``reward``, ``render_mode``.
 """
 

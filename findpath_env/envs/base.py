@@ -26,7 +26,7 @@ from findpath_env.systems import get_system
 def task_config(system: str, base: Scenario | Any, *, expert_in_the_loop: bool, residual_scale: float,
                 success_tolerance: float | str | None, success_speed: float | None,
                 reward: RewardConfig | dict | None, defaults: tuple[float, float],
-                frame_skip: int) -> TaskConfig:
+                frame_skip: int, residual_space: str = "control") -> TaskConfig:
     """The validated :class:`TaskConfig` of an env; ``defaults`` = (success tolerance, speed) of
     the system, ``success_tolerance="scenario"`` takes the scenario's arrival tolerance. ``base``
     is a :class:`Scenario` (the arena from its ``safety`` mapping) or anything else with ``dt``,
@@ -46,6 +46,7 @@ def task_config(system: str, base: Scenario | Any, *, expert_in_the_loop: bool, 
         success_speed=defaults[1] if success_speed is None else success_speed,
         expert_in_the_loop=bool(expert_in_the_loop), residual_scale=residual_scale,
         reward=RewardConfig.from_kwargs(reward), frame_skip=frame_skip,
+        residual_space=residual_space,
         arena_radius=float(base.safety.get("arena_radius", np.inf) if isinstance(base, Scenario)
                            else base.arena_radius),
     )
@@ -62,9 +63,11 @@ def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.
     return base.check_state(state, where)
 
 
-#: the keyword arguments of :class:`FindPathEnv` (and of the vector env besides ``num_envs``)
+#: the keyword arguments of every findpath env (and of the vector envs besides ``num_envs``)
 CONSTRUCTOR_KWARGS = ("scenario", "frame_skip", "expert_in_the_loop", "residual_scale",
                       "success_tolerance", "success_speed", "reward", "render_mode")
+#: the two-object envs' further keyword arguments (the N-point kernels have no steered law)
+TWO_OBJECT_KWARGS = ("residual_space",)
 
 
 class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -81,10 +84,11 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
                  reward: RewardConfig | dict | None = None, render_mode: str | None = None,
-                 **unknown: Any):
+                 residual_space: str = "control", **unknown: Any):
         if unknown:  # Python's own TypeError would not say what is allowed
             raise TypeError(f"unknown keyword argument(s) {sorted(unknown)} for "
-                            f"{type(self).__name__}; allowed: {sorted(CONSTRUCTOR_KWARGS)}")
+                            f"{type(self).__name__}; allowed: "
+                            f"{sorted(CONSTRUCTOR_KWARGS + TWO_OBJECT_KWARGS)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
@@ -99,7 +103,8 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             self.system_name, self.scenario, expert_in_the_loop=expert_in_the_loop,
             residual_scale=residual_scale, success_tolerance=success_tolerance,
             success_speed=success_speed, reward=reward, defaults=self.default_success,
-            frame_skip=self.scenario.frame_skip if frame_skip is None else frame_skip)
+            frame_skip=self.scenario.frame_skip if frame_skip is None else frame_skip,
+            residual_space=residual_space)
         self.frame_skip = self.config.frame_skip
         self.expert_in_the_loop = self.config.expert_in_the_loop
         self.control_bound = np.array(self.scenario.control_bound, dtype=np.float64)

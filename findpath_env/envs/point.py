@@ -80,7 +80,10 @@ scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (``{"collision"
 ## Arguments
 
 ``gymnasium.make("FindPath2Point-v0", scenario="random", frame_skip=None, expert_in_the_loop=False,
-residual_scale=1.0, success_tolerance=None, success_speed=None, reward=None, render_mode=None)``;
+residual_scale=1.0, success_tolerance=None, success_speed=None, reward=None, render_mode=None,
+residual_space="control")``; ``residual_space="acceleration"`` adds ``residual_scale * a`` to the
+law's accelerations instead of ``residual_scale * B * a`` to its control (for unit masses without
+saturation the same law, at another scale: see ``FindPath2Arm-v0``, where it differs);
 ``scenario`` is a tier (``"random"``, ``"random-hard"``), a paper example or a YAML path;
 ``frame_skip=None`` takes the scenario's (an integer in ``[1, n_steps]`` otherwise).
 """

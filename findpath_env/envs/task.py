@@ -116,10 +116,14 @@ MEMORY = 4
 (C_DT, C_EXPERT_WEIGHT, C_RESIDUAL_SCALE, C_SUCCESS_TOL, C_SUCCESS_SPEED, C_ARRIVAL_TOL,
  C_RADIUS, C_SHAPING_WEIGHT, C_GAMMA, C_LIAPUNOV_CAP, C_SUCCESS_BONUS, C_VIOLATION_PENALTY,
  C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT, C_FRAME_SKIP, C_ARENA_RADIUS, C_LIAPUNOV_SCALE,
- C_POTENTIAL, C_DISTANCE_SCALE) = range(20)
-N_CONFIG = 20
+ C_POTENTIAL, C_DISTANCE_SCALE, C_RESIDUAL_SPACE) = range(21)
+N_CONFIG = 21
 #: the shaping potentials (``RewardConfig.potential``), coded as ``C_POTENTIAL``
 POTENTIALS = ("liapunov", "distance")
+#: where the residual enters the expert in the loop (``TaskConfig.residual_space``), coded as
+#: ``C_RESIDUAL_SPACE``: added to the law's control (``residual_scale * B * a``), or to the
+#: accelerations the law demands (``residual_scale * a``, the systems' ``steered_control``)
+RESIDUAL_SPACES = ("control", "acceleration")
 
 def _agent_views(system_spec: SystemSpec) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     views = []
@@ -206,6 +210,7 @@ class TaskConfig:
     reward: RewardConfig = RewardConfig()
     frame_skip: int = 1
     arena_radius: float = math.inf
+    residual_space: str = "control"
 
     def __post_init__(self):
         for name in ("success_tolerance", "success_speed", "residual_scale"):
@@ -215,6 +220,9 @@ class TaskConfig:
         object.__setattr__(self, "frame_skip", check_frame_skip(self.frame_skip, self.max_steps))
         if not self.arena_radius > 0:
             raise ValueError(f"arena_radius must be > 0, got {self.arena_radius!r}")
+        if self.residual_space not in RESIDUAL_SPACES:
+            raise ValueError(f"residual_space must be one of {list(RESIDUAL_SPACES)}, got "
+                             f"{self.residual_space!r}")
 
     def vector(self) -> np.ndarray:
         """The float64 config vector indexed by the ``C_*`` constants."""
@@ -232,6 +240,8 @@ class TaskConfig:
         v[C_FRAME_SKIP], v[C_ARENA_RADIUS] = self.frame_skip, self.arena_radius
         v[C_LIAPUNOV_SCALE] = r.liapunov_scale
         v[C_POTENTIAL], v[C_DISTANCE_SCALE] = POTENTIALS.index(r.potential), r.distance_scale
+        # steering needs the expert in the loop; the plain mode's action is the control itself
+        v[C_RESIDUAL_SPACE] = RESIDUAL_SPACES.index(self.residual_space) if self.expert_in_the_loop else 0
         return v
 
 
@@ -393,7 +403,8 @@ def _compile(system_spec: SystemSpec) -> SimpleNamespace:
         memory[i, M_ARRIVAL_2] = np.inf
         b = bound[i]
         u = stage_control(s, p, (0.0, 0.0, 0.0, 0.0), cfg[C_EXPERT_WEIGHT],
-                          (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3]))
+                          (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3]),
+                          cfg[C_RESIDUAL_SPACE])
         code, L = describe(i, s, p, u, cfg, memory, obs, out)
         memory[i, M_PHI] = potential(s, p, L, cfg)
         for j in range(VIOLATION):  # reward .. success: nothing happened yet
@@ -420,7 +431,11 @@ def _compile(system_spec: SystemSpec) -> SimpleNamespace:
         a3 = min(max(a[3], -1.0), 1.0)
         b = bound[i]
         k = cfg[C_RESIDUAL_SCALE]
-        r = (k * a0 * b[0], k * a1 * b[1], k * a2 * b[2], k * a3 * b[3])
+        steer = cfg[C_RESIDUAL_SPACE]
+        if steer != 0.0:  # accelerations added inside the law, not controls after it
+            r = (k * a0, k * a1, k * a2, k * a3)
+        else:
+            r = (k * a0 * b[0], k * a1 * b[1], k * a2 * b[2], k * a3 * b[3])
         p = params[i]
         w, lo, hi = cfg[C_EXPERT_WEIGHT], (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3])
         c = 0.25 * cfg[C_CONTROL_COST]
@@ -438,7 +453,7 @@ def _compile(system_spec: SystemSpec) -> SimpleNamespace:
         for _ in range(int(cfg[C_FRAME_SKIP])):
             s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
                  states[i, 4], states[i, 5], states[i, 6], states[i, 7])
-            new, u = rk4(s, p, r, w, lo, hi, cfg[C_DT])
+            new, u = rk4(s, p, r, w, lo, hi, cfg[C_DT], steer)
             if n_sub == 0:  # the control at the decision's start, in action units
                 if w != 0.0:
                     out[i, CONTROL_1], out[i, CONTROL_2] = u[0] / b[0], u[1] / b[1]
@@ -457,7 +472,7 @@ def _compile(system_spec: SystemSpec) -> SimpleNamespace:
             memory[i, M_STEP] += 1.0
             n_sub += 1
             if w != 0.0:  # the control rule at the new state (held controls stay as they are)
-                u = stage_control(s, p, r, w, lo, hi)
+                u = stage_control(s, p, r, w, lo, hi, steer)
             code, L = describe(i, s, p, u, cfg, memory, obs, out)
             swept = swept_collision(s_old, s, cfg[C_RADIUS])
             if swept < out[i, OUT_BASE]:

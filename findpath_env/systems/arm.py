@@ -280,10 +280,9 @@ def demanded_acceleration(s, p):
 
 
 @register_jitable
-def expert_control(s, p):
-    """The control law (8)-(11) with the accelerations clipped to ``[-accel_limit, accel_limit]``:
-    ``(u1, u2, v1, v2)``."""
-    a = demanded_acceleration(s, p)
+def _saturated_torques(s, p, a):
+    """``(u1, u2, v1, v2)`` realising the accelerations ``a`` (``x2', x4', y2', y4'``), each
+    clipped to ``[-accel_limit, accel_limit]`` first."""
     lim = p[P.accel_limit]
     a0 = np.minimum(np.maximum(a[0], -lim), lim)
     a1 = np.minimum(np.maximum(a[1], -lim), lim)
@@ -298,6 +297,31 @@ def expert_control(s, p):
         (m3 * p[P.r2] * p[P.r2] + m4 * y3 * y3) * a2 + 2.0 * m4 * y2 * y3 * y4,
         m4 * a3 - m4 * y2 * y2 * y3,
     )
+
+
+@register_jitable
+def expert_control(s, p):
+    """The control law (8)-(11) with the accelerations clipped to ``[-accel_limit, accel_limit]``:
+    ``(u1, u2, v1, v2)``."""
+    return _saturated_torques(s, p, demanded_acceleration(s, p))
+
+
+@register_jitable
+def steered_control(s, p, rho):
+    """The control law with ``rho`` (four accelerations) added to the numerators of the
+    accelerations it demands, ``x2'* = (-a1x x2 - dL/dx1 + rho_1) / (1 + b14 F/V4^2)`` and so
+    on, then saturated as :func:`expert_control` (``rho = 0``: the law itself). The speed
+    barriers' factors divide ``rho`` as they divide the law's own demand, so ``rho`` fades as a
+    joint nears its speed limit, and the limit barriers' gradients grow without bound beside the
+    extension limits: a bounded ``rho`` steers the arm without pushing it through its own
+    limits, which a torque added after the law does (the envs' ``residual_space``)."""
+    g, k = _partials(s, p)
+    return _saturated_torques(s, p, (
+        (-p[P.a1x] * s[1] - g[0] + rho[0]) / k[0],
+        (-p[P.a1y] * s[3] - g[2] + rho[1]) / k[1],
+        (-p[P.a2x] * s[5] - g[4] + rho[2]) / k[2],
+        (-p[P.a2y] * s[7] - g[6] + rho[3]) / k[3],
+    ))
 
 
 @register_jitable

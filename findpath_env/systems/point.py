@@ -142,6 +142,14 @@ def expert_control(s, p):
 
 
 @register_jitable
+def steered_control(s, p, rho):
+    """The control law with ``rho`` (four accelerations) added to it: for unit masses without
+    saturation the same as a residual added after the law (the arms' differs)."""
+    u = expert_control(s, p)
+    return (u[0] + rho[0], u[1] + rho[1], u[2] + rho[2], u[3] + rho[3])
+
+
+@register_jitable
 def gripper(s, p):
     """Positions ``(X1, X2, Y1, Y2)`` of the two objects (the 'grippers' of this system)."""
     return (s[0], s[2], s[4], s[6])
