@@ -149,7 +149,12 @@ def test_options_reach_the_centralised_env_and_survive_pickling():
 
 
 def test_defaults_are_the_centralised_envs():
+    """By signature, and by behaviour (under mutmut the signature is its trampoline's)."""
     import inspect
+
+    env = two_point_v0.parallel_env(scenario="example1", expert_in_the_loop=True)
+    assert env.centralised.config == FindPath2PointEnv("example1", expert_in_the_loop=True).config
+    env.close()
 
     ours = inspect.signature(FindPathParallelEnv.__init__).parameters
     theirs = inspect.signature(FindPath2PointEnv.__init__).parameters
@@ -193,12 +198,13 @@ def test_each_agent_reports_its_own_success_and_the_teams():
 
     env = two_point_v0.parallel_env(scenario="example1", arrived_agents="expert")
     experts = {a: AgentExpert(env, a) for a in env.possible_agents}
-    obs, _ = env.reset()
+    obs, reset_infos = env.reset()
     seen_split = False
     while env.agents:
         obs, _, _, _, infos = env.step({a: experts[a].predict(obs[a])[0] for a in env.agents})
-        for info in infos.values():
+        for agent, info in infos.items():  # the reset's infos have the same keys as a step's
             assert set(info) >= {"is_success", "team_success"}
+            assert set(info) == set(reset_infos[agent])
         if "object_1" in infos and infos["object_0"]["is_success"] and not infos["object_1"]["is_success"]:
             assert infos["object_0"]["team_success"] is False
             seen_split = True
