@@ -67,7 +67,15 @@ def test_seed_tests(module):
 
 
 def test_max_cycles_test(module):
-    max_cycles_test(module)
+    """On the module's first paper example: PettingZoo's test resets without a seed and samples
+    actions without one, and on a random scenario 4 random decisions occasionally end an episode
+    by a violation, which the test counts as a short episode (it did once in a mutation run)."""
+    from functools import partial
+    from types import SimpleNamespace
+
+    first = EXAMPLES[module.__name__.rsplit(".", 1)[-1]][0]
+    max_cycles_test(SimpleNamespace(parallel_env=partial(module.parallel_env, scenario=first),
+                                    env=partial(module.env, scenario=first)))
 
 
 def test_render_test(module, monkeypatch):
