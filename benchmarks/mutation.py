@@ -43,6 +43,9 @@ class Target:
     functions: tuple[str, ...] | None = None
     #: mutmut's process_isolation ("fork": its default)
     isolation: str = "fork"
+    #: mutmut's timeout_multiplier (None: its default, 15): a mutant is stopped after
+    #: ``2 * multiplier * (its tests' time + 1 s)`` of CPU time, and counted killed
+    timeout_multiplier: float | None = None
 
     @property
     def dotted(self) -> str:
@@ -65,7 +68,11 @@ TARGETS: dict[str, Target] = {
                        ("tests/test_evaluate.py", "tests/test_mutation_pins_evaluate.py",
                         "tests/test_safe_load.py", "tests/test_npoint_agents.py"),
                        ("is_model_path", "load_policy", "_view", "run_episodes",
-                        "evaluate", "save_table", "load_table")),
+                        "evaluate", "save_table", "load_table"),
+                       # a mutant that never ends an episode loops until its time limit: at
+                       # mutmut's 15 that is 10 minutes a mutant here; at 4, about 3 (a surviving
+                       # mutant runs its tests once, in about their measured time)
+                       timeout_multiplier=4.0),
     # the zero-initialised actor and the critic warm-up, and train.py's residual wiring as far
     # as mutmut can target it (it mutates whole functions): the env options of the residual mode
     "residual": Target("agents/residual.py",
@@ -101,9 +108,9 @@ RESIDUAL_WIRING = Target("agents/train.py", (), ("env_options",))
 
 
 def _narrow(pyproject: str, only_mutate: list[str], tests: tuple[str, ...],
-            isolation: str = "fork") -> str:
-    """``pyproject`` with ``[tool.mutmut]``'s ``only_mutate``, test selection and process
-    isolation replaced."""
+            isolation: str = "fork", timeout_multiplier: float | None = None) -> str:
+    """``pyproject`` with ``[tool.mutmut]``'s ``only_mutate``, test selection, process
+    isolation and (if given) timeout multiplier replaced."""
     pyproject, n1 = re.subn(r"only_mutate = \[.*?\n\]", "only_mutate = " + json.dumps(only_mutate),
                             pyproject, flags=re.S)
     pyproject, n2 = re.subn(r"pytest_add_cli_args_test_selection = \[.*?\]",
@@ -111,7 +118,10 @@ def _narrow(pyproject: str, only_mutate: list[str], tests: tuple[str, ...],
                             pyproject, flags=re.S)
     if (n1, n2) != (1, 1):
         raise SystemExit("pyproject.toml: [tool.mutmut] has no only_mutate / test selection list")
-    return pyproject.replace("[tool.mutmut]\n", f"[tool.mutmut]\nprocess_isolation = {json.dumps(isolation)}\n", 1)
+    extra = f"process_isolation = {json.dumps(isolation)}\n"
+    if timeout_multiplier is not None:
+        extra += f"timeout_multiplier = {float(timeout_multiplier)}\n"
+    return pyproject.replace("[tool.mutmut]\n", "[tool.mutmut]\n" + extra, 1)
 
 
 def scratch_copy(name: str, target: Target, root: Path, keep_verdicts: bool = False) -> Path:
@@ -127,10 +137,16 @@ def scratch_copy(name: str, target: Target, root: Path, keep_verdicts: bool = Fa
         if (REPO / rel).is_file():
             (work / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(REPO / rel, work / rel)
-    paths = [target.path] + ([RESIDUAL_WIRING.path] if name == "residual" else [])
-    pyproject = work / "pyproject.toml"
-    pyproject.write_text(_narrow(pyproject.read_text(), paths, target.tests, target.isolation))
+    write_config(name, target, work)
     return work
+
+
+def write_config(name: str, target: Target, work: Path) -> None:
+    """The scratch copy's ``pyproject.toml``: the checkout's, narrowed to ``target``."""
+    paths = [target.path] + ([RESIDUAL_WIRING.path] if name == "residual" else [])
+    (work / "pyproject.toml").write_text(_narrow((REPO / "pyproject.toml").read_text(), paths,
+                                                 target.tests, target.isolation,
+                                                 target.timeout_multiplier))
 
 
 def score(work: Path, targets: list[Target]) -> tuple[Counter, list[str]]:
@@ -199,7 +215,8 @@ def run(name: str, root: Path, mode: str = "fresh", niceness: int = 19) -> tuple
         scratch_copy(name, target, root, keep_verdicts=True)
         names = [k for k, code in earlier.items()
                  if code is None or status_by_exit_code[code] == "survived"]
-    else:
+    else:  # the same copy; only its mutmut settings follow the script (e.g. a new time limit)
+        write_config(name, target, work)
         names = [k for k, code in earlier.items() if code is None]
     if names:
         _mutmut(work, names, niceness)
