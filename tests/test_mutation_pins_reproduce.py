@@ -185,3 +185,32 @@ def test_verdict_is_confirmed_only_when_the_finding_says_so():
     assert reproduce._verdict({"confirmed": True}) == "**confirmed**"
     assert reproduce._verdict({"confirmed": False}) == "**refuted**"
     assert reproduce._verdict({"spec": "no verdict"}) == "**refuted**"
+
+
+def test_shifts_are_read_to_four_decimals_and_closeness_includes_the_tolerance():
+    assert reproduce._shift([1.23456, None, 2.0], [0.0, 1.0, None]) == [1.2346, None, None]
+    assert reproduce._close(1.5, 1.0, 0.5) is True  # exactly at the tolerance (binary-exact)
+    assert reproduce._close(1.5, 1.0, 0.25) is False and reproduce._close(None, 1.0, 9.0) is False
+
+
+def test_zoh_finding_without_any_held_arrival_reports_no_shift():
+    names = ("example1", "example3", "example4")
+    runs = {n: HandMadeRun(load_scenario(n), (20.0, 21.0)) for n in names}
+    zoh = {n: HandMadeRun(load_scenario(n), (None, None)) for n in names}
+    found = reproduce.finding_zoh(runs, zoh)
+    assert found["max_shift_example1"] is None and found["max_shift_arms"] is None
+    assert found["confirmed"] is False
+
+
+def test_ex3_saturation_times_are_read_off_the_run_to_four_decimals():
+    """Times off the 0.01 grid (a hand-made time axis): the maximum of dL/dt and its last
+    positive time are the run's own times, rounded to 4 decimals; the demanded accelerations are
+    named by the state's rates."""
+    scenario = load_scenario("example3")
+    rate = -np.ones(400)
+    rate[1:160], rate[160] = 1.0, 58.0  # the maximum is the last positive sample
+    run = HandMadeRun(scenario, states=np.zeros((400, 8)), evaluation={"liapunov_rate": rate})
+    run.times = run.times + 0.000049
+    found = reproduce.finding_ex3_saturation(run)
+    assert found["time_of_max_dLdt"] == 1.6 and found["last_time_dLdt_positive"] == 1.6
+    assert set(found["demanded_acceleration_at_0"]) == {"x2'", "x4'", "y2'", "y4'"}
