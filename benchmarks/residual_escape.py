@@ -12,8 +12,11 @@ success of an *oracle* that picks, per episode, any push that succeeds (an upper
 these open-loop pushes can give a policy that does not know the future).
 
     python benchmarks/residual_escape.py --episodes 200
+    python benchmarks/residual_escape.py --episodes 200 --residual-space acceleration --scales 3 10
 
-Writes ``results/residual_escape.json`` / ``.md``.
+Writes ``results/residual_escape.json`` / ``.md`` (``residual_escape_acceleration.*`` for
+``--residual-space acceleration``: the residual added to the accelerations the law demands, in
+units of acceleration, instead of to its control; the env's ``residual_space``).
 """
 
 from __future__ import annotations
@@ -41,20 +44,22 @@ PUSHES = [m * np.array(signs, dtype=np.float32)
           for m in (0.5, 1.0) for signs in itertools.product((-1.0, 1.0), repeat=4)]
 
 
-def successes(venv, push: np.ndarray, seconds: float, seed: int) -> np.ndarray:
-    """``(episodes,)`` bool: each sub-env's first episode ended in success, with ``push`` held
-    for its first ``seconds`` (the env's ``time`` info) and the zero residual afterwards."""
+def successes(venv, push: np.ndarray, seconds: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(episodes,)`` bools: each sub-env's first episode ended in success / in a violation,
+    with ``push`` held for its first ``seconds`` (the env's ``time`` info) and the zero residual
+    afterwards."""
     n = venv.num_envs
     _, info = venv.reset(seed=seed)
-    done, won = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    done, won, bad = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     while not done.all():
         early = np.asarray(info["time"]) < seconds
         action = np.where(early[:, None], push[None, :], 0.0).astype(np.float32)
         _, _, term, trunc, info = venv.step(action)
         ended = (np.asarray(term) | np.asarray(trunc)) & ~done  # later episodes are not counted
         won |= ended & np.asarray(info["is_success"], dtype=bool)
+        bad |= ended & (np.asarray(info["violation"]) != "")
         done |= ended
-    return won
+    return won, bad
 
 
 def main() -> None:
@@ -63,17 +68,22 @@ def main() -> None:
     ap.add_argument("--scales", type=float, nargs="+", default=[0.3, 1.0])
     ap.add_argument("--push", type=float, nargs="+", default=[3.0, 8.0], help="push durations (s)")
     ap.add_argument("--seed", type=int, default=7_000_000)
+    ap.add_argument("--residual-space", choices=("control", "acceleration"), default="control",
+                    help="where the residual enters the expert's law (the env's residual_space)")
     ap.add_argument("--out", type=Path, default=Path("results"))
     args = ap.parse_args()
+    stem = "residual_escape" + ("" if args.residual_space == "control" else "_" + args.residual_space)
     one_numba_thread()
     rng = np.random.default_rng(0)
     rows = []
     for scale in args.scales:
-        venv = make_vector(ENV, args.episodes, scenario=TIER, **residual_env_kwargs(scale))
-        expert = successes(venv, np.zeros(4, dtype=np.float32), 0.0, args.seed)
+        venv = make_vector(ENV, args.episodes, scenario=TIER, residual_space=args.residual_space,
+                           **residual_env_kwargs(scale))
+        expert, _ = successes(venv, np.zeros(4, dtype=np.float32), 0.0, args.seed)
         for seconds in args.push:
-            won = np.stack([successes(venv, p, seconds, args.seed)
-                            for p in tqdm(PUSHES, desc=f"scale {scale}, push {seconds} s")])
+            won, bad = (np.stack(x) for x in zip(*[
+                successes(venv, p, seconds, args.seed)
+                for p in tqdm(PUSHES, desc=f"scale {scale}, push {seconds} s")]))
             best = int(np.argmax(won.mean(axis=1)))
             oracle = expert | won.any(axis=0)
             rows.append({"scale": scale, "push_s": seconds,
@@ -81,26 +91,34 @@ def main() -> None:
                          "best_push": PUSHES[best].tolist(), "best_push_success": float(won[best].mean()),
                          "best_push_ci": bootstrap_ci(won[best], rng),
                          "oracle": float(oracle.mean()), "oracle_ci": bootstrap_ci(oracle, rng),
-                         "failures_rescued": float(won.any(axis=0)[~expert].mean())})
+                         "failures_rescued": float(won.any(axis=0)[~expert].mean()),
+                         "best_push_violations": float(bad[best].mean()),
+                         "mean_push_violations": float(bad.mean())})
         venv.close()
     prov = provenance(" ".join(["python", "benchmarks/residual_escape.py", *sys.argv[1:]]))
-    atomic_write(args.out / "residual_escape.json", json.dumps(
+    atomic_write(args.out / f"{stem}.json", json.dumps(
         {"provenance": prov, "env": ENV, "tier": TIER, "episodes": args.episodes, "seed": args.seed,
-         "rows": rows}, indent=1))
+         "residual_space": args.residual_space, "rows": rows}, indent=1))
     pct = lambda v, ci: f"{100 * v:.1f} % [{100 * ci[0]:.1f}, {100 * ci[1]:.1f}]"  # noqa: E731
     lines = ["# Open-loop residual pushes against the expert's traps (arm hard tier)", "",
              f"{args.episodes} episodes of `{ENV}` `scenario={TIER}` (reset seeds {args.seed}..), "
-             "expert in the loop, each of 32 constant residuals (16 sign patterns x magnitudes 0.5, "
-             "1) held for the first `push` seconds, then zero. Oracle: an episode counts if the "
-             "expert or any push succeeds in it. 95 % bootstrap CIs over episodes.", "",
-             "| residual scale | push (s) | expert | best single push | oracle over the 32 pushes "
-             "| expert's failures rescued |", "|---|---|---|---|---|---|"]
+             f"expert in the loop, `residual_space={args.residual_space}` (the residual "
+             + ("added to the law's control, `scale * B * a`" if args.residual_space == "control"
+                else "added to the accelerations the law demands, `scale * a`") +
+             "), each of 32 constant residuals (16 sign patterns x magnitudes 0.5, 1) held for the "
+             "first `push` seconds, then zero. Oracle: an episode counts if the expert or any push "
+             "succeeds in it. Violations: the episode ended by one (any antitarget or limit). 95 % "
+             "bootstrap CIs over episodes.", "",
+             "| residual scale | push (s) | expert | best single push | its violations | oracle over "
+             "the 32 pushes | expert's failures rescued | violations, mean over pushes |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['scale']} | {r['push_s']} | {pct(r['expert'], r['expert_ci'])} | "
-                     f"{pct(r['best_push_success'], r['best_push_ci'])} | {pct(r['oracle'], r['oracle_ci'])} | "
-                     f"{100 * r['failures_rescued']:.1f} % |")
+                     f"{pct(r['best_push_success'], r['best_push_ci'])} | "
+                     f"{100 * r['best_push_violations']:.1f} % | {pct(r['oracle'], r['oracle_ci'])} | "
+                     f"{100 * r['failures_rescued']:.1f} % | {100 * r['mean_push_violations']:.1f} % |")
     lines += ["", prov["markdown"]]
-    atomic_write(args.out / "residual_escape.md", "\n".join(lines) + "\n")
+    atomic_write(args.out / f"{stem}.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
