@@ -129,6 +129,12 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # ------------------------------------------------------------------ state
     @property
+    def task(self):
+        """The compiled task kernels this env steps (:class:`~findpath_env.envs.task.TaskKernels`,
+        or the N-point family's): what the native vector env steps its rows with."""
+        return self._task
+
+    @property
     def state(self) -> np.ndarray:
         """The current state in the paper's order ``(x1, x2, x3, x4, y1, y2, y3, y4)`` (a copy)."""
         return self._states[0].copy()

@@ -94,7 +94,7 @@ class FindPathVectorEnv(VectorEnv):
         self.observation_space = batch_space(t.observation_space, num_envs)
         self.action_space = batch_space(t.action_space, num_envs)
         # the same kernels and config vector as the single env, built by the same public calls
-        self._task = t._task
+        self._task = t.task
         b = self._task.buffers(num_envs, len(self.system.param_names))
         self._b = b
         b.bound[:] = self.control_bound
