@@ -383,9 +383,6 @@ def _eval_callback_class():
                     self.evaluations_length = [list(r) for r in data["ep_lengths"]]
                     if "successes" in data:
                         self.evaluations_successes = [list(r) for r in data["successes"]]
-                    results = data["results"]
-                    self.best_mean_reward = float(np.max(np.mean(results, axis=1))) \
-                        if len(results) else -np.inf
                     best = best_evaluation(data)
                     if best is not None:
                         self.best_key = best[1]

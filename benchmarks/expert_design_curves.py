@@ -95,7 +95,8 @@ def main() -> None:
     if npoint:
         from findpath_env.systems.npoint import check_num_objects
         try:
-            [check_num_objects(n) for n in args.num_objects]
+            for n in args.num_objects:
+                check_num_objects(n)
         except ValueError as exc:
             ap.error(f"--num-objects: {exc}")
     values = args.values or DEFAULTS[args.what]

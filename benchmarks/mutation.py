@@ -151,24 +151,20 @@ def write_config(name: str, target: Target, work: Path) -> None:
 
 def score(work: Path, targets: list[Target]) -> tuple[Counter, list[str]]:
     """``(counts by status, surviving mutant names)`` of the selected mutants, from mutmut's own
-    result files; ``killed`` includes timeouts."""
-    from fnmatch import fnmatch
-
+    result files (:func:`verdicts`); ``killed`` includes timeouts."""
     from mutmut.stats import status_by_exit_code
 
+    found = verdicts(work, targets)
+    if found is None:
+        raise SystemExit(f"{work}: mutmut generated no mutants; see {work / 'mutmut.log'}")
     counts: Counter = Counter()
     survivors = []
-    for target in targets:
-        meta = json.loads((work / "mutants" / (target.path + ".meta")).read_text())
-        patterns = target.patterns()
-        for key, code in sorted(meta["exit_code_by_key"].items()):
-            if not any(fnmatch(key, p) for p in patterns):
-                continue
-            status = status_by_exit_code[code]
-            status = "killed" if status == "timeout" else status
-            counts[status] += 1
-            if status == "survived":
-                survivors.append(key)
+    for key, code in sorted(found.items()):
+        status = status_by_exit_code[code]
+        status = "killed" if status == "timeout" else status
+        counts[status] += 1
+        if status == "survived":
+            survivors.append(key)
     return counts, survivors
 
 

@@ -36,6 +36,7 @@ from tqdm import tqdm  # noqa: E402
 
 from agents.envs import make_vector, one_numba_thread, residual_env_kwargs  # noqa: E402
 from agents.metrics import bootstrap_ci  # noqa: E402
+from findpath_env.envs.task import RESIDUAL_SPACES  # noqa: E402
 from findpath_env.records import atomic_write, provenance  # noqa: E402
 
 ENV, TIER = "FindPath2Arm-v0", "random-hard"
@@ -44,7 +45,7 @@ PUSHES = [m * np.array(signs, dtype=np.float32)
           for m in (0.5, 1.0) for signs in itertools.product((-1.0, 1.0), repeat=4)]
 
 
-def successes(venv, push: np.ndarray, seconds: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+def outcomes(venv, push: np.ndarray, seconds: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """``(episodes,)`` bools: each sub-env's first episode ended in success / in a violation,
     with ``push`` held for its first ``seconds`` (the env's ``time`` info) and the zero residual
     afterwards."""
@@ -68,7 +69,7 @@ def main() -> None:
     ap.add_argument("--scales", type=float, nargs="+", default=[0.3, 1.0])
     ap.add_argument("--push", type=float, nargs="+", default=[3.0, 8.0], help="push durations (s)")
     ap.add_argument("--seed", type=int, default=7_000_000)
-    ap.add_argument("--residual-space", choices=("control", "acceleration"), default="control",
+    ap.add_argument("--residual-space", choices=RESIDUAL_SPACES, default="control",
                     help="where the residual enters the expert's law (the env's residual_space)")
     ap.add_argument("--out", type=Path, default=Path("results"))
     args = ap.parse_args()
@@ -79,10 +80,10 @@ def main() -> None:
     for scale in args.scales:
         venv = make_vector(ENV, args.episodes, scenario=TIER, residual_space=args.residual_space,
                            **residual_env_kwargs(scale))
-        expert, _ = successes(venv, np.zeros(4, dtype=np.float32), 0.0, args.seed)
+        expert, _ = outcomes(venv, np.zeros(4, dtype=np.float32), 0.0, args.seed)
         for seconds in args.push:
             won, bad = (np.stack(x) for x in zip(*[
-                successes(venv, p, seconds, args.seed)
+                outcomes(venv, p, seconds, args.seed)
                 for p in tqdm(PUSHES, desc=f"scale {scale}, push {seconds} s")]))
             best = int(np.argmax(won.mean(axis=1)))
             oracle = expert | won.any(axis=0)
