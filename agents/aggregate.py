@@ -9,6 +9,9 @@
   task; its score is its best model's success rate on the held-out episodes
   (``success_rate_per_seed`` of a ``benchmark.json`` row). Rows without seeds (``expert``,
   ``expert-zoh``) are the reference, not policies.
+* **Hyperparameter variants.** Rows of a benchmark trained with its own ``--conf-file`` (the
+  ``conf_file`` of its ``budget``) are another policy than the packaged one of the same name:
+  they are labelled ``<policy>@<file stem>`` (``residual-ppo@ppo_steered``).
 * **Two scores.** ``success``: the success rate itself (1 = every held-out episode solved, so the
   optimality gap is the shortfall from perfect). ``expert-normalised``: success divided by the
   closed-loop expert's success on the same task and the same held-out episodes, so 1 is the
@@ -105,6 +108,9 @@ def read_benchmark(doc: Any, source: str, into: Inputs | None = None) -> Inputs:
         raise UserError(f"{source}: no 'rows' list (not a benchmark.json of findpath benchmark)")
     inputs.sources.append({"file": source, "provenance": doc.get("provenance")})
     seen = {(r.policy, r.task): r.source for r in inputs.runs}
+    # rows trained with another hyperparameter file are another policy: ``residual-ppo@ppo_steered``
+    conf = (doc.get("budget") or {}).get("conf_file") if isinstance(doc.get("budget"), dict) else None
+    variant = f"@{Path(str(conf)).stem}" if conf else ""
     for i, row in enumerate(doc["rows"]):
         where = f"{source}: rows[{i}]"
         if not isinstance(row, dict):
@@ -128,13 +134,15 @@ def read_benchmark(doc: Any, source: str, into: Inputs | None = None) -> Inputs:
             raise UserError(f"{where}: 'success_rate_per_seed' must be a list with one value per "
                             f"entry of 'seeds' ({seeds!r})")
         values = [_rate(v, f"{where}: 'success_rate_per_seed'") for v in per_seed]
+        trained = policy
+        policy += variant
         if (policy, task) in seen:
             raise UserError(f"{where}: {policy} on {task} is also in {seen[(policy, task)]}; "
                             "aggregate each run once")
         seen[(policy, task)] = source
         inputs.runs.append(PolicyRuns(policy, env, tier, tuple(int(s) for s in seeds),
                                       tuple(values), source))
-        curve = (doc.get("learning_curves") or {}).get(f"{policy}/{env}/{tier}")
+        curve = (doc.get("learning_curves") or {}).get(f"{trained}/{env}/{tier}")
         if curve is not None:
             inputs.curves[f"{policy}/{task}"] = {**curve, "source": source}
     return inputs

@@ -242,6 +242,28 @@ def check_settings(run: Run, run_dir: Path, spec: dict[str, Any]) -> None:
         raise UserError(f"{run_dir} was trained with {', '.join(f'{k} {a}' for k, (a, _) in other.items())}"
                         f", not {', '.join(f'{k} {b}' for k, (_, b) in other.items())}: use its "
                         "settings or another --runs-dir")
+    check_hyperparameters(run, run_dir, spec["conf_file"])
+
+
+def check_hyperparameters(run: Run, run_dir: Path, conf_file: str | None) -> None:
+    """A :class:`UserError` if the run in ``run_dir`` was trained with other hyperparameters than
+    ``conf_file`` (None: the packaged YAML) gives it, the step budget aside (``check_settings``
+    checks that): a report names the file its rows were trained with. BC, DAgger and BC + PPO
+    take theirs from ``bc.yml`` whatever ``--conf-file`` says, and are not checked."""
+    from agents.train import resolve_config
+
+    if run.imitation:
+        return
+    trained = dict(_read_yaml(run_dir / "config.yml").get("hyperparams") or {})
+    wanted = resolve_config(run.algo, run.env, run.residual, conf_file, {})
+    other = sorted(k for k in set(trained) | set(wanted)
+                   if k != "n_timesteps" and trained.get(k) != wanted.get(k))
+    if other:
+        source = conf_file_label(conf_file) or f"configs/hyperparams/{run.algo}.yml"
+        found = ", ".join(f"{k} {trained.get(k)!r}, not {wanted.get(k)!r}" for k in other)
+        raise UserError(f"{run_dir} was trained with other hyperparameters than {source} gives "
+                        f"{run.policy} on {run.env}: {found} (pass its --conf-file, or use "
+                        "another --runs-dir)")
 
 
 def _drop_resume_state(run_dir: Path) -> None:
@@ -513,6 +535,18 @@ def _types(row: dict) -> str:
     return f" ({', '.join(f'{k} {v:.2f}' for k, v in types)})" if types else ""
 
 
+def conf_file_label(conf_file: str | None) -> str | None:
+    """``--conf-file`` as the report names it: relative to the working directory when inside it
+    (``configs/hyperparams/ppo_steered.yml``), else as resolved; None for the packaged files."""
+    if not conf_file:
+        return None
+    path = Path(conf_file)
+    try:
+        return path.relative_to(Path.cwd()).as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
 def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs: list[str]) -> None:
     from findpath_env.records import atomic_write
 
@@ -524,7 +558,9 @@ def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs
              f"{budget['wall_time_s']:.0f} s (this invocation). "
              "Rates and means pooled over seeds, 95 % bootstrap CIs over episodes. `expert` is the "
              "Liapunov law in closed loop (per RK4 stage, the paper's integration); `expert-zoh` "
-             "holds it over each env step, as a policy does.", "",
+             "holds it over each env step, as a policy does."
+             + (f" Hyperparameters: `{budget['conf_file']}` for every trained row, not the "
+                "packaged `configs/hyperparams/<algo>.yml`." if budget.get("conf_file") else ""), "",
              "| policy | env | tier | success | collision | violation (any) | trap | timeout | time to target "
              "| path ratio | min clearance | dL/dt>0 share | per-seed success | steps | train s/run |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -670,6 +706,8 @@ def run(args: argparse.Namespace) -> int:
         if missing:
             raise UserError(f"--report-only: {len(missing)} run(s) not finished (no final_model.zip): "
                             f"{', '.join(missing[:4])}{' ...' if len(missing) > 4 else ''}")
+        for r in runs_list:
+            check_hyperparameters(r, r.dir(runs), args.conf_file)
         output_dir(out / "models")
         trials: list[dict[str, Any]] = []
     elif args.local:
@@ -687,7 +725,8 @@ def run(args: argparse.Namespace) -> int:
     header = provenance(command)
     budget = {"timesteps": args.timesteps, "seeds": args.seeds, "tiers": args.tiers,
               "eval_episodes": args.eval_episodes, "heldout_seed": HELDOUT_SEED,
-              "trials": len(trials), "wall_time_s": time.perf_counter() - start}
+              "trials": len(trials), "wall_time_s": time.perf_counter() - start,
+              "conf_file": conf_file_label(args.conf_file)}
     pngs = plot_curves(curves, out, args.envs, args.tiers, header)
     atomic_write(out / "benchmark.json", json.dumps(
         {"provenance": header, "budget": budget, "rows": rows,

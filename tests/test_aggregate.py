@@ -144,3 +144,24 @@ def test_a_reference_repeated_with_another_value_keeps_the_first_and_says_so():
     assert inputs.reference["P/random"]["expert"] == 1.0 and "b.json" in inputs.notes[0]
     with pytest.raises(UserError, match="--reps"):
         aggregate(Inputs(runs=[PolicyRuns("ppo", "P", "random", (0, 1), (0.5, 0.6), "a")]), reps=10)
+
+
+def test_rows_of_another_hyperparameter_file_are_another_policy(fake_benchmark, tmp_path):
+    """A benchmark trained with ``--conf-file`` aggregates beside the packaged rows of the same
+    algorithm under ``<policy>@<file stem>``, with its own learning curve."""
+    doc = json.loads(fake_benchmark.read_text())
+    steered = {"budget": {"conf_file": "configs/hyperparams/ppo_steered.yml"},
+               "rows": [_row("expert", "P", "hard", 0.5),
+                        _row("ppo", "P", "hard", [0.9, 0.8, 0.7])],
+               "learning_curves": {"ppo/P/hard": {"timesteps": [1], "mean": [0.8], "lo": [0.7],
+                                                  "hi": [0.9]}}}
+    inputs = read_benchmark(doc, "packaged.json")
+    read_benchmark(steered, "steered.json", inputs)
+    by_label = {(r.policy, r.task): r.scores for r in inputs.runs}
+    assert by_label[("ppo", "P/hard")] == (0.6, 0.5, 0.7, 0.9)
+    assert by_label[("ppo@ppo_steered", "P/hard")] == (0.9, 0.8, 0.7)
+    assert inputs.curves["ppo@ppo_steered/P/hard"]["mean"] == [0.8]
+    assert inputs.curves["ppo/P/hard"]["mean"] == [0.5]
+    # the packaged files leave the label alone
+    assert {r.policy for r in read_benchmark({**doc, "budget": {"conf_file": None}}, "b").runs} \
+        == {"ppo", "bc"}

@@ -8,9 +8,11 @@ import zipfile
 from pathlib import Path
 
 import pytest
+import yaml
 
 from agents.cli import main
 from agents.model_io import META_NAME
+from findpath_env.scenario import config_dir
 from conftest import train_smoke_point_model
 
 @pytest.fixture(scope="module")
@@ -133,13 +135,25 @@ def test_benchmark_report_only_from_runs_trained_by_findpath_train(tmp_path, cap
     the row pools the seeds' held-out episodes, the committed model is the seed with the best
     EvalCallback success, and ``findpath eval`` of it reproduces the row's model metrics."""
     runs, out = tmp_path / "runs", tmp_path / "results"
+    tiny = tmp_path / "tiny.yml"  # smoke-sized rollouts: a hyperparameter file of its own
+    table = yaml.safe_load((config_dir() / "hyperparams" / "ppo.yml").read_text())
+    table["FindPath2Point-v0"].update(n_envs=2, n_steps=32, batch_size=32)
+    tiny.write_text(yaml.safe_dump(table))
     for seed in (0, 1):
         assert main(["train", "--algo", "ppo", "--env", "FindPath2Point-v0", "-n", "128",
-                     "--seed", str(seed), "--n-envs", "2", "--eval-freq", "64", "--eval-episodes", "1",
-                     "--hyperparams", "n_steps=32", "batch_size=32", "--no-progress-bar",
+                     "--seed", str(seed), "--eval-freq", "64", "--eval-episodes", "1",
+                     "--conf-file", str(tiny), "--no-progress-bar",
                      "--out", str(runs / "ppo" / "FindPath2Point-v0" / "random" / f"seed{seed}")]) == 0
     argv = ["benchmark", "--report-only", "--algos", "ppo", "--envs", "FindPath2Point-v0",
             "--seeds", "2", "--eval-episodes", "4", "--out", str(out), "--runs-dir", str(runs)]
+    # runs of another hyperparameter file are not reported as the packaged file's
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "other hyperparameters than configs/hyperparams/ppo.yml" in err, err
+    assert "batch_size 32, not 256" in err and err.count("\n") == 1
+    assert not (out / "benchmark.json").exists()
+    argv += ["--conf-file", str(tiny)]
     assert main(argv) == 0
     report = json.loads((out / "benchmark.json").read_text())
     rows = {r["policy"]: r for r in report["rows"]}
@@ -154,6 +168,8 @@ def test_benchmark_report_only_from_runs_trained_by_findpath_train(tmp_path, cap
         assert again[key] == value, key
     # a run that is not finished is named, and nothing is written
     (out / "benchmark.json").unlink()
+    assert report["budget"]["conf_file"] == tiny.resolve().as_posix()
+    assert "Hyperparameters: `" + tiny.resolve().as_posix() in (out / "benchmark.md").read_text()
     assert main([*argv[:7], "3", *argv[8:]]) == 2
     assert "not finished" in capsys.readouterr().err and not (out / "benchmark.json").exists()
 

@@ -7,6 +7,7 @@ from collections import Counter
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 
 import findpath_env  # noqa: F401
 from findpath_env.integrate import get_stepper
@@ -96,3 +97,27 @@ def test_bad_residual_space_is_named():
         gym.make("FindPath2Arm-v0", expert_in_the_loop=True, residual_space="torque")
     with pytest.raises(TypeError, match=r"unknown keyword argument\(s\) \['residual_space'\]"):
         gym.make("FindPathNPoint-v0", residual_space="acceleration")
+
+
+def test_the_steering_hyperparameter_file_trains_a_steering_residual(tmp_path):
+    """``configs/hyperparams/ppo_steered.yml`` (results/steer_arm_hard) trains residual PPO that
+    steers the law, with the step size decaying linearly to 0; its model carries the option, so
+    ``findpath eval`` rebuilds the steered env."""
+    from agents.cli import main
+    from agents.model_io import read_meta
+    from agents.train import algo_kwargs
+    from findpath_env.scenario import config_dir
+
+    conf = config_dir() / "hyperparams" / "ppo_steered.yml"
+    out = tmp_path / "run"
+    assert main(["train", "--algo", "ppo", "--residual", "--env", "FindPath2Arm-v0",
+                 "--scenario", "random-hard", "-n", "64", "--seed", "0", "--conf-file", str(conf),
+                 "--hyperparams", "n_envs=2", "n_steps=32", "batch_size=32", "critic_warmup=0",
+                 "--eval-freq", "64", "--eval-episodes", "1", "--no-progress-bar",
+                 "--out", str(out)]) == 0
+    meta = read_meta(out / "final_model.zip")
+    assert meta["env_options"]["residual_space"] == "acceleration"
+    assert meta["env_options"]["residual_scale"] == 10
+    block = yaml.safe_load((out / "config.yml").read_text())["hyperparams"]
+    rate = algo_kwargs("ppo", block, 4)["learning_rate"]  # what training passed to PPO
+    assert rate(1.0) == pytest.approx(2e-4) and rate(0.25) == pytest.approx(5e-5)
