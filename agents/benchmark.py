@@ -636,7 +636,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--jobs", type=int, default=None,
                         help="at most this many trials at once (default: one per CPU of the cluster)")
     add_address_argument(parser)
-    parser.add_argument("--conf-file", default=None, help="hyperparameter YAML for every algorithm")
+    parser.add_argument("--conf-file", default=None,
+                        help="hyperparameter YAML for every RL policy instead of the packaged "
+                             "configs/hyperparams/<algo>.yml (recorded in the report; finished "
+                             "runs must have been trained with it)")
     parser.add_argument("--out", default="results", help="where benchmark.json/.md and models/ go")
     parser.add_argument("--report-only", action="store_true",
                         help="write the report from the finished runs in --runs-dir (trained by "
