@@ -27,7 +27,7 @@ FindPath2Arm-v0:
 # reads only the block named by its --env (ExperimentManager.read_hyperparameters), so it never
 # sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
 residual:
-  FindPath2Point-v0: &residual
+  FindPath2Arm-v0: &residual
     n_timesteps: 100000     # 3 seeds at 100 % within it on the points (results/residual_offpolicy)
     # a cost on the residual (not on the expert's control: task.py) keeps the actor's mean near 0;
     # with the env's 0.01 both collapsed within 30-60k steps (agents/residual.py)
@@ -35,5 +35,10 @@ residual:
     residual_scale: 0.3
     learning_starts: 0        # no uniform-random warm-up: start at the expert (+ actor noise)
     critic_warmup: 5000       # critic only for the first 5000 steps
-  FindPath2Arm-v0:
+  FindPath2Point-v0:
     <<: *residual
+    # SB3's entropy coefficient starts at 1.0, large against the shaped reward per step: one of
+    # five point seeds fell to 78 % once; from 0.01 none fell below 98 % after the first
+    # evaluation (results/residual_explore/README.md). The arms' default tier never fell more
+    # than 4 points with 1.0, and keeps it.
+    ent_coef: auto_0.01
