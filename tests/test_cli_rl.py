@@ -166,10 +166,11 @@ def test_benchmark_report_only_from_runs_trained_by_findpath_train(tmp_path, cap
     again = json.loads(capsys.readouterr().out)
     for key, value in row["model_metrics"].items():
         assert again[key] == value, key
-    # a run that is not finished is named, and nothing is written
-    (out / "benchmark.json").unlink()
+    # the report names the hyperparameter file its rows were trained with
     assert report["budget"]["conf_file"] == tiny.resolve().as_posix()
     assert "Hyperparameters: `" + tiny.resolve().as_posix() in (out / "benchmark.md").read_text()
+    # a run that is not finished is named, and nothing is written
+    (out / "benchmark.json").unlink()
     assert main([*argv[:7], "3", *argv[8:]]) == 2
     assert "not finished" in capsys.readouterr().err and not (out / "benchmark.json").exists()
 

@@ -100,7 +100,8 @@ def test_benchmark_on_ray_equals_the_trials_without_ray(local_ray, smoke_conf, t
     assert (out / "learning_curves_FindPath2Point-v0.png").stat().st_size > 1000
     assert "| tier |" in (out / "benchmark.md").read_text()
     aggregate = json.loads((out / "aggregate.json").read_text())  # rliable, next to benchmark.json
-    ppo = aggregate["aggregates"]["success"]["groups"]["all tasks"]["ppo"]
+    # trained with its own --conf-file: aggregated as that file's variant of ppo
+    ppo = aggregate["aggregates"]["success"]["groups"]["all tasks"][f"ppo@{smoke_conf.stem}"]
     assert ppo["scores"] == [rows["ppo"]["success_rate_per_seed"]] and ppo["seeds"] == [0, 1]
     assert ppo["IQM_ci"][0] <= ppo["IQM"] <= ppo["IQM_ci"][1]
     assert (out / "aggregate.png").stat().st_size > 1000 and (out / "aggregate.md").exists()
