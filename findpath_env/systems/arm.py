@@ -268,15 +268,23 @@ def gradient(s, p):
 
 
 @register_jitable
-def demanded_acceleration(s, p):
-    """Accelerations ``(x2', x4', y2', y4')`` the control law asks for, before saturation."""
+def _steered_demand(s, p, rho):
+    """The accelerations the control law asks for with ``rho`` added to their numerators, before
+    the speed barriers' factors ``k`` divide them: ``x2'* = (-a1x x2 - dL/dx1 + rho_1) / k_1`` and
+    so on."""
     g, k = _partials(s, p)
     return (
-        (-p[P.a1x] * s[1] - g[0]) / k[0],
-        (-p[P.a1y] * s[3] - g[2]) / k[1],
-        (-p[P.a2x] * s[5] - g[4]) / k[2],
-        (-p[P.a2y] * s[7] - g[6]) / k[3],
+        (-p[P.a1x] * s[1] - g[0] + rho[0]) / k[0],
+        (-p[P.a1y] * s[3] - g[2] + rho[1]) / k[1],
+        (-p[P.a2x] * s[5] - g[4] + rho[2]) / k[2],
+        (-p[P.a2y] * s[7] - g[6] + rho[3]) / k[3],
     )
+
+
+@register_jitable
+def demanded_acceleration(s, p):
+    """Accelerations ``(x2', x4', y2', y4')`` the control law asks for, before saturation."""
+    return _steered_demand(s, p, (0.0, 0.0, 0.0, 0.0))
 
 
 @register_jitable
@@ -315,13 +323,7 @@ def steered_control(s, p, rho):
     joint nears its speed limit, and the limit barriers' gradients grow without bound beside the
     extension limits: a bounded ``rho`` steers the arm without pushing it through its own
     limits, which a torque added after the law does (the envs' ``residual_space``)."""
-    g, k = _partials(s, p)
-    return _saturated_torques(s, p, (
-        (-p[P.a1x] * s[1] - g[0] + rho[0]) / k[0],
-        (-p[P.a1y] * s[3] - g[2] + rho[1]) / k[1],
-        (-p[P.a2x] * s[5] - g[4] + rho[2]) / k[2],
-        (-p[P.a2y] * s[7] - g[6] + rho[3]) / k[3],
-    ))
+    return _saturated_torques(s, p, _steered_demand(s, p, rho))
 
 
 @register_jitable
