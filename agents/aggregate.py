@@ -109,7 +109,8 @@ def read_benchmark(doc: Any, source: str, into: Inputs | None = None) -> Inputs:
     inputs.sources.append({"file": source, "provenance": doc.get("provenance")})
     seen = {(r.policy, r.task): r.source for r in inputs.runs}
     # rows trained with another hyperparameter file are another policy: ``residual-ppo@ppo_steered``
-    conf = (doc.get("budget") or {}).get("conf_file") if isinstance(doc.get("budget"), dict) else None
+    budget = doc.get("budget")
+    conf = budget.get("conf_file") if isinstance(budget, dict) else None
     variant = f"@{Path(str(conf)).stem}" if conf else ""
     for i, row in enumerate(doc["rows"]):
         where = f"{source}: rows[{i}]"
