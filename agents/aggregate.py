@@ -86,6 +86,17 @@ class Inputs:
     sources: list[dict[str, Any]] = field(default_factory=list)
 
 
+def missing_dependency() -> str | None:
+    """The module of the 'sweep' extra the aggregate needs and cannot import (``rliable``, or the
+    ``scipy`` it brings), None when both import."""
+    for name in ("rliable", "scipy"):
+        try:
+            __import__(name)
+        except ImportError:
+            return name
+    return None
+
+
 # ---------------------------------------------------------------------- reading
 def _field(row: dict, key: str, where: str) -> Any:
     if key not in row:
@@ -423,6 +434,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=DEFAULT_SEED, help="seed of the bootstrap")
     args = parser.parse_args(argv)
     try:
+        missing = missing_dependency()
+        if missing:
+            raise UserError(f"{missing} is missing: pip install 'findpath[sweep]'")
         at_least(args.reps, 100, "--reps")
         out = output_dir(args.out)
         inputs = read_files(args.files)

@@ -778,12 +778,12 @@ def write_aggregate_report(out: Path, command: str) -> None:
     """``aggregate.json``/``.md``/``.png`` of ``out / "benchmark.json"`` next to it
     (:mod:`agents.aggregate`, rliable); without rliable (the 'sweep' extra) a note says how to
     get them."""
-    try:
-        import rliable  # noqa: F401
-    except ImportError:
-        print("benchmark: no aggregate.* (rliable is missing: pip install 'findpath[sweep]')")
+    from agents.aggregate import missing_dependency, read_benchmark, write_aggregate
+
+    missing = missing_dependency()
+    if missing:
+        print(f"benchmark: no aggregate.* ({missing} is missing: pip install 'findpath[sweep]')")
         return
-    from agents.aggregate import read_benchmark, write_aggregate
 
     path = out / "benchmark.json"  # aggregated as the file holds it, as the standalone entry does
     write_aggregate(read_benchmark(json.loads(path.read_text()), str(path)), out, command)

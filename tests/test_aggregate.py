@@ -2,6 +2,7 @@
 synthetic scores, the files of a tiny benchmark.json, one-line errors for bad input."""
 
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -165,3 +166,14 @@ def test_rows_of_another_hyperparameter_file_are_another_policy(fake_benchmark, 
     # the packaged files leave the label alone
     assert {r.policy for r in read_benchmark({**doc, "budget": {"conf_file": None}}, "b").runs} \
         == {"ppo", "bc"}
+
+
+def test_without_the_sweep_extra_one_line_names_it(fake_benchmark, tmp_path, capsys, monkeypatch):
+    """A wheel installed without 'findpath[sweep]' has no rliable (nor scipy): the aggregate says
+    what to install instead of a traceback, and writes nothing."""
+    monkeypatch.setitem(sys.modules, "rliable", None)  # import rliable -> ImportError
+    capsys.readouterr()
+    assert main([str(fake_benchmark), "--out", str(tmp_path / "agg")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "rliable is missing: pip install 'findpath[sweep]'" in err, err
+    assert not (tmp_path / "agg").exists()
