@@ -212,8 +212,7 @@ def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Parameters ``(R, P)``, the ``K`` object / gripper positions ``(R, 2K)`` (object ``k`` at
     ``2k, 2k + 1``), the distances to the targets ``(R, K)`` and the control applied in the last
     step ``(R, A)`` in action units, of the vector env's ``R`` rows. The distances and the control
-    are the task output's ``target_distances`` and ``applied_control`` columns (every env's
-    ``output_columns``)."""
+    are the task output's ``distance`` and ``control`` columns (every env's ``output_columns``)."""
     from findpath_env.envs.vector import template_env
     from findpath_env.systems import spec
 
@@ -227,7 +226,7 @@ def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     else:
         positions = u.system.gripper(state, params)
     out = u.task_output
-    return params, positions, out[:, c.target_distances], out[:, c.applied_control]
+    return params, positions, out[:, c.distance], out[:, c.control]
 
 
 def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, seed: int | None,

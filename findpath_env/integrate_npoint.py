@@ -1,14 +1,9 @@
-r"""Closed-loop RK4 for N point masses (:mod:`findpath_env.systems.npoint`), compiled with numba.
-
-The same classical RK4 as :mod:`findpath_env.integrate`, stage for stage: in every stage the
-control is the Liapunov law clipped to ``[lo, hi]`` (the environments' expert-in-the-loop mode
-with a zero residual; infinite bounds are the paper's closed loop), and the new state is
-``s + h/6 (k1 + 2 k2 + 2 k3 + k4)`` with the stage states ``s + (h/2) k1``, ``s + (h/2) k2``,
-``s + h k3``. For N = 2 it equals :meth:`findpath_env.integrate.Stepper.simulate` of the
-two-point system bit for bit (``tests/test_npoint.py``).
-
-The state has ``4N`` components, so the stages work on 1-D arrays (a scratch ``(7, 4N)`` array
-per trajectory) rather than on the fixed-length tuples of the two-object kernels.
+r"""Whole closed-loop episodes of N point masses (:mod:`findpath_env.systems.npoint`), compiled
+with numba on the one RK4 (:mod:`findpath_env.integrate`): in every stage the control is the
+Liapunov law clipped to ``[lo, hi]`` (the environments' expert-in-the-loop mode with a zero
+residual; infinite bounds are the paper's closed loop). For N = 2 it equals
+:meth:`findpath_env.integrate.Stepper.simulate` of the two-point system bit for bit
+(``tests/test_npoint.py``).
 
 :func:`rollouts` runs whole episodes and classifies each as the task and :mod:`agents.metrics`
 do for two objects, after every RK4 step (violation, success) and every decision interval of
@@ -33,12 +28,10 @@ import numpy as np
 from numba import njit, prange
 from numba.extending import register_jitable
 
+from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP
-from findpath_env.geometry import point_distance, point_segment_distance
 from findpath_env.systems import npoint
-from findpath_env.systems.npoint import (
-    NPointSystem, check_num_objects, dynamics_into, expert_control_into, n_params,
-)
+from findpath_env.systems.npoint import NPointSystem, check_num_objects, n_params
 
 #: outcome codes of :func:`rollouts` (those of :data:`agents.metrics.OUTCOMES`)
 OUTCOMES = ("success", "violation", "trap", "timeout")
@@ -51,129 +44,23 @@ O_OUTCOME, O_VIOLATION, O_TIME, O_STEPS, O_HOME = range(5)
 N_OUT = 5
 
 
-@register_jitable
-def stage_control(s, p, r, w, lo, hi, grad, u):
-    """``clip(w * expert(s) + r, lo, hi)`` into ``u`` (``integrate.py``'s stage rule; ``r = None``:
-    ``clip(expert(s), lo, hi)``, the closed loop); NaN-propagating as NumPy. ``grad`` is scratch."""
-    if r is None:
-        expert_control_into(s, p, grad, u)
-        for j in range(len(lo)):
-            u[j] = np.minimum(np.maximum(u[j], lo[j]), hi[j])
-    elif w != 0.0:
-        expert_control_into(s, p, grad, u)
-        for j in range(len(lo)):
-            u[j] = np.minimum(np.maximum(w * u[j] + r[j], lo[j]), hi[j])
-    else:
-        for j in range(len(lo)):
-            u[j] = np.minimum(np.maximum(r[j], lo[j]), hi[j])
-
-
-@register_jitable
-def _stage(s, p, r, w, lo, hi, h, k, grad, u, st, out):
-    """``out = f(st, u)`` for ``st = s + h k`` (``k = None``: ``st = s``), ``u`` the stage rule
-    at ``st``."""
-    if k is None:
-        for j in range(len(s)):  # a loop: numba's slice assignment checks for overlap and copies
-            st[j] = s[j]
-    else:
-        for j in range(len(s)):
-            st[j] = s[j] + h * k[j]
-    stage_control(st, p, r, w, lo, hi, grad, u)
-    dynamics_into(st, u, out)
-
-
-@register_jitable
-def _held_stage(s, h, k, u, st, out):
-    """``out = f(s + h k, u)`` for a held control ``u`` (``k = None``: at ``s``)."""
-    if k is None:
-        dynamics_into(s, u, out)
-    else:
-        for j in range(len(s)):
-            st[j] = s[j] + h * k[j]
-        dynamics_into(st, u, out)
-
-
-@register_jitable
-def _rk4_held(s, r, lo, hi, h, work, out):
-    """:func:`rk4` under zero-order hold. Kept apart from the law's stages: a function that
-    merely contains a call of the control law costs about 0.1 us more per call (measured), and
-    the held path has five such calls per step."""
-    u, k1, k2, k3, k4, st = work[1], work[2], work[3], work[4], work[5], work[6]
-    for j in range(len(lo)):
-        u[j] = np.minimum(np.maximum(r[j], lo[j]), hi[j])
-    _held_stage(s, 0.0, None, u, st, k1)
-    _held_stage(s, 0.5 * h, k1, u, st, k2)
-    _held_stage(s, 0.5 * h, k2, u, st, k3)
-    _held_stage(s, h, k3, u, st, k4)
-    c = h / 6.0
-    for j in range(len(s)):
-        out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
-
-
-@register_jitable
-def rk4(s, p, r, w, lo, hi, h, work, out, first=None):
-    """One RK4 step from ``s`` (``4N``) into ``out`` under the stage rule of
-    :func:`stage_control` (``w = 0``: zero-order hold of ``clip(r)``, computed once, as
-    :mod:`findpath_env.integrate` does); ``work`` is ``(7, 4N)`` scratch (rows: gradient, control,
-    k1..k4, stage state); under zero-order hold ``work[1]`` keeps the held control. ``first``
-    ``(2N,)``, if given, receives the first stage's control (the control at ``s``, which the
-    two-object ``rk4`` returns; under zero-order hold it is ``work[1]``, and ``first`` is not
-    written)."""
-    if r is not None and w == 0.0:
-        _rk4_held(s, r, lo, hi, h, work, out)
-        return
-    grad, u, k1, k2, k3, k4, st = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
-    _stage(s, p, r, w, lo, hi, 0.0, None, grad, u, st, k1)
-    if first is not None:  # pruned at compile time when None
-        for j in range(len(lo)):
-            first[j] = u[j]
-    _stage(s, p, r, w, lo, hi, 0.5 * h, k1, grad, u, st, k2)
-    _stage(s, p, r, w, lo, hi, 0.5 * h, k2, grad, u, st, k3)
-    _stage(s, p, r, w, lo, hi, h, k3, grad, u, st, k4)
-    c = h / 6.0
-    for j in range(len(s)):
-        out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+_SIM = integrate.kernels(npoint.KERNEL_MATHS)
+_rk4 = _SIM.rk4
 
 
 @register_jitable
 def rk4_closed_loop(s, p, lo, hi, h, work, out):
-    """One closed-loop RK4 step from ``s`` (``4N``) into ``out``: :func:`rk4` with the law
-    clipped to ``[lo, hi]`` in every stage; ``work`` is ``(7, 4N)`` scratch."""
-    rk4(s, p, None, 1.0, lo, hi, h, work, out, None)
+    """One closed-loop RK4 step from ``s`` (``4N``) into ``out``: the one RK4
+    (:mod:`findpath_env.integrate`) with the law clipped to ``[lo, hi]`` in every stage and a
+    zero residual; ``work`` is ``(WORK_ROWS + 2, 4N)`` scratch (the last two rows: the zero
+    residual and the first stage's control)."""
+    r, first = work[integrate.WORK_ROWS], work[integrate.WORK_ROWS + 1]
+    for j in range(len(lo)):
+        r[j] = 0.0
+    _rk4(s, p, r[:len(lo)], 1.0, lo, hi, h, 0.0, work, out, first[:len(lo)])
 
 
-@register_jitable
-def clearances(s_old, s, p, radius, arena_radius):
-    """``(collision, target, out_of_bounds)`` at ``s`` (collision swept from ``s_old``; pass
-    ``s_old = s`` for a state without a previous one). For N = 2 these are the two-point task's
-    clearances bit for bit (:mod:`findpath_env.envs.task`)."""
-    n = len(s) // 4
-    collision = np.inf
-    target = np.inf
-    mx = 0.0
-    my = 0.0
-    for i in range(n):
-        mx += p[2 * i]
-        my += p[2 * i + 1]
-    mx /= n
-    my /= n
-    far = 0.0
-    for i in range(n):
-        xi, yi = s[4 * i], s[4 * i + 2]
-        far = max(far, ((xi - mx) ** 2 + (yi - my) ** 2) ** 0.5)
-        for j in range(n):
-            if j == i:
-                continue
-            d = ((xi - p[2 * j]) ** 2 + (yi - p[2 * j + 1]) ** 2) ** 0.5 - p[2 * n + j]
-            target = min(target, d)
-            if j > i:
-                swept = point_segment_distance(
-                    0.0, 0.0, s_old[4 * j] - s_old[4 * i], s_old[4 * j + 2] - s_old[4 * i + 2],
-                    s[4 * j] - s[4 * i], s[4 * j + 2] - s[4 * i + 2]) - 2.0 * radius
-                end = point_distance(xi, yi, s[4 * j], s[4 * j + 2]) - 2.0 * radius
-                # the smaller of the end and the swept distance, as the two-point task takes them
-                collision = min(collision, min(end, swept))
-    return collision, target, arena_radius - far
+clearances = npoint.clearances_into
 
 
 def _build():
@@ -186,7 +73,7 @@ def _build():
         """``out.shape[0] - 1`` closed-loop steps; ``out[k]`` is the state at ``k h``."""
         if len(tag) == 0:
             return
-        work = np.empty((7, state.size))
+        work = np.empty((integrate.WORK_ROWS + 2, state.size))
         out[0] = state
         for k in range(out.shape[0] - 1):
             rk4_closed_loop(out[k], params, lo, hi, h, work, out[k + 1])
@@ -205,7 +92,8 @@ def _build():
             s = states[e].copy()
             s_old = np.empty(m)
             new = np.empty(m)
-            work = np.empty((7, m))
+            work = np.empty((integrate.WORK_ROWS + 2, m))
+            clear = np.empty(3)
             prev = np.empty(2 * n)
             stall = np.zeros(n)
             for i in range(n):
@@ -225,7 +113,7 @@ def _build():
                     s[:] = new
                 step += 1
                 sub += 1
-                c = clearances(s_old, s, p, radius, arena_radius)
+                c = clearances(s_old, s, p, radius, arena_radius, clear)
                 code = -1
                 for j in range(3):
                     if code < 0 and c[j] < 0.0:

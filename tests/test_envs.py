@@ -91,13 +91,13 @@ def test_paper_arrival_times_through_env():
         _, _, te, tr, info = env.step(np.zeros(4, dtype=np.float32))
         done = te or tr
     assert info["is_success"]
-    assert info["arrival_time"]["object_1"] == pytest.approx(22.6, abs=0.05)
-    assert info["arrival_time"]["object_2"] == pytest.approx(24.6, abs=0.05)
+    assert info["arrival_time"]["object_0"] == pytest.approx(22.6, abs=0.05)
+    assert info["arrival_time"]["object_1"] == pytest.approx(24.6, abs=0.05)
     # one definition of arrival: the env's times are the reproduction's (findpath reproduce)
     from agents.reproduce import closed_loop
 
     paper = closed_loop(load_scenario("example1")).arrival_times()
-    assert [info["arrival_time"]["object_1"], info["arrival_time"]["object_2"]] == paper
+    assert [info["arrival_time"]["object_0"], info["arrival_time"]["object_1"]] == paper
 
 
 def test_arrival_is_strictly_within_the_tolerance():

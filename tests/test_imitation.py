@@ -60,7 +60,7 @@ def test_demos_writes_a_minari_dataset_of_expert_episodes(tmp_path, monkeypatch,
         assert episode.rewards.shape == episode.terminations.shape == episode.truncations.shape == (t,)
         assert episode.terminations[-1] or episode.truncations[-1]
         assert not (episode.terminations[:-1].any() or episode.truncations[:-1].any())
-        for key in ("is_success", "time", "liapunov", "arrival_time/object_1", "clearance/collision"):
+        for key in ("is_success", "time", "liapunov", "arrival_time/object_0", "clearance/collision"):
             assert episode.infos[key].shape == (t + 1,), key
         assert episode.infos["is_success"][-1] == episode.terminations[-1]  # the expert succeeds
         # the actions are the expert's on the recorded states

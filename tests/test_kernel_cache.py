@@ -8,19 +8,22 @@ from numba.core.serialize import dumps
 from findpath_env import integrate, random_scenarios
 from findpath_env._numba import MATHS_STAMP, sources_stamp
 from findpath_env.envs import task
+from findpath_env.systems import get_system, npoint
 
 PACKAGE = __import__("findpath_env").__file__.rsplit("/", 1)[0]
 
 
 def _cached_kernels() -> dict[str, Dispatcher]:
     kernels = {}
-    for name in ("point", "arm"):
-        for source, namespace in (("integrate", integrate._KERNELS[name]),
-                                  ("task", task._KERNELS[name])):
+    for name, maths in (("point", get_system("point").kernel_maths),
+                        ("arm", get_system("arm").kernel_maths), ("npoint", npoint.KERNEL_MATHS)):
+        for source, namespace in (("integrate", integrate.kernels(maths)),
+                                  ("task", task.TaskKernels(maths, 2, 1, 1)._k)):
             for attr, value in vars(namespace).items():
                 if isinstance(value, Dispatcher):
                     kernels[f"{source}.{name}.{attr}"] = value
-        kernels[f"random_scenarios.{name}.admissible_rows"] = random_scenarios._ADMISSIBLE[name]
+        if name in random_scenarios._ADMISSIBLE:
+            kernels[f"random_scenarios.{name}.admissible_rows"] = random_scenarios._ADMISSIBLE[name]
     return kernels
 
 
@@ -28,7 +31,7 @@ def test_every_cached_kernel_carries_the_maths_stamp_in_its_cache_key():
     """numba keys a cache entry on the pickled closure cells of the kernel; the stamp must be in
     them, or an edit of e.g. systems/point.py would keep running the old compiled maths."""
     kernels = _cached_kernels()
-    assert len(kernels) >= 18  # 5 RK4, 3 task and 1 admissibility kernel per system
+    assert len(kernels) >= 23  # 3 RK4 and 4 task kernels per system, 2 admissibility kernels
     for label, kernel in kernels.items():
         assert kernel._cache.__class__.__name__ == "FunctionCache", label  # cache=True
         cells = tuple(c.cell_contents for c in kernel.py_func.__closure__ or ())

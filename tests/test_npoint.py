@@ -1,4 +1,4 @@
-"""N point masses (findpath_env.systems.npoint, integrate_npoint): gradient, Liapunov decrease,
+"""N point masses (findpath_env.systems.npoint, integrate_npoint on the one RK4): gradient, Liapunov decrease,
 N = 2 against the two-point system bit for bit, compiled kernels against NumPy, bad input."""
 
 from __future__ import annotations
@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from findpath_env import integrate
 from findpath_env.integrate import get_stepper
 from findpath_env.integrate_npoint import rk4_closed_loop, rollouts, simulate
 from findpath_env.integrate_npoint import SUCCESS as OUT_SUCCESS
@@ -124,7 +125,7 @@ def test_compiled_rk4_equals_the_numpy_run_of_the_same_source(n):
     s = states.T  # components first: the NumPy form of the same functions
     out = np.empty_like(s)
     rk4_closed_loop(s, params[:, None], lo[:, None], hi[:, None], 0.03,
-                    np.empty((7,) + s.shape), out)
+                    np.empty((integrate.WORK_ROWS + 2,) + s.shape), out)
     np.testing.assert_array_equal(compiled, out.T)
 
 

@@ -13,7 +13,7 @@ from agents.evaluate import _view, evaluate
 from agents.metrics import OUTCOMES, SUCCESS, TIMEOUT, TRAP, VIOLATION, EpisodeAccumulator, \
     TrapThresholds
 from agents.model_io import load_model
-from findpath_env.envs.task_npoint import expert_actions
+from findpath_env.systems.npoint import expert_actions
 
 ENV = "FindPathNPoint-v0"
 #: this checkout's PPO hyperparameters (the file the package installs as findpath_env.configs)
@@ -77,7 +77,7 @@ def test_num_objects_reaches_the_env(capsys):
 
 
 def test_applied_control_of_the_closed_loop_is_the_experts_action():
-    """What eval reads as the applied control (the task output's ``applied_control``): under a
+    """What eval reads as the applied control (the task output's ``control`` columns): under a
     zero residual, the expert's action at the state before the step."""
     venv = gym.make_vec(f"findpath_env:{ENV}", num_envs=4, vectorization_mode="vector_entry_point",
                         num_objects=3, expert_in_the_loop=True)

@@ -1,4 +1,4 @@
-"""FindPathNPoint-v0 (findpath_env.envs.npoint, task_npoint) and its native vector env: Gymnasium's
+"""FindPathNPoint-v0 (findpath_env.envs.npoint on the one task kernel) and its native vector env: Gymnasium's
 checks, N = 2 against FindPath2Point-v0 bit for bit, seeded determinism, vector rows against the
 single env, the reward's telescoping, the expert and bad input."""
 
@@ -13,8 +13,8 @@ from gymnasium.utils.env_checker import check_env
 
 import findpath_env  # noqa: F401  (registers the ids)
 from agents.expert import LiapunovExpert
-from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
-from findpath_env.envs.task_npoint import SHAPING, decode_view, expert_actions, view_size
+from findpath_env.envs.task import O
+from findpath_env.systems.npoint import decode_view, expert_actions, view_size
 from findpath_env.scenario import load_scenario
 from findpath_env.systems.npoint import NPointSystem
 
@@ -67,12 +67,12 @@ def _two_point_twin(env_n, expert_in_the_loop: bool):
 
 def _same_task_columns(env_2, env_n) -> None:
     """The N-point task output's distances and applied control are FindPath2Point-v0's
-    ``TARGET_DISTANCES`` and ``CONTROL``, bit for bit."""
+    distances and applied control, bit for bit."""
     c, c2 = env_n.unwrapped.output_columns, env_2.unwrapped.output_columns
-    assert (c2.target_distances, c2.applied_control) == (TARGET_DISTANCES, CONTROL)  # one naming
+    assert (c2.distance, c2.control) == (c.distance, c.control)  # one layout, one naming
     out_2, out_n = env_2.unwrapped.task_output, env_n.unwrapped.task_output
-    assert np.array_equal(out_2[c2.target_distances], out_n[c.target_distances])
-    assert np.array_equal(out_2[c2.applied_control], out_n[c.applied_control])
+    assert np.array_equal(out_2[c2.distance], out_n[c.distance])
+    assert np.array_equal(out_2[c2.control], out_n[c.control])
 
 
 @pytest.mark.parametrize("expert_in_the_loop, scale, seed, frame_skip",
@@ -110,7 +110,7 @@ def test_two_objects_are_findpath2point_bit_for_bit(expert_in_the_loop, scale, s
 @pytest.mark.parametrize("expert_in_the_loop, residual_scale", [(False, 1.0), (True, 0.5)])
 def test_applied_control_column_holds_the_control_at_the_steps_start(expert_in_the_loop,
                                                                      residual_scale):
-    """N = 3, the vector env's rows: ``applied_control`` is the clipped action (plain mode), or
+    """N = 3, the vector env's rows: the ``control`` columns hold the clipped action (plain mode), or
     ``clip(expert(s) + residual_scale B clip(a), -B, B) / B`` at the state ``s`` before the step
     (expert in the loop), computed here from the NumPy maths; 0 after a reset."""
     n, rows = 3, 4
@@ -119,8 +119,8 @@ def test_applied_control_column_holds_the_control_at_the_steps_start(expert_in_t
     vec.reset(seed=21)
     u = vec.unwrapped
     c, bound = u.template.output_columns, u.template.control_bound
-    assert c.applied_control.stop - c.applied_control.start == 2 * n
-    assert not u.task_output[:, c.applied_control].any()
+    assert c.control.stop - c.control.start == 2 * n
+    assert not u.task_output[:, c.control].any()
     rng = np.random.default_rng(4)
     clipped, resetting = 0, np.zeros(rows, dtype=bool)
     for _ in range(6):
@@ -135,12 +135,12 @@ def test_applied_control_column_holds_the_control_at_the_steps_start(expert_in_t
         else:
             expected = a_clipped
         clipped += np.count_nonzero(np.abs(expected[stepped]) == 1.0)
-        np.testing.assert_allclose(out[stepped, c.applied_control], expected[stepped],
+        np.testing.assert_allclose(out[stepped, c.control], expected[stepped],
                                    rtol=1e-12, atol=1e-12)
-        assert not out[resetting, c.applied_control].any()
+        assert not out[resetting, c.control].any()
         state = u.state
         np.testing.assert_allclose(  # and the distances beside it
-            out[:, c.target_distances],
+            out[:, c.distance],
             np.hypot(state[:, 0::4] - u.params[:, 0:2 * n:2], state[:, 2::4] - u.params[:, 1:2 * n:2]),
             rtol=1e-14)
         resetting = term | trunc
@@ -208,7 +208,7 @@ def test_shaping_telescopes_to_the_potential_difference(expert_in_the_loop):
     while True:
         a = rng.uniform(-1, 1, 2 * n).astype(np.float32) * (0.2 if expert_in_the_loop else 1.0)
         obs, r, term, trunc, info = env.step(a)
-        total += env.unwrapped.task_output[SHAPING]
+        total += env.unwrapped.task_output[O.shaping]
         steps += 1
         if term or trunc:
             break

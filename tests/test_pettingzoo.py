@@ -20,7 +20,6 @@ from pettingzoo.utils.conversions import aec_to_parallel
 
 import findpath_env  # noqa: F401  (registers the Gymnasium ids)
 from agents.expert import LiapunovExpert
-from findpath_env.envs.task import DIST_1
 from findpath_env.integrate import get_stepper
 from findpath_env.pettingzoo import AgentExpert, two_arm_v0, two_point_v0
 from findpath_env.scenario import load_scenario
@@ -309,7 +308,7 @@ def test_agent_that_arrives_first_terminates_and_is_held(name):
     for _ in range(30):  # the held agent stays on its target (its half of the law holds it)
         obs, rewards, *_ = env.step({a1: np.zeros(2, dtype=np.float32)})
         assert set(rewards) == {a1}
-        assert env.centralised.unwrapped._out[0][DIST_1] < tol  # agent 0's distance to its target
+        assert env.centralised.unwrapped.task_output[env.centralised.unwrapped.output_columns.distance][0] < tol  # agent 0's distance to its target
 
 
 @pytest.mark.parametrize("rule", ["zero", "keep_acting"])
@@ -500,7 +499,7 @@ def test_arrived_agent_stays_until_the_episode_ends_by_default():
         other.step({a0: -np.ones(2), a1: np.zeros(2)})
         assert rewards[a0] == 0.0 and env.agents == [a0, a1]
         assert np.array_equal(env.centralised.state, other.centralised.state)
-        assert env.centralised.unwrapped._out[0][DIST_1] < tol
+        assert env.centralised.unwrapped.task_output[env.centralised.unwrapped.output_columns.distance][0] < tol
     _, _, terms, truncs, _ = env.step(_zero_actions(env))  # max_cycles: the episode ends
     assert terms == {a0: True, a1: False} and truncs == {a0: False, a1: True}
     assert env.agents == []

@@ -82,7 +82,7 @@ def test_residual_scale_must_be_positive():
 def test_the_residual_mode_maps_through_the_layers(residual):
     """DEVELOPERS.md, "The residual mode": RunConfig.residual -> the env's expert_in_the_loop and
     residual_scale -> the kernels' expert weight and scale."""
-    from findpath_env.envs.task import C_EXPERT_WEIGHT, C_RESIDUAL_SCALE
+    from findpath_env.envs.task import C
     from agents.train import env_options
 
     block = resolve_config("ppo", "FindPath2Arm-v0", residual, None, {})
@@ -94,5 +94,5 @@ def test_the_residual_mode_maps_through_the_layers(residual):
     venv = make_vector(config.env, 1, **options)
     vector = venv.unwrapped.config.vector()
     venv.close()
-    assert vector[C_EXPERT_WEIGHT] == (1.0 if residual else 0.0)
-    assert vector[C_RESIDUAL_SCALE] == (block["residual_scale"] if residual else 1.0)
+    assert vector[C.expert_weight] == (1.0 if residual else 0.0)
+    assert vector[C.residual_scale] == (block["residual_scale"] if residual else 1.0)

@@ -21,15 +21,9 @@ from findpath_env.systems import SPECS, SYSTEMS, param_index, spec
 ROOT = Path(__file__).resolve().parents[1]
 FIXED = [s for s in SPECS.values() if not s.variable_objects]
 #: modules outside systems/ still allowed to spell a system's name, and why
-NAME_ALLOWED = {
-    # the N-point family's kernels are their own module
-    "findpath_env/envs/task_npoint.py": "the N-point kernels' own NAME (tag of their cache key)",
-}
+NAME_ALLOWED: dict[str, str] = {}
 #: modules outside systems/ still allowed a literal parameter position, and why
-RAW_ALLOWED = {
-    "findpath_env/envs/task_npoint.py": "decode_view: object 0's target, 2k:2k+2 of the N-point "
-                                        "layout (systems/npoint.py) at k = 0",
-}
+RAW_ALLOWED: dict[str, str] = {}
 
 
 def _example(system_spec):
@@ -53,7 +47,7 @@ def test_registry_names_and_lookup():
 @pytest.mark.parametrize("s", FIXED, ids=lambda s: s.name)
 def test_fixed_spec_matches_its_maths(s):
     m = s.maths
-    # the fixed-layout kernels (integrate.py, envs/task.py) and Scenario take 8 states, 4 controls
+    # Scenario takes 8 states and 4 controls for the fixed-layout systems
     assert s.state_size == 8 and len(s.control_names) == 4
     assert s.params == m.PARAMS and s.state_names == m.STATE and s.control_names == m.CONTROLS
     assert tuple(s.P._fields) == s.params and tuple(s.P) == tuple(range(len(s.params)))

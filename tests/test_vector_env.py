@@ -173,18 +173,18 @@ def test_serial_and_parallel_batch_kernels_agree_bit_for_bit(env_id):
 @pytest.mark.parametrize("env_id", IDS)
 @pytest.mark.parametrize("loop", [False, True])
 def test_task_output_carries_the_applied_control_and_the_target_distances(env_id, loop):
-    """``task_output[:, CONTROL]`` is the control the first RK4 stage of the decision applied, in
+    """the task output's ``control`` columns hold the control the first RK4 stage of the decision applied, in
     action units (the held action in plain mode, the expert plus the scaled residual, clipped, in
-    the loop); ``[:, TARGET_DISTANCES]`` each object's distance to its target after the step."""
-    from findpath_env.envs.task import CONTROL, TARGET_DISTANCES
+    the loop); its ``distance`` columns each object's distance to its target after the step."""
     from findpath_env.integrate import rk4_step_numpy
 
     venv = gym.make_vec(env_id, num_envs=4, expert_in_the_loop=loop, residual_scale=0.3)
     u = venv.unwrapped
     system, scale = u.system, (0.3 if loop else 1.0)
+    c = u.template.output_columns
     bound = np.asarray(u.control_bound, dtype=np.float64)
     venv.reset(seed=3)
-    assert np.all(u.task_output[:, CONTROL] == 0.0)  # nothing applied at a reset
+    assert np.all(u.task_output[:, c.control] == 0.0)  # nothing applied at a reset
     with pytest.raises(ValueError):
         u.task_output[0, 0] = 1.0  # a read-only view
     rng = np.random.default_rng(1)
@@ -197,7 +197,7 @@ def test_task_output_carries_the_applied_control_and_the_target_distances(env_id
         # the NumPy reference of the RK4 kernels (bit for bit: tests/test_core.py)
         _, first_stage = rk4_step_numpy(system, states, params, held, 1.0 if loop else 0.0,
                                         -bound, bound, u.scenario.dt)
-        control = u.task_output[:, CONTROL]
+        control = u.task_output[:, c.control]
         assert np.all(control[~stepped] == 0.0)
         control, first_stage, actions = control[stepped], first_stage[stepped], actions[stepped]
         held, states, params = held[stepped], states[stepped], params[stepped]
@@ -210,5 +210,5 @@ def test_task_output_carries_the_applied_control_and_the_target_distances(env_id
         now = u.params
         pos = system.gripper(u.state, now)
         distance = np.hypot(pos[:, [0, 2]] - now[:, [0, 2]], pos[:, [1, 3]] - now[:, [1, 3]])
-        assert np.allclose(u.task_output[:, TARGET_DISTANCES], distance, rtol=1e-12, atol=0)
+        assert np.allclose(u.task_output[:, c.distance], distance, rtol=1e-12, atol=0)
         stepped = ~(term | trunc)

@@ -79,7 +79,7 @@ against those targets.
 
 ## Info
 
-``is_success``, ``time``, ``substeps``, ``arrival_time`` (``{"robot_1", "robot_2"}``: first time within the
+``is_success``, ``time``, ``substeps``, ``arrival_time`` (``{"robot_0", "robot_1"}``: first time within the
 scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (one per violation type above except
 ``non_finite``; metres, rad/s, m/s), ``violation`` (name or ``""``), ``liapunov``,
 ``liapunov_rate``.

@@ -1,7 +1,9 @@
-"""What the two single environments share: construction from a scenario, the fast step through
-the task kernels (:mod:`findpath_env.envs.task`), reset, info and rendering. The system-specific
-documentation (spaces, observation layout, bounds) lives in :mod:`~findpath_env.envs.point` and
-:mod:`~findpath_env.envs.arm`."""
+"""The one single environment class of every system: construction, the fast step through the
+task kernels (:mod:`findpath_env.envs.task`, one kernel for every system), reset, info and
+rendering. The ids' documentation (spaces, observation layout, bounds) lives in
+:mod:`~findpath_env.envs.point`, :mod:`~findpath_env.envs.arm` and
+:mod:`~findpath_env.envs.npoint`, whose classes only choose the system, its scenarios and its
+documentation."""
 
 from __future__ import annotations
 
@@ -13,11 +15,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, BAD_ACTION, CONTROL, COST_1, DIST_1, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE,
-    REWARD, SHAPING, SPEED_1, SUBSTEPS, SUCCESS, TARGET_DISTANCES, TERMINATED, TIME,
-    TRUNCATED, VIOLATION, RewardConfig, TaskConfig, get_task,
-)
+from findpath_env.envs.task import O, OutputColumns, RewardConfig, TaskConfig, get_task
 from findpath_env.random_scenarios import RandomScenario, resolve_scenario
 from findpath_env.scenario import Scenario
 from findpath_env.systems import get_system
@@ -66,7 +64,7 @@ def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.
 #: the keyword arguments of every findpath env (and of the vector envs besides ``num_envs``)
 CONSTRUCTOR_KWARGS = ("scenario", "frame_skip", "expert_in_the_loop", "residual_scale",
                       "success_tolerance", "success_speed", "reward", "render_mode")
-#: the two-object envs' further keyword arguments (the N-point kernels have no steered law)
+#: further keyword arguments every env takes
 TWO_OBJECT_KWARGS = ("residual_space",)
 
 
@@ -105,27 +103,39 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             success_speed=success_speed, reward=reward, defaults=self.default_success,
             frame_skip=self.scenario.frame_skip if frame_skip is None else frame_skip,
             residual_space=residual_space)
+        spec = self.system.spec
+        self._setup(self.system.kernel_maths, n_objects=len(spec.object_names),
+                    n_params=len(self.system.param_names), n_obs=spec.n_observations,
+                    base_params=self.scenario.params,
+                    control_bound=np.array(self.scenario.control_bound, dtype=np.float64),
+                    observation_limit=spec.observation_limit, object_names=spec.object_names)
+
+    def _setup(self, maths, *, n_objects: int, n_params: int, n_obs: int, base_params,
+               control_bound: np.ndarray, observation_limit: float,
+               object_names: tuple[str, ...]) -> None:
+        """What every env builds once its system, scenario and :attr:`config` are known: the
+        task kernels of the system's maths, their buffers (one row), the spaces."""
         self.frame_skip = self.config.frame_skip
         self.expert_in_the_loop = self.config.expert_in_the_loop
-        self.control_bound = np.array(self.scenario.control_bound, dtype=np.float64)
-        self._task = get_task(self.system_name)
-        b = self._task.buffers(1, len(self.system.param_names))
+        self.control_bound = control_bound
+        self._task = get_task(maths, n_objects, n_params, n_obs)
+        self._b = b = self._task.buffers(1)
         self._states, self._params, self._action = b.states, b.params, b.actions
-        self._memory, self._obs, self._out = b.memory, b.obs, b.out
-        self._bound = b.bound
-        self._bound[0] = self.control_bound
-        self._params[0] = self.scenario.params
+        self._obs, self._out = b.obs, b.out
+        b.bound[0] = control_bound
+        b.params[0] = base_params
         self._cfg = self.config.vector()
         self._clearance_names = self._task.clearance_names
         self._violation_names = ("",) + self._task.violation_names  # index = code + 1
-        self._objects = self.object_names = self.system.spec.object_names
+        self._objects = self.object_names = tuple(object_names)
+        #: the task output's columns by name (:class:`~findpath_env.envs.task.OutputColumns`)
+        self.output_columns: OutputColumns = self._task.columns
         self._trail: list[np.ndarray] = []
         self._window = None
-
-        limit = self.system.spec.observation_limit
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
-        self.observation_space = spaces.Box(-limit, limit, shape=(self._task.n_obs,),
-                                            dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self._task.n_controls,),
+                                       dtype=np.float32)
+        self.observation_space = spaces.Box(-observation_limit, observation_limit,
+                                            shape=(n_obs,), dtype=np.float32)
 
     # ------------------------------------------------------------------ state
     @property
@@ -147,7 +157,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
     @property
     def task_output(self) -> np.ndarray:
         """The task kernels' output row of the last reset/step, a read-only live view
-        (columns: the constants of :mod:`findpath_env.envs.task`, then the clearances)."""
+        (columns by name: :attr:`output_columns`)."""
         view = self._out[0].view()
         view.flags.writeable = False
         return view
@@ -164,14 +174,6 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         """The fixed parameters ``(P,)`` an expert decodes observations with (the targets are
         read from the observation): the scenario's."""
         return self.scenario.params
-
-    #: the task output's columns by name, as ``FindPathNPoint-v0``'s: the PettingZoo env reads
-    #: the per-object blocks (by their first column), evaluation the distances to the targets
-    #: ``(K,)`` and the control applied at the step's start in action units ``(A,)``
-    output_columns = SimpleNamespace(reward=REWARD, shaping=SHAPING, terminated=TERMINATED,
-                                     truncated=TRUNCATED, violation=VIOLATION, dist=DIST_1,
-                                     speed=SPEED_1, cost=COST_1, target_distances=TARGET_DISTANCES,
-                                     applied_control=CONTROL)
 
     def draw_episodes(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
         """Parameters ``(k, P)`` and initial states ``(k, n_state)`` of new episodes, one per
@@ -205,8 +207,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         if "state" in options:
             self._states[0] = self.checked_state(self._params[0], options["state"],
                                                  "options['state']")
-        self._task.reset_rows(np.zeros(1, dtype=np.int64), self._states, self._params, self._bound,
-                              self._cfg, self._memory, self._obs, self._out)
+        self._task.reset(np.zeros(1, dtype=np.int64), self._b, self._cfg)
         if self.render_mode is not None:
             self._trail = [self._states[0].copy()]
             if self.render_mode == "human":
@@ -228,14 +229,14 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
 
     @property
     def action_buffer(self) -> np.ndarray:
-        """The action ``(4,)`` float64 that :meth:`advance` applies, a writable live view (what
+        """The action ``(A,)`` float64 that :meth:`advance` applies, a writable live view (what
         :meth:`step` writes its validated action into)."""
         return self._action[0]
 
     @property
     def last_output(self) -> list[float]:
         """The task output row of the last :meth:`step` / :meth:`advance` as Python floats
-        (columns: the constants of :mod:`findpath_env.envs.task`, then the clearances)."""
+        (columns by name: :attr:`output_columns`)."""
         return self._last_out
 
     def advance(self):
@@ -243,30 +244,49 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         it there itself (the PettingZoo env writes its agents' actions, each validated, and
         steps through here); a non-finite action is still a ``ValueError``. Returns what
         :meth:`step` returns; :attr:`last_output` is the step's task output."""
-        self._task.step_one(self._states, self._params, self._action, self._bound, self._cfg,
-                            self._memory, self._obs, self._out)
+        self._task.step_one(self._b, self._cfg)
         out = self._last_out = self._out[0].tolist()
-        if out[BAD_ACTION]:
+        if out[O.bad_action]:
             raise ValueError(f"action must be finite, got {self._action[0].tolist()}")
-        terminated, truncated = out[TERMINATED] > 0.0, out[TRUNCATED] > 0.0
+        terminated, truncated = out[O.terminated] > 0.0, out[O.truncated] > 0.0
         if self.render_mode is not None:
             self._trail.append(self._states[0].copy())
             if self.render_mode == "human":
                 self.render()
-        return self._obs[0].copy(), out[REWARD], terminated, truncated, self._info(out)
+        return self._obs[0].copy(), out[O.reward], terminated, truncated, self._info(out)
 
     def _info(self, out: list[float]) -> dict[str, Any]:
         """The info dict from one row of the task output (plain Python floats)."""
-        o1, o2 = self._objects
+        c = self.output_columns
         return {
-            "is_success": out[SUCCESS] > 0.0,
-            "time": out[TIME],
-            "arrival_time": {o1: out[ARRIVAL_1], o2: out[ARRIVAL_2]},
-            "clearance": dict(zip(self._clearance_names, out[OUT_BASE:])),
-            "violation": self._violation_names[int(out[VIOLATION]) + 1],
-            "liapunov": out[LIAPUNOV],
-            "liapunov_rate": out[LIAPUNOV_RATE],
-            "substeps": int(out[SUBSTEPS]),
+            "is_success": out[O.success] > 0.0,
+            "time": out[O.time],
+            "arrival_time": dict(zip(self._objects, out[c.arrival])),
+            "distance": np.array(out[c.distance]),
+            "speed": np.array(out[c.speed]),
+            "clearance": dict(zip(self._clearance_names, out[c.clearance])),
+            "violation": self._violation_names[int(out[O.violation]) + 1],
+            "liapunov": out[O.liapunov],
+            "liapunov_rate": out[O.liapunov_rate],
+            "substeps": int(out[O.substeps]),
+        }
+
+    def info_arrays(self, out: np.ndarray, violations: np.ndarray) -> dict[str, Any]:
+        """The info keys as arrays ``(R, ...)`` from task output rows ``out`` (the vector env's
+        info; ``violations``: the rows' violation names)."""
+        c = self.output_columns
+        arrival, clearance = out[:, c.arrival], out[:, c.clearance]
+        return {
+            "is_success": out[:, O.success] > 0.0,
+            "time": out[:, O.time],
+            "arrival_time": {o: arrival[:, k] for k, o in enumerate(self._objects)},
+            "distance": out[:, c.distance],
+            "speed": out[:, c.speed],
+            "clearance": {name: clearance[:, j] for j, name in enumerate(self._clearance_names)},
+            "violation": violations,
+            "liapunov": out[:, O.liapunov],
+            "liapunov_rate": out[:, O.liapunov_rate],
+            "substeps": out[:, O.substeps].astype(np.int64),
         }
 
     # ------------------------------------------------------------------ rendering

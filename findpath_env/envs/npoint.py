@@ -79,19 +79,12 @@ reward=None, render_mode=None)``; ``num_objects`` is an integer in 2..8; ``scena
 from __future__ import annotations
 
 import os
-from types import SimpleNamespace
 from typing import Any, Mapping
 
 import numpy as np
-from gymnasium import spaces
 
 from findpath_env.envs.base import CONSTRUCTOR_KWARGS, FindPathEnv, task_config
 from findpath_env.envs.task import RewardConfig
-from findpath_env.envs.task_npoint import (
-    BAD_ACTION, LIAPUNOV, LIAPUNOV_RATE, REWARD, SHAPING, SUBSTEPS, SUCCESS, TERMINATED, TIME,
-    TRUNCATED, VIOLATION, NPointTaskKernels,
-)
-from findpath_env.integrate_npoint import clearances
 from findpath_env.npoint_scenarios import NPointDistribution, load_npoint_distribution
 from findpath_env.scenario import ScenarioError
 from findpath_env.systems import npoint
@@ -144,33 +137,12 @@ class FindPathNPointEnv(FindPathEnv):
             residual_scale=residual_scale, success_tolerance=success_tolerance,
             success_speed=success_speed, reward=reward, defaults=self.default_success,
             frame_skip=d.frame_skip if frame_skip is None else frame_skip)
-        self.frame_skip = self.config.frame_skip
-        self.expert_in_the_loop = self.config.expert_in_the_loop
-        self.control_bound = np.full(2 * n, d.control_bound)
         self._base_params = d.base_params
-        self._task = NPointTaskKernels(n)
-        b = self._task.buffers(1)
-        self._states, self._params, self._action = b.states, b.params, b.actions
-        self._memory, self._obs, self._out = b.memory, b.obs, b.out
-        self._bound = b.bound
-        self._bound[0] = self.control_bound
-        self._params[0] = self._base_params
-        self._cfg = self.config.vector()
-        self._clearance_names = self._task.clearance_names
-        self._violation_names = ("",) + self._task.violation_names  # index = code + 1
-        self._objects = self.object_names = tuple(f"object_{k}" for k in range(n))
-        self._trail: list[np.ndarray] = []
-        self._window = None
-        c = self._task.columns
-        self.output_columns = SimpleNamespace(reward=REWARD, shaping=SHAPING,
-                                              terminated=TERMINATED, truncated=TRUNCATED,
-                                              violation=VIOLATION, dist=c.dist, speed=c.speed,
-                                              cost=c.cost, target_distances=c.target_distances,
-                                              applied_control=c.applied_control)
-        limit = npoint.SPEC.observation_limit
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(2 * n,), dtype=np.float32)
-        self.observation_space = spaces.Box(-limit, limit, shape=(self._task.n_obs,),
-                                            dtype=np.float32)
+        self._setup(npoint.KERNEL_MATHS, n_objects=n, n_params=npoint.n_params(n),
+                    n_obs=n * npoint.view_size(n), base_params=d.base_params,
+                    control_bound=np.full(2 * n, d.control_bound),
+                    observation_limit=npoint.SPEC.observation_limit,
+                    object_names=tuple(f"object_{k}" for k in range(n)))
 
     @property
     def base_params(self) -> np.ndarray:
@@ -201,7 +173,8 @@ class FindPathNPointEnv(FindPathEnv):
         for name, v in zip(self.system.barrier_names, self.system.barriers(s, params).tolist()):
             if not v > 0:
                 raise ScenarioError(f"{where} is outside the domain: {name} = {v:.6g}, must be > 0")
-        margins = clearances(s, s, params, self.distribution.object_radius, np.inf)
+        margins = npoint.clearances_into(s, s, params, self.distribution.object_radius, np.inf,
+                                         np.empty(len(self._task.clearance_names)))
         for name, v in zip(self._task.clearance_names, margins):
             if not v > 0:
                 raise ScenarioError(f"{where} violates the real geometry: clearance {name!r} = "
@@ -214,50 +187,3 @@ class FindPathNPointEnv(FindPathEnv):
         (``FindPathEnv.reset`` does the rest)."""
         params, states = self.distribution.sample(self.np_random, 1)
         return params[0], states[0]
-
-    def advance(self):
-        """:meth:`FindPathEnv.advance` on the N-object output layout."""
-        self._task.step_one(self._states, self._params, self._action, self._bound, self._cfg,
-                            self._memory, self._obs, self._out)
-        out = self._last_out = self._out[0].tolist()
-        if out[BAD_ACTION]:
-            raise ValueError(f"action must be finite, got {self._action[0].tolist()}")
-        if self.render_mode is not None:
-            self._trail.append(self._states[0].copy())
-            if self.render_mode == "human":
-                self.render()
-        return (self._obs[0].copy(), out[REWARD], out[TERMINATED] > 0.0, out[TRUNCATED] > 0.0,
-                self._info(out))
-
-    def _info(self, out: list[float]) -> dict[str, Any]:
-        c, n = self._task.columns, self.num_objects
-        return {
-            "is_success": out[SUCCESS] > 0.0,
-            "time": out[TIME],
-            "arrival_time": dict(zip(self._objects, out[c.arrival:c.arrival + n])),
-            "distance": np.array(out[c.dist:c.dist + n]),
-            "speed": np.array(out[c.speed:c.speed + n]),
-            "clearance": dict(zip(self._clearance_names, out[c.clearance:])),
-            "violation": self._violation_names[int(out[VIOLATION]) + 1],
-            "liapunov": out[LIAPUNOV],
-            "liapunov_rate": out[LIAPUNOV_RATE],
-            "substeps": int(out[SUBSTEPS]),
-        }
-
-    def info_arrays(self, out: np.ndarray, violations: np.ndarray) -> dict[str, Any]:
-        """The info keys as arrays over the rows of ``out`` ``(R, width)`` (the vector env's
-        layout; ``violations`` the rows' violation names)."""
-        c, n = self._task.columns, self.num_objects
-        return {
-            "is_success": out[:, SUCCESS] > 0.0,
-            "time": out[:, TIME],
-            "arrival_time": {name: out[:, c.arrival + k] for k, name in enumerate(self._objects)},
-            "distance": out[:, c.dist:c.dist + n],
-            "speed": out[:, c.speed:c.speed + n],
-            "clearance": {name: out[:, c.clearance + j]
-                          for j, name in enumerate(self._clearance_names)},
-            "violation": violations,
-            "liapunov": out[:, LIAPUNOV],
-            "liapunov_rate": out[:, LIAPUNOV_RATE],
-            "substeps": out[:, SUBSTEPS].astype(np.int64),
-        }

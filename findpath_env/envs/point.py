@@ -72,7 +72,7 @@ against those targets.
 
 ## Info
 
-``is_success``, ``time``, ``substeps`` (RK4 steps this decision ran), ``arrival_time`` (``{"object_1", "object_2"}``: first time within the
+``is_success``, ``time``, ``substeps`` (RK4 steps this decision ran), ``arrival_time`` (``{"object_0", "object_1"}``: first time within the
 scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (``{"collision", "target",
 "out_of_bounds"}``, length units, < 0 is a violation), ``violation`` (its name or ``""``), ``liapunov`` (L), ``liapunov_rate``
 (dL/dt under the current control rule).

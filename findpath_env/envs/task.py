@@ -1,16 +1,16 @@
-r"""The task, written once: observation, reward, termination and info of both systems, batched over
-a leading axis and compiled with numba from the core maths (:mod:`findpath_env.systems`,
-:mod:`findpath_env.integrate`, :mod:`findpath_env.geometry`).
+r"""The task, written once for every system and any number of objects: observation, reward,
+termination and info, batched over a leading axis and compiled with numba from a system's maths
+(:class:`~findpath_env.systems.base.KernelMaths`) and the one RK4 (:mod:`findpath_env.integrate`).
 
-The single envs (:mod:`~findpath_env.envs.point`, :mod:`~findpath_env.envs.arm`), the native
-vector env (:mod:`~findpath_env.envs.vector`) and the PettingZoo envs all call the two kernels of
-:class:`TaskKernels` on ``(N, ...)`` arrays (``N = 1`` for a single env, serial; a batch runs in
-parallel), so one transition is computed by exactly the same code everywhere.
+Every single env, the native vector env (:mod:`~findpath_env.envs.vector`) and the PettingZoo
+envs call the kernels of :class:`TaskKernels` on ``(N, ...)`` buffers (``N = 1`` for a single env,
+serial; a batch runs in parallel), so one transition is computed by exactly the same code
+everywhere, for every system.
 
 **One step** of row ``i`` (``step``) is one *decision*: the action is held for ``frame_skip``
 RK4 steps (the decision interval ``frame_skip * dt``), and after every one of them:
 
-1. the action ``a`` (4 numbers) must be finite, else the row is flagged ``BAD_ACTION`` and left
+1. the action ``a`` (one number per control) must be finite, else the row is flagged ``BAD_ACTION`` and left
    untouched (checked once, before the first RK4 step); it is clipped to ``[-1, 1]`` and scaled
    by the scenario's ``control_bound`` ``B``;
 2. one RK4 step (:mod:`findpath_env.integrate`): plain mode holds ``u = B a`` over the step
@@ -18,10 +18,9 @@ RK4 steps (the decision interval ``frame_skip * dt``), and after every one of th
    -B, B)`` in every RK4 stage (only the residual is held; the expert is recomputed in every
    stage, as the paper integrates). A non-finite result keeps the last state and is a
    ``non_finite`` violation;
-3. clearances: the real geometry's (:mod:`findpath_env.geometry`) and, for the point masses, the
-   arena's ``out_of_bounds`` (the spec's ``task_clearance_names``); the first negative one (in
-   that order) is the violation;
-4. success: both objects within ``success_tolerance`` of their target centres, each moving slower
+3. clearances (the system's ``clearances``: the real geometry's and, for the point masses, the
+   arena's ``out_of_bounds``); the first negative one (in that order) is the violation;
+4. success: every object within ``success_tolerance`` of its target centre, each moving slower
    than ``success_speed`` (point: ``|velocity|``; arm: gripper speed ``sqrt((x3 x2)^2 + x4^2)``),
    and no violation;
 5. ``arrival_time`` of each object: the first time within the scenario's ``arrival_tolerance``
@@ -31,7 +30,7 @@ RK4 steps (the decision interval ``frame_skip * dt``), and after every one of th
 6. the RK4 step's reward (below) is added to the decision's; ``terminated = success or
    violation``; ``truncated`` when the step count reaches the scenario's ``n_steps``
    (``t = t_final``) without termination. Either ends the decision interval there: the
-   ``SUBSTEPS`` column (``info["substeps"]``) says how many RK4 steps ran.
+   ``substeps`` column (``info["substeps"]``) says how many RK4 steps ran.
 
 **Reward** (all weights in :class:`RewardConfig`), summed over the RK4 steps of a decision::
 
@@ -71,20 +70,25 @@ inside a Liapunov antitarget, reachable in plain mode where the real geometry is
 meaningless and Phi takes its floor value. ``c |a|^2 / 4`` is the mean square of the *normalised*
 action per RK4 step (in expert-in-the-loop mode: of the residual, so the pure expert pays none).
 
-**Per system**, everything here comes from the system's spec
-(:class:`findpath_env.systems.SystemSpec`): the observation, speeds, the task's clearances and the
-swept collision check are its jitable functions, the observation limit, object names and agent
-views its data; the kernels are compiled once per registered fixed-layout system.
+**Per system**, everything here comes from the system's
+:class:`~findpath_env.systems.base.KernelMaths`: the observation, speeds, target distances, the
+task's clearances, L, its gradient, the barriers and the control law are its jitable functions,
+which the kernels inline; the kernels are compiled once per maths (``KernelMaths.tag``), and one
+build serves every number of objects.
 
-**Per-agent use** (PettingZoo): :data:`AGENT_VIEWS` reorders an observation so that agent ``k``'s
-own block comes first (:func:`agent_observation`); the step output carries the shared shaping
-term and each agent's own control cost (``COST_1``, ``COST_2``), so team and individual rewards
-can be composed without recomputing anything.
+**Typed layouts.** The config vector, the per-row memory and the step output are named
+layouts (:data:`C`, :data:`M`, :data:`O` and :func:`output_columns`): the kernels read
+``cfg[C.dt]`` and ``out[i, O.reward]``, every consumer reads the names. The output holds, after
+the fixed columns, per object its distance to its target centre, speed, arrival time and control
+cost, then the applied control (in action units: the held, clipped action in plain mode; the
+first RK4 stage's ``clip(expert(s) + residual, -B, B) / B`` with the expert in the loop; 0 at a
+reset) and the clearances. The shared shaping term and each object's own control cost let team
+and individual rewards (PettingZoo) be composed without recomputing anything.
 """
-
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import asdict, dataclass, fields
 from types import SimpleNamespace
 
@@ -95,35 +99,101 @@ from numba.extending import register_jitable
 from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP, borrowed
 from findpath_env.scenario import arrived, check_frame_skip
-from findpath_env.systems import SYSTEMS, SystemSpec, get_system, spec
+from findpath_env.systems import SPECS, get_system, spec
+from findpath_env.systems import npoint
+from findpath_env.systems.base import KernelMaths
 
 # ---------------------------------------------------------------------------- layouts
-#: columns of the per-row step output ``out`` (N, OUT_BASE + n_clearances)
-REWARD, SHAPING, COST_1, COST_2, TERMINATED, TRUNCATED, SUCCESS, VIOLATION, TIME, LIAPUNOV, \
-    LIAPUNOV_RATE, DIST_1, DIST_2, SPEED_1, SPEED_2, ARRIVAL_1, ARRIVAL_2, BAD_ACTION, \
-    SUBSTEPS, CONTROL_1, CONTROL_2, CONTROL_3, CONTROL_4 = range(23)
-OUT_BASE = 23
-#: ``out[:, TARGET_DISTANCES]`` (N, 2): each object's distance to its own target centre after the
-#: step; ``out[:, CONTROL]`` (N, 4): the control applied at the start of the step's decision
-#: interval in action units (``u / control_bound``; plain mode: the held, clipped action; expert in
-#: the loop: the first RK4 stage's ``clip(expert(s) + residual_scale B a, -B, B) / B``), 0 at a reset
-TARGET_DISTANCES = slice(DIST_1, DIST_2 + 1)
-CONTROL = slice(CONTROL_1, CONTROL_4 + 1)
-#: columns of the per-row memory (N, MEMORY): step count, arrival times, current potential
-M_STEP, M_ARRIVAL_1, M_ARRIVAL_2, M_PHI = range(4)
-MEMORY = 4
-#: entries of the config vector built by :meth:`TaskConfig.vector`
-(C_DT, C_EXPERT_WEIGHT, C_RESIDUAL_SCALE, C_SUCCESS_TOL, C_SUCCESS_SPEED, C_ARRIVAL_TOL,
- C_RADIUS, C_SHAPING_WEIGHT, C_GAMMA, C_LIAPUNOV_CAP, C_SUCCESS_BONUS, C_VIOLATION_PENALTY,
- C_CONTROL_COST, C_MAX_STEPS, C_OBS_LIMIT, C_FRAME_SKIP, C_ARENA_RADIUS, C_LIAPUNOV_SCALE,
- C_POTENTIAL, C_DISTANCE_SCALE, C_RESIDUAL_SPACE) = range(21)
-N_CONFIG = 21
-#: the shaping potentials (``RewardConfig.potential``), coded as ``C_POTENTIAL``
+# Each layout is a namedtuple of plain ints (numba freezes them into the kernels as constants),
+# its class defined here by name: the kernels' local helpers are pickled into numba's cache key
+# with the globals they read, and a class that cannot be found by its name would be pickled by
+# value with a per-process id, so every process would compile the kernels again.
+ConfigIndex = namedtuple("ConfigIndex", (
+    "dt", "expert_weight", "residual_scale", "success_tolerance", "success_speed",
+    "arrival_tolerance", "radius", "shaping_weight", "gamma", "liapunov_cap", "success_bonus",
+    "violation_penalty", "control_cost", "max_steps", "observation_limit", "frame_skip",
+    "arena_radius", "liapunov_scale", "potential", "distance_scale", "residual_space"))
+#: the config vector built by :meth:`TaskConfig.vector`: ``cfg[C.dt]``
+C = ConfigIndex(*range(len(ConfigIndex._fields)))
+OutputIndex = namedtuple("OutputIndex", (
+    "reward", "shaping", "cost", "terminated", "truncated", "success", "violation", "time",
+    "liapunov", "liapunov_rate", "bad_action", "substeps"))
+#: the fixed columns of the per-row step output (the per-object ones follow:
+#: :func:`output_columns`): ``out[i, O.reward]``
+O = OutputIndex(*range(len(OutputIndex._fields)))
+FIXED_COLUMNS = len(O)
+MemoryIndex = namedtuple("MemoryIndex", ("step", "potential"))
+#: the per-row memory: step count, current potential, then each object's arrival time
+M = MemoryIndex(*range(len(MemoryIndex._fields)))
+M_ARRIVAL = len(M)
+#: the shaping potentials (``RewardConfig.potential``), coded as ``C.potential``
 POTENTIALS = ("liapunov", "distance")
 #: where the residual enters the expert in the loop (``TaskConfig.residual_space``), coded as
-#: ``C_RESIDUAL_SPACE``: added to the law's control (``residual_scale * B * a``), or to the
-#: accelerations the law demands (``residual_scale * a``, the systems' ``steered_control``)
+#: ``C.residual_space``: added to the law's control (``residual_scale * B * a``), or to the
+#: accelerations the law demands (``residual_scale * a``, the systems' ``steered``)
 RESIDUAL_SPACES = ("control", "acceleration")
+#: rows of a row's scratch beyond the RK4 stages' (:data:`findpath_env.integrate.WORK_ROWS`)
+(W_LO, W_HI, W_RESIDUAL, W_CONTROL, W_COSTS, W_OLD, W_NEW, W_GRADIENT, W_RATE,
+ W_BARRIERS) = range(integrate.WORK_ROWS, integrate.WORK_ROWS + 10)
+TASK_WORK_ROWS = integrate.WORK_ROWS + 10
+
+
+@dataclass(frozen=True)
+class OutputColumns:
+    """Where everything is in a row of the step output of ``n_objects`` objects with
+    ``n_controls`` controls: the fixed columns (:data:`O`), then per object ``distance``,
+    ``speed``, ``arrival`` and ``cost`` (``n_objects`` each, object order), the applied
+    ``control`` (``n_controls``) and the ``clearance`` columns; ``width`` is the row's length.
+    Every consumer reads these names (slices of the row), never positions."""
+
+    n_objects: int
+    n_controls: int
+    clearance_names: tuple[str, ...]
+
+    def _block(self, k: int, width: int) -> slice:
+        start = FIXED_COLUMNS + k * self.n_objects
+        return slice(start, start + width)
+
+    @property
+    def distance(self) -> slice:
+        return self._block(0, self.n_objects)
+
+    @property
+    def speed(self) -> slice:
+        return self._block(1, self.n_objects)
+
+    @property
+    def arrival(self) -> slice:
+        return self._block(2, self.n_objects)
+
+    @property
+    def cost(self) -> slice:
+        return self._block(3, self.n_objects)
+
+    @property
+    def control(self) -> slice:
+        return self._block(4, self.n_controls)
+
+    @property
+    def clearance(self) -> slice:
+        start = FIXED_COLUMNS + 4 * self.n_objects + self.n_controls
+        return slice(start, start + len(self.clearance_names))
+
+    @property
+    def width(self) -> int:
+        return self.clearance.stop
+
+    def __getattr__(self, name: str):
+        """The fixed columns by name: ``columns.reward`` is ``O.reward``."""
+        if name in O._fields:
+            return getattr(O, name)
+        raise AttributeError(name)
+
+
+def output_columns(n_objects: int, n_controls: int, clearance_names) -> OutputColumns:
+    """The output layout (:class:`OutputColumns`)."""
+    return OutputColumns(int(n_objects), int(n_controls), tuple(clearance_names))
+
 
 def _agent_views(system_spec: SystemSpec) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     views = []
@@ -137,7 +207,7 @@ def _agent_views(system_spec: SystemSpec) -> tuple[tuple[np.ndarray, np.ndarray]
 #: per fixed-layout system, agent k's view ``(order, sign)`` (k >= 1; agent 0: identity):
 #: ``obs[..., order] * sign`` puts its own block first (the spec's ``agent_views``)
 AGENT_VIEWS: dict[str, tuple[tuple[np.ndarray, np.ndarray], ...]] = {
-    name: _agent_views(s.spec) for name, s in SYSTEMS.items()}
+    name: _agent_views(s) for name, s in SPECS.items() if not s.variable_objects}
 
 
 def agent_observation(system: str, obs: np.ndarray, agent: int) -> np.ndarray:
@@ -225,23 +295,23 @@ class TaskConfig:
                              f"{self.residual_space!r}")
 
     def vector(self) -> np.ndarray:
-        """The float64 config vector indexed by the ``C_*`` constants."""
+        """The float64 config vector indexed by :data:`C`."""
         r = self.reward
-        v = np.empty(N_CONFIG)
-        v[C_DT], v[C_MAX_STEPS] = self.dt, self.max_steps
-        v[C_EXPERT_WEIGHT] = 1.0 if self.expert_in_the_loop else 0.0
-        v[C_RESIDUAL_SCALE] = self.residual_scale if self.expert_in_the_loop else 1.0
-        v[C_SUCCESS_TOL], v[C_SUCCESS_SPEED] = self.success_tolerance, self.success_speed
-        v[C_ARRIVAL_TOL], v[C_RADIUS] = self.arrival_tolerance, self.safety_radius
-        v[C_SHAPING_WEIGHT], v[C_GAMMA], v[C_LIAPUNOV_CAP] = r.shaping_weight, r.gamma, r.liapunov_cap
-        v[C_SUCCESS_BONUS], v[C_VIOLATION_PENALTY] = r.success_bonus, r.violation_penalty
-        v[C_CONTROL_COST] = r.control_cost
-        v[C_OBS_LIMIT] = spec(self.system).observation_limit
-        v[C_FRAME_SKIP], v[C_ARENA_RADIUS] = self.frame_skip, self.arena_radius
-        v[C_LIAPUNOV_SCALE] = r.liapunov_scale
-        v[C_POTENTIAL], v[C_DISTANCE_SCALE] = POTENTIALS.index(r.potential), r.distance_scale
+        v = np.empty(len(C))
+        v[C.dt], v[C.max_steps] = self.dt, self.max_steps
+        v[C.expert_weight] = 1.0 if self.expert_in_the_loop else 0.0
+        v[C.residual_scale] = self.residual_scale if self.expert_in_the_loop else 1.0
+        v[C.success_tolerance], v[C.success_speed] = self.success_tolerance, self.success_speed
+        v[C.arrival_tolerance], v[C.radius] = self.arrival_tolerance, self.safety_radius
+        v[C.shaping_weight], v[C.gamma], v[C.liapunov_cap] = r.shaping_weight, r.gamma, r.liapunov_cap
+        v[C.success_bonus], v[C.violation_penalty] = r.success_bonus, r.violation_penalty
+        v[C.control_cost] = r.control_cost
+        v[C.observation_limit] = spec(self.system).observation_limit
+        v[C.frame_skip], v[C.arena_radius] = self.frame_skip, self.arena_radius
+        v[C.liapunov_scale] = r.liapunov_scale
+        v[C.potential], v[C.distance_scale] = POTENTIALS.index(r.potential), r.distance_scale
         # steering needs the expert in the loop; the plain mode's action is the control itself
-        v[C_RESIDUAL_SPACE] = RESIDUAL_SPACES.index(self.residual_space) if self.expert_in_the_loop else 0
+        v[C.residual_space] = RESIDUAL_SPACES.index(self.residual_space) if self.expert_in_the_loop else 0
         return v
 
 
@@ -272,10 +342,9 @@ def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray
     ``(..., n_obs)``: ``clip(u / control_bound, -1, 1)``, a non-finite control (only on an
     antitarget's boundary) pushed to the bound. ``agents.expert.LiapunovExpert`` and the
     PettingZoo per-agent experts both act through this function; ``system="npoint"`` (N point
-    masses, ``(..., 2N)``) is :func:`findpath_env.envs.task_npoint.expert_actions`."""
-    if spec(system).variable_objects:  # imported here: task_npoint builds on this module
-        from findpath_env.envs.task_npoint import expert_actions as npoint_expert_actions
-        return npoint_expert_actions(central_obs, base_params, control_bound)
+    masses, ``(..., 2N)``) is :func:`findpath_env.systems.npoint.expert_actions`."""
+    if spec(system).variable_objects:
+        return npoint.expert_actions(central_obs, base_params, control_bound)
     states, params = decode_observation(system, np.asarray(central_obs, dtype=np.float64), base_params)
     with np.errstate(all="ignore"):
         u = get_system(system).expert_control(states, params) / control_bound
@@ -284,22 +353,20 @@ def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray
 
 
 # ---------------------------------------------------------------------------- reward pieces
-# written once for every task kernel (these two systems' and the N point masses' of
-# :mod:`findpath_env.envs.task_npoint`), in the summation order the two-object kernels always had
 @register_jitable
 def potential_floor(cfg):
     """The lowest value of the configured potential: where a violation ends an episode."""
-    if cfg[C_POTENTIAL] == 0.0:
-        return -np.log1p(cfg[C_LIAPUNOV_CAP] / cfg[C_LIAPUNOV_SCALE])
-    return -2.0 * np.log1p(cfg[C_LIAPUNOV_CAP])
+    if cfg[C.potential] == 0.0:
+        return -np.log1p(cfg[C.liapunov_cap] / cfg[C.liapunov_scale])
+    return -2.0 * np.log1p(cfg[C.liapunov_cap])
 
 
 @register_jitable
 def distance_potential(d, cfg):
     """``-sum_k log(1 + min(d_k^2 / (2 l^2), cap))`` over the objects' distances ``d`` to their
     targets, ``l = distance_scale`` (summed in object order from 0)."""
-    cap = cfg[C_LIAPUNOV_CAP]
-    k = 0.5 / (cfg[C_DISTANCE_SCALE] * cfg[C_DISTANCE_SCALE])
+    cap = cfg[C.liapunov_cap]
+    k = 0.5 / (cfg[C.distance_scale] * cfg[C.distance_scale])
     total = 0.0
     for j in range(len(d)):
         total = total + np.log1p(min(k * d[j] * d[j], cap))
@@ -313,15 +380,15 @@ def liapunov_potential(b, L, cfg):
     for j in range(len(b)):
         if not b[j] > 0.0:
             return potential_floor(cfg)
-    if not L < cfg[C_LIAPUNOV_CAP]:  # also catches NaN
+    if not L < cfg[C.liapunov_cap]:  # also catches NaN
         return potential_floor(cfg)
-    return -np.log1p(L / cfg[C_LIAPUNOV_SCALE])
+    return -np.log1p(L / cfg[C.liapunov_scale])
 
 
 @register_jitable
 def shaping_term(phi, phi_before, cfg):
     """``w (gamma Phi(s') - Phi(s))``."""
-    return cfg[C_SHAPING_WEIGHT] * (cfg[C_GAMMA] * phi - phi_before)
+    return cfg[C.shaping_weight] * (cfg[C.gamma] * phi - phi_before)
 
 
 @register_jitable
@@ -333,116 +400,151 @@ def add_substep_reward(reward, shaping, costs, success, violated, cfg):
         x = x - costs[j]
     reward = reward + x
     if success:
-        reward += cfg[C_SUCCESS_BONUS]
+        reward += cfg[C.success_bonus]
     if violated:
-        reward -= cfg[C_VIOLATION_PENALTY]
+        reward -= cfg[C.violation_penalty]
     return reward
 
 
 # ---------------------------------------------------------------------------- kernels
-def _compile(system_spec: SystemSpec) -> SimpleNamespace:
-    name, mod = system_spec.name, system_spec.maths
-    observation, speeds = system_spec.observation, system_spec.speeds
-    swept_collision, clearances = system_spec.swept_collision, system_spec.task_clearances
-    rk4, stage_control = integrate.kernels(name).rk4, integrate.kernels(name).stage_control
-    dynamics, gradient = mod.dynamics, mod.gradient
-    liapunov, barriers, target_distance = mod.liapunov, mod.barriers, mod.target_distance
+def _build(maths: KernelMaths) -> SimpleNamespace:
+    """The task kernels of one system's maths (its functions inlined as closure constants)."""
+    sim = integrate.kernels(maths)
+    rk4, stage_control = sim.rk4, sim.stage_control
+    dynamics, gradient, liapunov, barriers = (maths.dynamics, maths.gradient, maths.liapunov,
+                                              maths.barriers)
+    n_barriers, target_distances, speeds = maths.n_barriers, maths.target_distances, maths.speeds
+    observe, clearances = maths.observe, maths.clearances
+    per_object, per_control = maths.object_state, maths.object_control
+    n_clear = len(maths.clearance_names)
+    tag = maths.tag
 
-    @integrate.jitable_as(name)
-    def potential(s, p, L, cfg):
-        """The configured potential at ``s`` (:func:`distance_potential` or
-        :func:`liapunov_potential`; ``L = liapunov(s, p)``)."""
-        if cfg[C_POTENTIAL] != 0.0:
-            return distance_potential(target_distance(s, p), cfg)
-        return liapunov_potential(barriers(s, p), L, cfg)
+    @integrate.jitable_as(tag)
+    def potential(s, p, L, cfg, row, dist, bar):
+        """The configured potential at ``s`` (the distances are the row's ``dist`` columns;
+        ``bar`` is scratch for the barriers)."""
+        if cfg[C.potential] != 0.0:
+            return distance_potential(row[dist:dist + len(s) // per_object], cfg)
+        barriers(s, p, bar)
+        return liapunov_potential(bar, L, cfg)
 
-    @integrate.jitable_as(name)
-    def describe(i, s, p, u, cfg, memory, obs, out):
-        """Observation and the state-dependent columns of ``out`` for row ``i`` at state ``s``;
-        returns the violation code (-1: none) and ``L(s)``. dL/dt is taken under ``u``, the
-        control the RK4 stages' rule ``clip(w expert(s) + r, -b, b)`` gives at ``s``."""
-        o = observation(s, p)
-        lim = cfg[C_OBS_LIMIT]
-        for j in range(len(o)):
-            obs[i, j] = min(max(o[j], -lim), lim)
-        g = gradient(s, p)
-        f = dynamics(s, u, p)
-        rate = 0.0
-        for j in range(8):
-            rate += g[j] * f[j]
+    @integrate.jitable_as(tag)
+    def check(i, s_old, s, p, cfg, memory, out):
+        """The columns of row ``i`` that every RK4 step needs (L, time, distances, speeds,
+        arrival times, clearances, the collision swept from ``s_old``); returns the violation
+        code (-1: none) and ``L(s)``."""
+        n = len(s) // per_object
+        nc = n * per_control
+        row = out[i]
         L = liapunov(s, p)
-        out[i, LIAPUNOV] = L if np.isfinite(L) else cfg[C_LIAPUNOV_CAP]
-        out[i, LIAPUNOV_RATE] = rate if np.isfinite(rate) else 0.0
-        d = target_distance(s, p)
-        v = speeds(s)
-        out[i, DIST_1], out[i, DIST_2] = d[0], d[1]
-        out[i, SPEED_1], out[i, SPEED_2] = v[0], v[1]
-        t = memory[i, M_STEP] * cfg[C_DT]
-        out[i, TIME] = t
-        tol = cfg[C_ARRIVAL_TOL]
-        if memory[i, M_ARRIVAL_1] == np.inf and arrived(d[0], tol):
-            memory[i, M_ARRIVAL_1] = t
-        if memory[i, M_ARRIVAL_2] == np.inf and arrived(d[1], tol):
-            memory[i, M_ARRIVAL_2] = t
-        out[i, ARRIVAL_1], out[i, ARRIVAL_2] = memory[i, M_ARRIVAL_1], memory[i, M_ARRIVAL_2]
-        c = clearances(s, p, cfg[C_RADIUS], cfg[C_ARENA_RADIUS])
+        row[O.liapunov] = L if np.isfinite(L) else cfg[C.liapunov_cap]
+        t = memory[i, M.step] * cfg[C.dt]
+        row[O.time] = t
+        dist, speed, arrival = FIXED_COLUMNS, FIXED_COLUMNS + n, FIXED_COLUMNS + 2 * n
+        target_distances(s, p, row[dist:dist + n])
+        speeds(s, row[speed:speed + n])
+        tol = cfg[C.arrival_tolerance]
+        for k in range(n):
+            if memory[i, M_ARRIVAL + k] == np.inf and arrived(row[dist + k], tol):
+                memory[i, M_ARRIVAL + k] = t
+            row[arrival + k] = memory[i, M_ARRIVAL + k]
+        base = FIXED_COLUMNS + 4 * n + nc
+        clearances(s_old, s, p, cfg[C.radius], cfg[C.arena_radius], row[base:base + n_clear])
         code = -1
-        for j in range(len(c)):
-            out[i, OUT_BASE + j] = c[j]
-            if code < 0 and c[j] < 0.0:
+        for j in range(n_clear):
+            if code < 0 and row[base + j] < 0.0:
                 code = j
         return code, L
 
-    @integrate.jitable_as(name)
-    def reset_row(i, states, params, bound, cfg, memory, obs, out):
-        s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
-             states[i, 4], states[i, 5], states[i, 6], states[i, 7])
-        p = params[i]
-        memory[i, M_STEP] = 0.0
-        memory[i, M_ARRIVAL_1] = np.inf
-        memory[i, M_ARRIVAL_2] = np.inf
-        b = bound[i]
-        u = stage_control(s, p, (0.0, 0.0, 0.0, 0.0), cfg[C_EXPERT_WEIGHT],
-                          (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3]),
-                          cfg[C_RESIDUAL_SPACE])
-        code, L = describe(i, s, p, u, cfg, memory, obs, out)
-        memory[i, M_PHI] = potential(s, p, L, cfg)
-        for j in range(VIOLATION):  # reward .. success: nothing happened yet
-            out[i, j] = 0.0
-        out[i, VIOLATION] = -1.0
-        out[i, BAD_ACTION] = 0.0
-        out[i, SUBSTEPS] = 0.0
-        for j in range(CONTROL_1, CONTROL_4 + 1):  # no control applied yet
-            out[i, j] = 0.0
+    @integrate.jitable_as(tag)
+    def observe_row(i, s, p, u, cfg, obs, out, work):
+        """What only the decision's last state needs: the observation and ``dL/dt`` under ``u``,
+        the control the stage rule gives at ``s``."""
+        observe(s, p, cfg[C.observation_limit], obs[i])
+        grad, f = work[W_GRADIENT, :len(s)], work[W_RATE, :len(s)]
+        gradient(s, p, grad)
+        dynamics(s, u, p, f)
+        rate = 0.0
+        for j in range(len(s)):
+            rate += grad[j] * f[j]
+        out[i, O.liapunov_rate] = rate if np.isfinite(rate) else 0.0
 
-    @integrate.jitable_as(name)
-    def step_row(i, states, params, actions, bound, cfg, memory, obs, out):
+    @integrate.jitable_as(tag)
+    def reset_row(i, states, params, bound, cfg, memory, obs, out, work):
+        states, params, bound, cfg = borrowed(states), borrowed(params), borrowed(bound), borrowed(cfg)
+        memory, obs, out, work = borrowed(memory), borrowed(obs), borrowed(out), borrowed(work)
+        s = states[i]
+        p = params[i]
+        b = bound[i]
+        n = len(s) // per_object
+        nc = len(b)
+        w = work[i]
+        lo, hi, r, u = w[W_LO, :nc], w[W_HI, :nc], w[W_RESIDUAL, :nc], w[W_CONTROL, :nc]
+        memory[i, M.step] = 0.0
+        for k in range(n):
+            memory[i, M_ARRIVAL + k] = np.inf
+        for j in range(nc):
+            lo[j] = -b[j]
+            hi[j] = b[j]
+            r[j] = 0.0
+        stage_control(s, p, r, cfg[C.expert_weight], lo, hi, cfg[C.residual_space],
+                      w[integrate.W_EXPERT, :len(s)], u)
+        code, L = check(i, s, s, p, cfg, memory, out)
+        observe_row(i, s, p, u, cfg, obs, out, w)
+        memory[i, M.potential] = potential(s, p, L, cfg, out[i], FIXED_COLUMNS,
+                                           w[W_BARRIERS, :n_barriers(n)])
+        for j in range(O.violation):  # reward .. success: nothing happened yet
+            out[i, j] = 0.0
+        cost, control = FIXED_COLUMNS + 3 * n, FIXED_COLUMNS + 4 * n
+        for k in range(n):
+            out[i, cost + k] = 0.0
+        for j in range(nc):  # no control applied yet
+            out[i, control + j] = 0.0
+        out[i, O.violation] = -1.0
+        out[i, O.bad_action] = 0.0
+        out[i, O.substeps] = 0.0
+
+    @integrate.jitable_as(tag)
+    def step_row(i, states, params, actions, bound, cfg, memory, obs, out, work):
         # borrowed: the row views and the calls below skip reference counting (findpath_env._numba)
         states, params, actions, bound = borrowed(states), borrowed(params), borrowed(actions), borrowed(bound)
-        cfg, memory, obs, out = borrowed(cfg), borrowed(memory), borrowed(obs), borrowed(out)
+        cfg, memory, obs, out, work = borrowed(cfg), borrowed(memory), borrowed(obs), borrowed(out), borrowed(work)
         a = actions[i]
-        if not (np.isfinite(a[0]) and np.isfinite(a[1]) and np.isfinite(a[2]) and np.isfinite(a[3])):
-            out[i, BAD_ACTION] = 1.0
-            return
-        out[i, BAD_ACTION] = 0.0
-        a0 = min(max(a[0], -1.0), 1.0)
-        a1 = min(max(a[1], -1.0), 1.0)
-        a2 = min(max(a[2], -1.0), 1.0)
-        a3 = min(max(a[3], -1.0), 1.0)
-        b = bound[i]
-        k = cfg[C_RESIDUAL_SCALE]
-        steer = cfg[C_RESIDUAL_SPACE]
-        if steer != 0.0:  # accelerations added inside the law, not controls after it
-            r = (k * a0, k * a1, k * a2, k * a3)
-        else:
-            r = (k * a0 * b[0], k * a1 * b[1], k * a2 * b[2], k * a3 * b[3])
+        nc = len(a)
+        for j in range(nc):
+            if not np.isfinite(a[j]):
+                out[i, O.bad_action] = 1.0
+                return
+        out[i, O.bad_action] = 0.0
+        s = states[i]
         p = params[i]
-        w, lo, hi = cfg[C_EXPERT_WEIGHT], (-b[0], -b[1], -b[2], -b[3]), (b[0], b[1], b[2], b[3])
-        c = 0.25 * cfg[C_CONTROL_COST]
-        cost1 = c * (a0 * a0 + a1 * a1)  # per RK4 step: the held action costs k times over k steps
-        cost2 = c * (a2 * a2 + a3 * a3)
+        b = bound[i]
+        m = len(s)
+        n = m // per_object
+        w = work[i]
+        lo, hi, r, u = w[W_LO, :nc], w[W_HI, :nc], w[W_RESIDUAL, :nc], w[W_CONTROL, :nc]
+        costs, s_old, new = w[W_COSTS, :n], w[W_OLD, :m], w[W_NEW, :m]
+        bar = w[W_BARRIERS, :n_barriers(n)]
+        k = cfg[C.residual_scale]
+        weight = cfg[C.expert_weight]
+        steer = cfg[C.residual_space]
+        c = 0.25 * cfg[C.control_cost]
+        control = FIXED_COLUMNS + 4 * n
+        for q in range(n):
+            square = 0.0
+            for d in range(per_control):
+                j = q * per_control + d
+                aj = min(max(a[j], -1.0), 1.0)
+                lo[j] = -b[j]
+                hi[j] = b[j]
+                # steering: accelerations added inside the law, not controls after it
+                r[j] = k * aj if steer != 0.0 else k * aj * b[j]
+                square = square + aj * aj
+                if weight == 0.0:  # the held action itself is the control in action units
+                    out[i, control + j] = k * aj  # (u / B would round it)
+            costs[q] = c * square  # per RK4 step: a held action costs k times over k steps
         floor = potential_floor(cfg)
-        tol, vmax = cfg[C_SUCCESS_TOL], cfg[C_SUCCESS_SPEED]
+        tol, vmax = cfg[C.success_tolerance], cfg[C.success_speed]
         reward = shaping_sum = 0.0
         success = terminated = truncated = False
         code = -1
@@ -450,148 +552,159 @@ def _compile(system_spec: SystemSpec) -> SimpleNamespace:
         # the decision interval: the action (plain mode) or the residual (expert in the loop, the
         # expert still recomputed in every RK4 stage) is held for frame_skip RK4 steps; safety and
         # success are checked after every one, and the first that ends the episode ends the loop
-        for _ in range(int(cfg[C_FRAME_SKIP])):
-            s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
-                 states[i, 4], states[i, 5], states[i, 6], states[i, 7])
-            new, u = rk4(s, p, r, w, lo, hi, cfg[C_DT], steer)
-            if n_sub == 0:  # the control at the decision's start, in action units
-                if w != 0.0:
-                    out[i, CONTROL_1], out[i, CONTROL_2] = u[0] / b[0], u[1] / b[1]
-                    out[i, CONTROL_3], out[i, CONTROL_4] = u[2] / b[2], u[3] / b[3]
-                else:  # the held action itself (u / B would round it)
-                    out[i, CONTROL_1], out[i, CONTROL_2] = k * a0, k * a1
-                    out[i, CONTROL_3], out[i, CONTROL_4] = k * a2, k * a3
-            s_old = s
+        for _ in range(int(cfg[C.frame_skip])):
+            for j in range(m):  # loops: numba's slice assignment checks for overlap and copies
+                s_old[j] = s[j]
+            rk4(s_old, p, r, weight, lo, hi, cfg[C.dt], steer, w, new, u)  # u: the first stage's
+            if n_sub == 0 and weight != 0.0:  # the control at the decision's start, in action units
+                for j in range(nc):
+                    out[i, control + j] = u[j] / b[j]
             finite = True
-            for j in range(8):
+            for j in range(m):
                 finite = finite and np.isfinite(new[j])
             if finite:
-                s = new
-                for j in range(8):
-                    states[i, j] = new[j]
-            memory[i, M_STEP] += 1.0
+                for j in range(m):
+                    s[j] = new[j]
+            memory[i, M.step] += 1.0
             n_sub += 1
-            if w != 0.0:  # the control rule at the new state (held controls stay as they are)
-                u = stage_control(s, p, r, w, lo, hi, steer)
-            code, L = describe(i, s, p, u, cfg, memory, obs, out)
-            swept = swept_collision(s_old, s, cfg[C_RADIUS])
-            if swept < out[i, OUT_BASE]:
-                out[i, OUT_BASE] = swept
-                if swept < 0.0:
-                    code = 0
+            code, L = check(i, s_old, s, p, cfg, memory, out)
             if not finite:
-                code = len(out[i]) - OUT_BASE  # "non_finite", after the clearances
+                code = n_clear  # "non_finite", after the clearances
             # a violation ends the episode at the potential's floor: whatever state it ends in,
             # a violation can never be worth more than staying put (see the module docstring)
-            phi = floor if code >= 0 else potential(s, p, L, cfg)
-            shaping = shaping_term(phi, memory[i, M_PHI], cfg)
-            memory[i, M_PHI] = phi
+            phi = floor if code >= 0 else potential(s, p, L, cfg, out[i], FIXED_COLUMNS, bar)
+            shaping = shaping_term(phi, memory[i, M.potential], cfg)
+            memory[i, M.potential] = phi
             shaping_sum += shaping
-            success = (code < 0 and out[i, DIST_1] < tol and out[i, DIST_2] < tol
-                       and out[i, SPEED_1] < vmax and out[i, SPEED_2] < vmax)
-            reward = add_substep_reward(reward, shaping, (cost1, cost2), success, code >= 0, cfg)
+            success = code < 0
+            for q in range(n):
+                success = (success and out[i, FIXED_COLUMNS + q] < tol
+                           and out[i, FIXED_COLUMNS + n + q] < vmax)
+            reward = add_substep_reward(reward, shaping, costs, success, code >= 0, cfg)
             terminated = success or code >= 0
-            truncated = not terminated and memory[i, M_STEP] >= cfg[C_MAX_STEPS]
+            truncated = not terminated and memory[i, M.step] >= cfg[C.max_steps]
             if terminated or truncated:
                 break
-        out[i, REWARD], out[i, SHAPING] = reward, shaping_sum
-        out[i, COST_1], out[i, COST_2] = n_sub * cost1, n_sub * cost2
-        out[i, TERMINATED] = 1.0 if terminated else 0.0
-        out[i, TRUNCATED] = 1.0 if truncated else 0.0
-        out[i, SUCCESS] = 1.0 if success else 0.0
-        out[i, VIOLATION] = code
-        out[i, SUBSTEPS] = n_sub
+        if weight != 0.0:  # the control rule at the last state (a held control stays as it is)
+            stage_control(s, p, r, weight, lo, hi, steer, w[integrate.W_EXPERT, :m], u)
+        observe_row(i, s, p, u, cfg, obs, out, w)
+        out[i, O.reward], out[i, O.shaping] = reward, shaping_sum
+        total = 0.0
+        for q in range(n):
+            out[i, FIXED_COLUMNS + 3 * n + q] = n_sub * costs[q]
+            total += n_sub * costs[q]
+        out[i, O.cost] = total
+        out[i, O.terminated] = 1.0 if terminated else 0.0
+        out[i, O.truncated] = 1.0 if truncated else 0.0
+        out[i, O.success] = 1.0 if success else 0.0
+        out[i, O.violation] = code
+        out[i, O.substeps] = n_sub
 
     # error_model="numpy": a division by zero near an antitarget gives inf/NaN (caught by the
-    # non-finite guards above) instead of raising ZeroDivisionError
-    # numba's on-disk cache keys a closure by its qualname and the pickled closure cells; the
-    # local helpers pickle by name (the same for both systems), so every kernel also closes over
-    # the system name, which keeps the point and arm kernels apart in the cache, and the maths'
-    # source stamp, which recompiles them when the maths change (findpath_env._numba)
-    tag = f"{name}_{MATHS_STAMP}"
+    # non-finite guards above) instead of raising ZeroDivisionError; the maths' source stamp in
+    # the closure keys numba's on-disk cache on the maths they inline (findpath_env._numba)
+    stamp = f"{tag}_{MATHS_STAMP}"
 
     @njit(cache=True, error_model="numpy")
-    def step_one(states, params, actions, bound, cfg, memory, obs, out):
-        if len(tag) == 0:
+    def step_one(states, params, actions, bound, cfg, memory, obs, out, work):
+        if len(stamp) == 0:
             return
-        step_row(0, states, params, actions, bound, cfg, memory, obs, out)
+        step_row(0, states, params, actions, bound, cfg, memory, obs, out, work)
 
     @njit(cache=True, parallel=True, error_model="numpy")
-    def step_batch(states, params, actions, bound, cfg, memory, obs, out, active):
-        if len(tag) == 0:
+    def step_batch(states, params, actions, bound, cfg, memory, obs, out, work, active):
+        if len(stamp) == 0:
             return
         for i in prange(states.shape[0]):
             if active[i]:
-                step_row(i, states, params, actions, bound, cfg, memory, obs, out)
+                step_row(i, states, params, actions, bound, cfg, memory, obs, out, work)
 
     @njit(cache=True, error_model="numpy")
-    def step_rows(states, params, actions, bound, cfg, memory, obs, out, active):
+    def step_rows(states, params, actions, bound, cfg, memory, obs, out, work, active):
         """``step_batch`` on the calling thread: with one numba thread the parallel kernel only
-        adds its launch and a longer first compile (measured: most of a fresh install's first
-        ``findpath eval``)."""
-        if len(tag) == 0:
+        adds its launch and a longer first compile (bit for bit: rows are independent)."""
+        if len(stamp) == 0:
             return
         for i in range(states.shape[0]):
             if active[i]:
-                step_row(i, states, params, actions, bound, cfg, memory, obs, out)
+                step_row(i, states, params, actions, bound, cfg, memory, obs, out, work)
 
     @njit(cache=True, error_model="numpy")
-    def reset_rows(rows, states, params, bound, cfg, memory, obs, out):
-        if len(tag) == 0:
+    def reset_rows(rows, states, params, bound, cfg, memory, obs, out, work):
+        if len(stamp) == 0:
             return
         for i in rows:
-            reset_row(i, states, params, bound, cfg, memory, obs, out)
+            reset_row(i, states, params, bound, cfg, memory, obs, out, work)
 
     return SimpleNamespace(step_one=step_one, step_batch=step_batch, step_rows=step_rows,
                            reset_rows=reset_rows)
 
 
+_BUILDS: dict[str, SimpleNamespace] = {}
+
+
 class TaskKernels:
-    """The compiled task of one system and the buffers' shapes.
+    """The compiled task of one system's maths for ``n_objects`` objects, and its buffers.
 
-    Buffers (all C-contiguous, rows = environments): ``states`` (N, 8) float64, ``params``
-    (N, P) float64, ``actions`` (N, 4) float64, ``bound`` (N, 4) float64, ``cfg`` from
-    :meth:`TaskConfig.vector`, ``memory`` (N, MEMORY) float64, ``obs`` (N, n_obs) float32,
-    ``out`` (N, OUT_BASE + n_clearances) float64.
+    Buffers (:meth:`buffers`; all C-contiguous, rows = environments): ``states`` (R, S),
+    ``params`` (R, P), ``actions`` and ``bound`` (R, A), ``memory`` (R, M_ARRIVAL + K) float64,
+    ``obs`` (R, n_obs) float32, ``out`` (R, ``columns.width``) float64, ``work`` the rows'
+    scratch. ``cfg`` is :meth:`TaskConfig.vector`.
 
-    * ``step_one(...)`` steps row 0 serially (the single env's hot path);
-    * ``step_batch(..., active)`` steps the rows where ``active`` (N,) bool is true, in parallel;
-    * ``step_rows(..., active)`` does the same serially (bit for bit: rows are independent);
-    * :meth:`batch_stepper` is the one of the two to use with the current numba thread count;
-    * ``reset_rows(rows, ...)`` (int64 indices) starts new episodes at the rows' current states.
+    * :meth:`step_one` steps row 0 serially (the single env's hot path);
+    * :meth:`step` steps the rows where ``active`` (R,) bool is true (in parallel with more than
+      one numba thread, else serially: bit for bit the same, rows are independent);
+    * :meth:`reset` starts new episodes at the given rows' current states.
     """
 
-    def __init__(self, system: str):
-        self.system = get_system(system).name
-        self.spec = get_system(system).spec
-        self.n_obs = self.spec.n_observations
-        self.clearance_names = self.spec.task_clearance_names
-        self.violation_names = violation_names(self.system)
-        self.n_out = OUT_BASE + len(self.clearance_names)
-        k = _KERNELS[self.system]
-        self.step_one, self.step_batch, self.reset_rows = k.step_one, k.step_batch, k.reset_rows
-        self.step_rows = k.step_rows
+    def __init__(self, maths: KernelMaths, n_objects: int, n_params: int, n_obs: int):
+        self.maths = maths
+        self.n_objects = int(n_objects)
+        self.n_state = self.n_objects * maths.object_state
+        self.n_controls = self.n_objects * maths.object_control
+        self.n_params, self.n_obs = int(n_params), int(n_obs)
+        self.n_barriers = int(maths.n_barriers(self.n_objects))
+        self.clearance_names = maths.clearance_names
+        #: violation names by code (``out[:, O.violation]``): the clearances, then ``non_finite``
+        self.violation_names = maths.clearance_names + ("non_finite",)
+        self.columns = output_columns(self.n_objects, self.n_controls, maths.clearance_names)
+        self.n_out = self.columns.width
+        if maths.tag not in _BUILDS:
+            _BUILDS[maths.tag] = _build(maths)
+        self._k = _BUILDS[maths.tag]
 
-    def batch_stepper(self):
-        """``step_batch`` with more than one numba thread, else ``step_rows`` (a serial kernel
-        compiles faster and skips the thread launch)."""
-        return self.step_batch if get_num_threads() > 1 else self.step_rows
-
-    def buffers(self, n: int, n_params: int) -> SimpleNamespace:
-        """Fresh zeroed buffers for ``n`` rows."""
+    def buffers(self, rows: int) -> SimpleNamespace:
+        """Fresh zeroed buffers for ``rows`` rows."""
+        width = max(self.n_state, self.n_barriers, 1)
         return SimpleNamespace(
-            states=np.zeros((n, 8)), params=np.zeros((n, n_params)), actions=np.zeros((n, 4)),
-            bound=np.zeros((n, 4)), memory=np.zeros((n, MEMORY)),
-            obs=np.zeros((n, self.n_obs), dtype=np.float32), out=np.zeros((n, self.n_out)),
+            states=np.zeros((rows, self.n_state)), params=np.zeros((rows, self.n_params)),
+            actions=np.zeros((rows, self.n_controls)), bound=np.zeros((rows, self.n_controls)),
+            memory=np.zeros((rows, M_ARRIVAL + self.n_objects)),
+            obs=np.zeros((rows, self.n_obs), dtype=np.float32), out=np.zeros((rows, self.n_out)),
+            work=np.zeros((rows, TASK_WORK_ROWS, width)),
         )
 
+    def step_one(self, b: SimpleNamespace, cfg: np.ndarray) -> None:
+        """One decision of row 0 of the buffers ``b``."""
+        self._k.step_one(b.states, b.params, b.actions, b.bound, cfg, b.memory, b.obs, b.out,
+                         b.work)
 
-_KERNELS = {name: _compile(s.spec) for name, s in SYSTEMS.items()}
-_TASKS: dict[str, TaskKernels] = {}
+    def step(self, b: SimpleNamespace, cfg: np.ndarray, active: np.ndarray) -> None:
+        """One decision of every active row of ``b``."""
+        kernel = self._k.step_batch if get_num_threads() > 1 else self._k.step_rows
+        kernel(b.states, b.params, b.actions, b.bound, cfg, b.memory, b.obs, b.out, b.work, active)
+
+    def reset(self, rows: np.ndarray, b: SimpleNamespace, cfg: np.ndarray) -> None:
+        """New episodes at ``rows`` (int64 indices) from their current states and parameters."""
+        self._k.reset_rows(rows, b.states, b.params, b.bound, cfg, b.memory, b.obs, b.out, b.work)
 
 
-def get_task(system: str) -> TaskKernels:
-    """The (shared) :class:`TaskKernels` of a system."""
-    if system not in _TASKS:
-        _TASKS[system] = TaskKernels(system)
-    return _TASKS[system]
+_TASKS: dict[tuple[str, int], TaskKernels] = {}
+
+
+def get_task(maths: KernelMaths, n_objects: int, n_params: int, n_obs: int) -> TaskKernels:
+    """The (shared) :class:`TaskKernels` of a system's maths for ``n_objects`` objects."""
+    key = (maths.tag, int(n_objects))
+    if key not in _TASKS:
+        _TASKS[key] = TaskKernels(maths, n_objects, n_params, n_obs)
+    return _TASKS[key]

@@ -40,9 +40,6 @@ from findpath_env.envs.arm import FindPath2ArmEnv
 from findpath_env.envs.base import FindPathEnv
 from findpath_env.envs.npoint import FindPathNPointEnv
 from findpath_env.envs.point import FindPath2PointEnv
-from findpath_env.envs.task import (
-    ARRIVAL_1, ARRIVAL_2, LIAPUNOV, LIAPUNOV_RATE, OUT_BASE, SUBSTEPS, SUCCESS, TIME, VIOLATION,
-)
 from findpath_env.random_scenarios import RandomScenario
 from findpath_env.scenario import Scenario
 
@@ -95,7 +92,7 @@ class FindPathVectorEnv(VectorEnv):
         self.action_space = batch_space(t.action_space, num_envs)
         # the same kernels and config vector as the single env, built by the same public calls
         self._task = t.task
-        b = self._task.buffers(num_envs, len(self.system.param_names))
+        b = self._task.buffers(num_envs)
         self._b = b
         b.bound[:] = self.control_bound
         b.params[:] = t.base_params
@@ -121,12 +118,11 @@ class FindPathVectorEnv(VectorEnv):
 
     @property
     def task_output(self) -> np.ndarray:
-        """The task kernels' output ``(N, OUT_BASE + n_clearances)`` of the last reset/step, a
-        read-only view. Its columns by name are ``c = template.output_columns``, the same names
-        for every env (e.g. ``[:, c.target_distances]`` and ``[:, c.applied_control]``; the
-        layout: the constants of :mod:`findpath_env.envs.task` then the clearances, or
-        :func:`findpath_env.envs.task_npoint.output_columns`). Each step writes a fresh array,
-        so a view taken earlier keeps that step's values."""
+        """The task kernels' output ``(N, width)`` of the last reset/step, a read-only view. Its
+        columns by name are ``c = template.output_columns``
+        (:class:`~findpath_env.envs.task.OutputColumns`), the same names for every env (e.g.
+        ``[:, c.distance]`` and ``[:, c.control]``). Each step writes a fresh array, so a view
+        taken earlier keeps that step's values."""
         view = self._b.out.view()
         view.flags.writeable = False
         return view
@@ -142,8 +138,7 @@ class FindPathVectorEnv(VectorEnv):
             for k, i in enumerate(rows):
                 b.states[i] = self.template.checked_state(b.params[i], states[k],
                                                           f"options['state'][{k}]")
-        self._task.reset_rows(rows.astype(np.int64), b.states, b.params, b.bound, self._cfg,
-                              b.memory, b.obs, b.out)
+        self._task.reset(rows.astype(np.int64), b, self._cfg)
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None):
@@ -214,8 +209,7 @@ class FindPathVectorEnv(VectorEnv):
             active = ~self._autoreset
         else:
             active = self._all
-        self._task.batch_stepper()(b.states, b.params, b.actions, b.bound, self._cfg, b.memory,
-                                   b.obs, b.out, active)
+        self._task.step(b, self._cfg, active)
         out, cols = b.out, self._columns
         terminated = out[:, cols.terminated] > 0.0
         truncated = out[:, cols.truncated] > 0.0
@@ -241,18 +235,7 @@ class FindPathVectorEnv(VectorEnv):
 
     def _info_arrays(self, out: np.ndarray) -> dict[str, Any]:
         """The single env's info keys as arrays ``(N, ...)`` from the output rows ``out``."""
-        o1, o2 = self._objects
-        return {
-            "is_success": out[:, SUCCESS] > 0.0,
-            "time": out[:, TIME],
-            "arrival_time": {o1: out[:, ARRIVAL_1], o2: out[:, ARRIVAL_2]},
-            "clearance": {name: out[:, OUT_BASE + j]
-                          for j, name in enumerate(self._task.clearance_names)},
-            "violation": self._violations(out[:, VIOLATION]),
-            "liapunov": out[:, LIAPUNOV],
-            "liapunov_rate": out[:, LIAPUNOV_RATE],
-            "substeps": out[:, SUBSTEPS].astype(np.int64),
-        }
+        return self.template.info_arrays(out, self._violations(out[:, self._columns.violation]))
 
     def _violations(self, codes: np.ndarray) -> np.ndarray:
         """Violation names ``(N,)`` (object array of str, ``""`` for none) from the codes; only
@@ -297,11 +280,7 @@ class FindPath2ArmVectorEnv(FindPathVectorEnv):
 
 class FindPathNPointVectorEnv(FindPathVectorEnv):
     """Native vector ``FindPathNPoint-v0`` (see :mod:`findpath_env.envs.npoint`):
-    ``make_vec("FindPathNPoint-v0", num_envs=R, num_objects=N)``, all rows in one numba call of
-    the N-object task kernel (:mod:`findpath_env.envs.task_npoint`). Info arrays are ``(R,)``,
+    ``make_vec("FindPathNPoint-v0", num_envs=R, num_objects=N)``. Info arrays are ``(R,)``,
     ``distance`` and ``speed`` ``(R, N)``."""
 
     single_env_class = FindPathNPointEnv
-
-    def _info_arrays(self, out: np.ndarray) -> dict[str, Any]:
-        return self.template.info_arrays(out, self._violations(out[:, self._columns.violation]))

@@ -201,7 +201,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         is, agent 1 through :data:`~findpath_env.envs.task.AGENT_VIEWS` (the spec's
         ``agent_views``: what ``agent_observation(system, obs, 1)`` computes, without its
         ``obs[..., order]``, 3x slower than plain indexing on one observation); N objects:
-        agent ``k`` its own view, block ``k`` (:mod:`findpath_env.envs.task_npoint`)."""
+        agent ``k`` its own view, block ``k`` (:func:`findpath_env.systems.npoint.observe_views`)."""
         central = self.centralised
         if central.system_name in AGENT_VIEWS:
             return [(None, None), *AGENT_VIEWS[central.system_name]]
@@ -248,7 +248,8 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         self._steps += 1
         out = self.centralised.last_output
         cols = self._columns
-        dist, speed, cost = cols.dist, cols.speed, cols.cost
+        # first column of each per-object block (OutputColumns)
+        dist, speed, cost = cols.distance.start, cols.speed.start, cols.cost.start
         violation = out[cols.violation] >= 0.0
         team_done = out[cols.terminated] > 0.0
         truncate = self._steps >= self.max_cycles
@@ -301,7 +302,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
     # ------------------------------------------------------------------ helpers
     def _reset_episode(self) -> None:
         self._steps = 0
-        n, dist = len(self.possible_agents), self._columns.dist
+        n, dist = len(self.possible_agents), self._columns.distance.start
         self._arrived = [False] * n
         self._phi = [own_potential(self._out[dist + k]) for k in range(n)]
 

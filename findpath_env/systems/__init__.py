@@ -39,6 +39,9 @@ class System:
         self.module = module
         self.name: str = module.NAME
         self.spec: SystemSpec = module.SPEC
+        self.state_names: tuple[str, ...] = module.STATE
+        #: the maths the compiled kernels inline (:class:`findpath_env.integrate.Stepper`)
+        self.kernel_maths = module.KERNEL_MATHS
         self.control_names: tuple[str, ...] = module.CONTROLS
         self.param_names: tuple[str, ...] = module.PARAMS
         self.barrier_names: tuple[str, ...] = module.BARRIERS

@@ -48,11 +48,15 @@ from collections import namedtuple
 import numpy as np
 from numba.extending import register_jitable
 
-from findpath_env.systems import point
+from findpath_env.systems.base import KernelMaths
+from findpath_env.systems.shapes import point_distance, point_segment_distance
 from findpath_env.systems.spec import SystemSpec, param_index
 
 NAME = "npoint"
 MIN_OBJECTS, MAX_OBJECTS = 2, 8
+#: an episode is trapped after TRAP_DURATION time units of every object slower than TRAP_SPEED
+#: away from its target (the spec's thresholds; the two point masses share them)
+TRAP_SPEED, TRAP_DURATION = 0.05, 3.0
 
 
 def check_num_objects(num_objects) -> int:
@@ -291,6 +295,142 @@ def target_distance_into(s, p, out):
     return out
 
 
+@register_jitable
+def steered_into(s, p, rho, grad, out):
+    """The law with the accelerations ``rho`` added to it: for unit masses without saturation
+    the same as a residual added after the law (the arms' differs)."""
+    expert_control_into(s, p, grad, out)
+    for j in range(len(rho)):
+        out[j] = out[j] + rho[j]
+    return out
+
+
+@register_jitable
+def n_barriers(n):
+    """``2N(N-1)``: a target and an object barrier for every ordered pair."""
+    return 2 * n * (n - 1)
+
+
+@register_jitable
+def speeds_into(s, out):
+    """Each object's speed ``|v_i|`` into ``out`` (length ``N``)."""
+    for i in range(len(s) // 4):
+        out[i] = (s[4 * i + 1] * s[4 * i + 1] + s[4 * i + 3] * s[4 * i + 3]) ** 0.5
+    return out
+
+
+@register_jitable
+def _dynamics(s, u, p, out):
+    return dynamics_into(s, u, out)
+
+
+@register_jitable
+def observe_views(s, p, lim, out):
+    """The N views (:func:`view_names`) of state ``s`` into ``out``, clipped to ``[-lim, lim]``.
+
+    View ``k`` (``6N - 2`` numbers) is what object ``k`` sees, its own block first::
+
+        x_k - p_k, v_k                             own position relative to own target, velocity
+        for m = 1 .. N-1, j = (k + m) mod N:       the others, in cyclic order after k
+            x_j - x_k, v_j - v_k, x_k - p_j        j relative to k (a moving antitarget), its
+                                                   relative velocity, k relative to j's target
+    """
+    n = len(s) // 4
+    size = 6 * n - 2
+    for k in range(n):
+        b = k * size
+        xk, yk, vxk, vyk = s[4 * k], s[4 * k + 2], s[4 * k + 1], s[4 * k + 3]
+        out[b] = min(max(xk - p[2 * k], -lim), lim)
+        out[b + 1] = min(max(yk - p[2 * k + 1], -lim), lim)
+        out[b + 2] = min(max(vxk, -lim), lim)
+        out[b + 3] = min(max(vyk, -lim), lim)
+        for m in range(1, n):
+            j = (k + m) % n
+            c = b + 4 + 6 * (m - 1)
+            out[c] = min(max(s[4 * j] - xk, -lim), lim)
+            out[c + 1] = min(max(s[4 * j + 2] - yk, -lim), lim)
+            out[c + 2] = min(max(s[4 * j + 1] - vxk, -lim), lim)
+            out[c + 3] = min(max(s[4 * j + 3] - vyk, -lim), lim)
+            out[c + 4] = min(max(xk - p[2 * j], -lim), lim)
+            out[c + 5] = min(max(yk - p[2 * j + 1], -lim), lim)
+
+
+def view_size(n: int) -> int:
+    """Length of one object's view: ``4 + 6 (n - 1)``."""
+    return 6 * n - 2
+
+
+def view_names(n: int) -> tuple[str, ...]:
+    """Names of the ``n (6n - 2)`` entries of :func:`observe_views` (0-based objects, ``k`` the
+    viewer)."""
+    names = []
+    for k in range(n):
+        names += [f"x{k}-p{k}.x", f"x{k}-p{k}.y", f"v{k}.x", f"v{k}.y"]
+        for m in range(1, n):
+            j = (k + m) % n
+            names += [f"x{j}-x{k}.x", f"x{j}-x{k}.y", f"v{j}-v{k}.x", f"v{j}-v{k}.y",
+                      f"x{k}-p{j}.x", f"x{k}-p{j}.y"]
+    return tuple(names)
+
+
+@register_jitable
+def clearances_into(s_old, s, p, radius, arena_radius, out):
+    """``(collision, target, out_of_bounds)`` at ``s`` into ``out`` (:data:`TASK_CLEARANCES`):
+    ``collision`` the closest pair of object discs of ``radius``, also along the straight line
+    between consecutive samples of their relative position (``s_old`` to ``s``: fast objects
+    cannot tunnel through each other; pass ``s_old = s`` for a state without a previous one),
+    ``target`` the deepest centre inside another object's target, ``out_of_bounds``
+    ``arena_radius`` minus the farthest object's distance from the targets' centroid (a frame
+    the observation carries, so the arena keeps the task Markov and translation invariant)."""
+    n = len(s) // 4
+    collision = np.inf
+    target = np.inf
+    mx = 0.0
+    my = 0.0
+    for i in range(n):
+        mx += p[2 * i]
+        my += p[2 * i + 1]
+    mx /= n
+    my /= n
+    far = 0.0
+    for i in range(n):
+        xi, yi = s[4 * i], s[4 * i + 2]
+        far = max(far, ((xi - mx) ** 2 + (yi - my) ** 2) ** 0.5)
+        for j in range(n):
+            if j == i:
+                continue
+            d = ((xi - p[2 * j]) ** 2 + (yi - p[2 * j + 1]) ** 2) ** 0.5 - p[2 * n + j]
+            target = min(target, d)
+            if j > i:
+                swept = point_segment_distance(
+                    0.0, 0.0, s_old[4 * j] - s_old[4 * i], s_old[4 * j + 2] - s_old[4 * i + 2],
+                    s[4 * j] - s[4 * i], s[4 * j + 2] - s[4 * i + 2]) - 2.0 * radius
+                end = point_distance(xi, yi, s[4 * j], s[4 * j + 2]) - 2.0 * radius
+                collision = min(collision, min(end, swept))
+    out[0] = collision
+    out[1] = target
+    out[2] = arena_radius - far
+    return out
+
+
+#: the task's clearances (:func:`clearances_into`), in violation order
+TASK_CLEARANCES = ("collision", "target", "out_of_bounds")
+
+
+def kernel_maths(observe=observe_views, tag: str = "npoint") -> KernelMaths:
+    """The N-point maths for the compiled kernels, with the observation ``observe`` (the N
+    views by default; the two-point env passes its own)."""
+    return KernelMaths(
+        tag=tag, object_state=4, object_control=2, clearance_names=TASK_CLEARANCES,
+        dynamics=_dynamics, expert=expert_control_into, steered=steered_into,
+        liapunov=liapunov, gradient=gradient_into, barriers=barriers_into, margins=margins_into,
+        n_barriers=n_barriers, target_distances=target_distance_into, speeds=speeds_into,
+        observe=observe, clearances=clearances_into)
+
+
+KERNEL_MATHS = kernel_maths()
+
+
 # --------------------------------------------------------------------------- array interface
 def _checked(a, width: int, name: str, n: int) -> np.ndarray:
     a = np.asarray(a, dtype=np.float64)
@@ -318,6 +458,8 @@ class NPointSystem:
         self.control_names = control_names(n)
         self.param_names = param_names(n)
         self.barrier_names = barrier_names(n)
+        #: the maths the compiled kernels inline (:class:`findpath_env.integrate.Stepper`)
+        self.kernel_maths = KERNEL_MATHS
 
     def __repr__(self) -> str:
         return f"NPointSystem({self.num_objects})"
@@ -375,8 +517,84 @@ class NPointSystem:
         return self._apply(target_distance_into, self.num_objects, states, params)
 
 
-#: the task's clearances (:func:`findpath_env.integrate_npoint.clearances`), in violation order
-TASK_CLEARANCES = ("collision", "target", "out_of_bounds")
+# --------------------------------------------------------------------------- the expert
+def relabelled_params(params: np.ndarray, order) -> np.ndarray:
+    """``params`` ``(..., 2N^2 + 4N)`` with the objects renumbered: new object ``m`` is old
+    object ``order[m]`` (targets, radii, every ``bT/bO`` pair and damping follow it)."""
+    n = len(order)
+    idx = np.empty(n_params(n), dtype=np.intp)
+    for m, i in enumerate(order):
+        idx[2 * m:2 * m + 2] = (2 * i, 2 * i + 1)
+        idx[target_radius_index(n, m)] = target_radius_index(n, i)
+        idx[avoidance_radius_index(n, m)] = avoidance_radius_index(n, i)
+        for m2, j in enumerate(order):
+            if m2 != m:
+                idx[beta_index(n, m, m2)] = beta_index(n, i, j)
+                idx[beta_index(n, m, m2) + 1] = beta_index(n, i, j) + 1
+        idx[damping_index(n, m):damping_index(n, m) + 2] = damping_index(n, i) + np.arange(2)
+    return np.asarray(params)[..., idx]
+
+
+def decode_view(view: np.ndarray, base_params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """States ``(..., 4N)`` and parameters ``(..., P)`` that reproduce one view ``(..., 6N - 2)``
+    (object ``0`` of the result is the viewer, ``m`` the ``m``-th after it in cyclic order), in
+    the frame with the viewer at the origin; ``base_params`` ``(P,)`` gives the fixed entries
+    (already in that order), the targets are overwritten."""
+    v = np.asarray(view, dtype=np.float64)
+    n = (v.shape[-1] + 2) // 6
+    params = np.broadcast_to(np.asarray(base_params, dtype=np.float64),
+                             v.shape[:-1] + (n_params(n),)).copy()
+    s = np.zeros(v.shape[:-1] + (4 * n,))
+    params[..., 0:2] = -v[..., 0:2]          # p_0 = x_0 - (x_0 - p_0), x_0 = 0
+    s[..., 1], s[..., 3] = v[..., 2], v[..., 3]
+    for m in range(1, n):
+        c = 4 + 6 * (m - 1)
+        s[..., 4 * m], s[..., 4 * m + 2] = v[..., c], v[..., c + 1]
+        s[..., 4 * m + 1] = v[..., c + 2] + v[..., 2]
+        s[..., 4 * m + 3] = v[..., c + 3] + v[..., 3]
+        params[..., 2 * m:2 * m + 2] = -v[..., c + 4:c + 6]
+    return s, params
+
+
+def _normalised(u: np.ndarray, control_bound: np.ndarray) -> np.ndarray:
+    """``clip(u / B, -1, 1)`` float32, a non-finite control (only on an antitarget's boundary)
+    pushed to the bound (as :func:`findpath_env.envs.task.expert_actions`)."""
+    with np.errstate(all="ignore"):
+        u = u / control_bound
+    return np.clip(np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0), -1.0, 1.0).astype(np.float32)
+
+
+def expert_actions(central_obs: np.ndarray, base_params: np.ndarray,
+                   control_bound: np.ndarray) -> np.ndarray:
+    """Normalised centralised expert actions ``(..., 2N)`` float32 from observations
+    ``(..., N (6N - 2))``: the Liapunov law on the state decoded from object 0's view."""
+    n = NPointSystem(_objects_of(base_params)).num_objects
+    s, p = decode_view(np.asarray(central_obs)[..., :view_size(n)], base_params)
+    with np.errstate(all="ignore"):
+        u = NPointSystem(n).expert_control(s, p)
+    return _normalised(u, np.broadcast_to(control_bound, (2 * n,)))
+
+
+def agent_expert_actions(view: np.ndarray, agent: int, base_params: np.ndarray,
+                         control_bound: np.ndarray) -> np.ndarray:
+    """Object ``agent``'s normalised expert action ``(..., 2)`` from its own view
+    ``(..., 6N - 2)``: the law on the decoded, relabelled scene, object 0's part."""
+    n = _objects_of(base_params)
+    order = [(agent + m) % n for m in range(n)]
+    s, p = decode_view(view, relabelled_params(base_params, order))
+    with np.errstate(all="ignore"):
+        u = NPointSystem(n).expert_control(s, p)[..., 0:2]
+    return _normalised(u, np.asarray(control_bound)[2 * agent:2 * agent + 2])
+
+
+def _objects_of(params: np.ndarray) -> int:
+    """N from a parameter vector's length ``2N^2 + 4N``."""
+    size = np.shape(params)[-1]
+    n = int(round((-4 + (16 + 8 * size) ** 0.5) / 4))
+    if n_params(n) != size:
+        raise ValueError(f"params must have 2N^2 + 4N entries for some N in 2..8, got {size}")
+    return n
+
 
 #: the N-point family: its layouts depend on ``num_objects`` (the functions above), so the
 #: fixed-layout fields are empty; its kernels are :mod:`findpath_env.integrate_npoint` and
@@ -389,8 +607,10 @@ SPEC = SystemSpec(
     safety_defaults={}, scenario_fields={}, scenario_defaults={},
     target_condition_names=(), target_condition_labels={},
     success_defaults=None,  # the distribution's (npoint_scenarios)
-    # N point masses move in the same arena at the same speeds and bound as the two point masses
-    # (its distribution: ring of targets, arena radius ring + 33, B = 15)
-    trap_speed=point.SPEC.trap_speed, trap_duration=point.SPEC.trap_duration,
+    # point masses move over ~25 units at speeds ~1-5 (Example 1): 0.05/s is < 0.2 % of the
+    # course per second, for 3 time units: about a tenth of an episode and longer than any
+    # slow-down of the expert near an antitarget seen on the paper's examples (the N point
+    # masses move in the same arena at the same speeds: ring of targets, arena ring + 33, B = 15)
+    trap_speed=TRAP_SPEED, trap_duration=TRAP_DURATION,
     env_id="FindPathNPoint-v0", variable_objects=True,
 )

@@ -33,6 +33,7 @@ import sys
 import numpy as np
 from numba.extending import register_jitable
 
+from findpath_env.systems import npoint
 from findpath_env.systems.shapes import point_distance, point_segment_distance
 from findpath_env.systems.spec import SystemSpec, param_index
 
@@ -182,6 +183,19 @@ def observation(s, p):
             s[0] - p[P.p2c1], s[2] - p[P.p2c2], s[4] - p[P.p1c1], s[6] - p[P.p1c2], s[4] - s[0], s[6] - s[2])
 
 
+@register_jitable
+def observe(s, p, lim, out):
+    """:func:`observation` into ``out``, clipped to ``[-lim, lim]`` (the compiled kernels')."""
+    o = observation(s, p)
+    for j in range(len(o)):
+        out[j] = min(max(o[j], -lim), lim)
+
+
+#: the compiled kernels run the two point masses as the N-point maths with N = 2 (the same
+#: floating-point operations in the same order: tests/test_npoint.py) and this observation
+KERNEL_MATHS = npoint.kernel_maths(observe=observe, tag=NAME)
+
+
 def decode_observation(o: np.ndarray, params: np.ndarray) -> np.ndarray:
     """States ``(..., 8)`` reproducing observations ``o`` ``(..., 14)``; writes the targets into
     ``params`` ``(..., P)`` (a private copy). Translation invariant: ``p1`` at the origin."""
@@ -275,7 +289,7 @@ def target_margins(p):
 SPEC = SystemSpec(
     name=NAME, maths=sys.modules[__name__], state_names=STATE,
     control_names=CONTROLS, params=PARAMS, P=P,
-    object_names=("object_1", "object_2"), object_label="object",
+    object_names=("object_0", "object_1"), object_label="object",
     observation_names=OBSERVATION, observation_limit=1.0e3,
     # agent 1: (Y-p2, Ydot, X-p1, Xdot, Y-p1, X-p2, X-Y)
     agent_views=(((4, 5, 6, 7, 0, 1, 2, 3, 10, 11, 8, 9, 12, 13), (12, 13)),),
@@ -290,10 +304,8 @@ SPEC = SystemSpec(
     scenario_fields=SCENARIO_FIELDS, scenario_defaults={},
     target_condition_names=("targets_disjoint",),
     target_condition_labels={"targets_disjoint": "centre distance of T1 and T2 minus their radii"},
-    # point masses move over ~25 units at speeds ~1-5 (Example 1): 0.05/s is < 0.2 % of the
-    # course per second, for 3 time units: about a tenth of an episode and longer than any
-    # slow-down of the expert near an antitarget seen on the paper's examples
-    success_defaults=(1.4, 1.0), trap_speed=0.05, trap_duration=3.0,
+    # the trap thresholds: npoint's (the reasons are given there)
+    success_defaults=(1.4, 1.0), trap_speed=npoint.TRAP_SPEED, trap_duration=npoint.TRAP_DURATION,
     env_id="FindPath2Point-v0", moving_disk_name="avoidance disk", moving_disk_alpha=0.6,
     position_labels=("x1", "x3"), map_ranges=map_ranges,
     observation=observation, speeds=speeds, clearances=clearances, task_clearances=task_clearances,
