@@ -32,7 +32,7 @@ from findpath_env.integrate import get_stepper
 from findpath_env.render import COLOURS as OBJECT_COLOURS
 from findpath_env.render import Panel, scene_figure, scene_limits, series_figure, stamp_provenance
 from findpath_env.scenario import PAPER_EXAMPLES, Scenario, ScenarioError, arrived, load_scenario
-from findpath_env.systems import arm as arm_module
+from findpath_env.systems.arms import arm as arm_module
 from findpath_env.systems import get_system
 
 DEFAULT_OUT = "results/paper/"

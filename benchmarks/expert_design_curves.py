@@ -93,7 +93,7 @@ def main() -> None:
     if npoint and (args.what != "frame_skip" or args.tier != "random"):
         ap.error(f"--env {NPOINT} takes --what frame_skip and --tier random only")
     if npoint:
-        from findpath_env.systems.npoint import check_num_objects
+        from findpath_env.systems.point_masses.npoint import check_num_objects
         try:
             for n in args.num_objects:
                 check_num_objects(n)

@@ -38,7 +38,7 @@ from findpath_env.npoint_scenarios import NPointDistribution, npoint_distributio
 from findpath_env.records import atomic_write, atomic_write_with, provenance  # noqa: E402
 from findpath_env.render import stamp_provenance  # noqa: E402
 from findpath_env.scenario import load_yaml  # noqa: E402
-from findpath_env.systems.npoint import MAX_OBJECTS, MIN_OBJECTS  # noqa: E402
+from findpath_env.systems.point_masses.npoint import MAX_OBJECTS, MIN_OBJECTS  # noqa: E402
 
 #: the checkout's file (what the wheel packages), not an editable install's other checkout
 CONFIG = REPO / "configs" / "scenarios" / "npoint_random.yaml"

@@ -3,7 +3,7 @@ maths the kernels inline.
 
 **The stamp.** numba caches compiled kernels on disk and reuses them while the *kernel's own*
 source file is unchanged; it does not notice edits to the functions the kernel inlines from other
-files (the systems' maths, the geometry, the RK4 stages). Editing ``systems/point.py`` would then
+files (the systems' maths, the geometry, the RK4 stages). Editing ``systems/point_masses/point.py`` would then
 silently keep running the old compiled maths. :data:`MATHS_STAMP` is a hash of the package's
 source files; each kernel carries it in its closure (the per-system names of
 :func:`findpath_env.integrate.jitable_as` and the kernels' ``tag``), and numba keys a cache entry

@@ -223,7 +223,7 @@ def kernels(maths: KernelMaths) -> SimpleNamespace:
 
 class Stepper:
     """numba-compiled RK4 for one system (a fixed-layout :class:`System` or its name, or an
-    array interface with ``kernel_maths``, e.g. :class:`~findpath_env.systems.npoint.NPointSystem`).
+    array interface with ``kernel_maths``, e.g. :class:`~findpath_env.systems.point_masses.npoint.NPointSystem`).
 
     ``expert_weight`` 1 is the closed loop (``held`` added to the expert in every stage: the
     residual), 0 the zero-order hold of ``held`` (the whole control). ``lo``/``hi`` bound the

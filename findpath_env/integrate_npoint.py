@@ -1,4 +1,4 @@
-r"""Whole closed-loop episodes of N point masses (:mod:`findpath_env.systems.npoint`), compiled
+r"""Whole closed-loop episodes of N point masses (:mod:`findpath_env.systems.point_masses.npoint`), compiled
 with numba on the one RK4 (:mod:`findpath_env.integrate`): in every stage the control is the
 Liapunov law clipped to ``[lo, hi]`` (the environments' expert-in-the-loop mode with a zero
 residual; infinite bounds are the paper's closed loop). For N = 2 it equals
@@ -30,8 +30,8 @@ from numba.extending import register_jitable
 
 from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP
-from findpath_env.systems import npoint
-from findpath_env.systems.npoint import NPointSystem, check_num_objects, n_params
+from findpath_env.systems.point_masses import npoint
+from findpath_env.systems.point_masses.npoint import NPointSystem, check_num_objects, n_params
 
 #: outcome codes of :func:`rollouts` (those of :data:`agents.metrics.OUTCOMES`)
 OUTCOMES = ("success", "violation", "trap", "timeout")

@@ -4,7 +4,7 @@ r"""Seeded random scenarios of N point masses (N = 2..8), generalising Example 1
 :func:`load_npoint_distribution` builds an :class:`NPointDistribution` for ``num_objects`` from
 the packaged ``configs/scenarios/npoint_random.yaml``, with optional overrides (a mapping or a
 YAML path, validated field by field). :meth:`NPointDistribution.sample` draws ``n`` scenarios at
-once: parameters ``(n, 2N^2 + 4N)`` (:mod:`findpath_env.systems.npoint` layout) and initial
+once: parameters ``(n, 2N^2 + 4N)`` (:mod:`findpath_env.systems.point_masses.npoint` layout) and initial
 states ``(n, 4N)``; inadmissible candidates are redrawn (:meth:`NPointDistribution.admissible`),
 so every sample is inside the Liapunov domain, clear on real geometry, has disjoint targets, lies
 inside the arena and has every object's straight path to its target blocked by another target.
@@ -31,7 +31,7 @@ from findpath_env.scenario import (
     ScenarioError, check_frame_skip, check_known_keys, check_mapping, check_number, config_dir,
     load_yaml, step_count,
 )
-from findpath_env.systems.npoint import (
+from findpath_env.systems.point_masses.npoint import (
     NPointSystem, beta_index, check_num_objects, damping_index, n_params, param_blocks,
 )
 

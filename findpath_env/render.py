@@ -36,7 +36,7 @@ from matplotlib.patches import Circle
 
 from findpath_env.records import footer
 from findpath_env.systems import System, get_system, spec
-from findpath_env.systems.npoint import param_blocks
+from findpath_env.systems.point_masses.npoint import param_blocks
 
 #: colour of object / robot 1 and 2
 COLOURS = ("tab:blue", "tab:orange")
@@ -210,7 +210,7 @@ def draw_scene(ax: Axes, system_name: str, params: np.ndarray, states: np.ndarra
 
 def draw_npoint_scene(ax: Axes, params: np.ndarray, states: np.ndarray, aspect: float = 1.0,
                       pad: float = 0.08) -> None:
-    """N point masses (:mod:`findpath_env.systems.npoint`) as :func:`draw_scene` draws two:
+    """N point masses (:mod:`findpath_env.systems.point_masses.npoint`) as :func:`draw_scene` draws two:
     target disks, the objects at the last state with their (dashed) avoidance disks, and their
     paths, object ``k`` in :func:`colour` ``(k)``; ``states`` ``(T, 4N)``, ``params``
     ``(2N^2 + 4N,)``. The view holds the targets and the paths."""

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from findpath_env import geometry
 from findpath_env.scenario import load_scenario
-from findpath_env.systems import arm
+from findpath_env.systems.arms import arm
 
 coord = st.floats(-5, 5, allow_nan=False)
 

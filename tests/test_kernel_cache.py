@@ -8,7 +8,8 @@ from numba.core.serialize import dumps
 from findpath_env import integrate, random_scenarios
 from findpath_env._numba import MATHS_STAMP, sources_stamp
 from findpath_env.envs import task
-from findpath_env.systems import get_system, npoint
+from findpath_env.systems import get_system
+from findpath_env.systems.point_masses import npoint
 
 PACKAGE = __import__("findpath_env").__file__.rsplit("/", 1)[0]
 
@@ -29,7 +30,7 @@ def _cached_kernels() -> dict[str, Dispatcher]:
 
 def test_every_cached_kernel_carries_the_maths_stamp_in_its_cache_key():
     """numba keys a cache entry on the pickled closure cells of the kernel; the stamp must be in
-    them, or an edit of e.g. systems/point.py would keep running the old compiled maths."""
+    them, or an edit of e.g. systems/point_masses/point.py would keep running the old compiled maths."""
     kernels = _cached_kernels()
     assert len(kernels) >= 23  # 3 RK4 and 4 task kernels per system, 2 admissibility kernels
     for label, kernel in kernels.items():
@@ -45,7 +46,7 @@ def test_the_stamp_follows_the_sources(tmp_path):
     copy = tmp_path / "pkg"
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
     assert sources_stamp(Path(PACKAGE)) == MATHS_STAMP == sources_stamp(copy)
-    edited = copy / "systems" / "point.py"
+    edited = copy / "systems" / "point_masses" / "point.py"
     edited.write_text(edited.read_text() + "\n# an edit\n")
     assert sources_stamp(copy) != MATHS_STAMP
 

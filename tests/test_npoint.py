@@ -1,4 +1,4 @@
-"""N point masses (findpath_env.systems.npoint, integrate_npoint on the one RK4): gradient, Liapunov decrease,
+"""N point masses (findpath_env.systems.point_masses.npoint, integrate_npoint on the one RK4): gradient, Liapunov decrease,
 N = 2 against the two-point system bit for bit, compiled kernels against NumPy, bad input."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from findpath_env.integrate_npoint import SUCCESS as OUT_SUCCESS
 from findpath_env.integrate_npoint import O_HOME, O_OUTCOME, O_TIME
 from findpath_env.scenario import load_scenario
 from findpath_env.systems import POINT
-from findpath_env.systems.npoint import (
+from findpath_env.systems.point_masses.npoint import (
     NPointSystem, beta_index, check_num_objects, damping_index, n_params, param_blocks,
 )
 
@@ -209,7 +209,7 @@ def test_rollout_outcomes_violation_trap_and_timeout():
 
 
 def test_the_kernels_cache_keys_carry_the_maths_stamp():
-    """As tests/test_kernel_cache.py for the two-object kernels: an edit of systems/npoint.py
+    """As tests/test_kernel_cache.py for the two-object kernels: an edit of systems/point_masses/npoint.py
     must not keep running the old compiled maths from numba's on-disk cache."""
     from numba.core.serialize import dumps
 
@@ -225,7 +225,7 @@ def test_the_kernels_cache_keys_carry_the_maths_stamp():
 @pytest.mark.parametrize("n", [2, 3, 5])
 def test_param_blocks_follow_the_names(n):
     """The named blocks and positions are the parameter vector's layout (param_names)."""
-    from findpath_env.systems.npoint import avoidance_radius_index, param_names, target_radius_index
+    from findpath_env.systems.point_masses.npoint import avoidance_radius_index, param_names, target_radius_index
 
     names, blocks = param_names(n), param_blocks(n)
     assert names[blocks.targets] == tuple(f"p{i + 1}c{k + 1}" for i in range(n) for k in range(2))

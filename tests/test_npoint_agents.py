@@ -13,7 +13,7 @@ from agents.evaluate import _view, evaluate
 from agents.metrics import OUTCOMES, SUCCESS, TIMEOUT, TRAP, VIOLATION, EpisodeAccumulator, \
     TrapThresholds
 from agents.model_io import load_model
-from findpath_env.systems.npoint import expert_actions
+from findpath_env.systems.point_masses.npoint import expert_actions
 
 ENV = "FindPathNPoint-v0"
 #: this checkout's PPO hyperparameters (the file the package installs as findpath_env.configs)

@@ -14,9 +14,9 @@ from gymnasium.utils.env_checker import check_env
 import findpath_env  # noqa: F401  (registers the ids)
 from agents.expert import LiapunovExpert
 from findpath_env.envs.task import O
-from findpath_env.systems.npoint import decode_view, expert_actions, view_size
+from findpath_env.systems.point_masses.npoint import decode_view, expert_actions, view_size
 from findpath_env.scenario import load_scenario
-from findpath_env.systems.npoint import NPointSystem
+from findpath_env.systems.point_masses.npoint import NPointSystem
 
 ID = "FindPathNPoint-v0"
 

@@ -13,7 +13,7 @@ from pettingzoo.test import (
     api_test, max_cycles_test, parallel_api_test, parallel_seed_test, render_test, seed_test,
 )
 
-from findpath_env.systems.npoint import expert_actions, view_size
+from findpath_env.systems.point_masses.npoint import expert_actions, view_size
 from findpath_env.pettingzoo import AgentExpert, n_point_v0
 
 NS = [2, 5, 8]

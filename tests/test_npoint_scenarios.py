@@ -11,7 +11,7 @@ import pytest
 import findpath_env.npoint_scenarios as nps
 from findpath_env.random_scenarios import load_random_scenario
 from findpath_env.scenario import ScenarioError, load_scenario
-from findpath_env.systems.npoint import NPointSystem, param_blocks
+from findpath_env.systems.point_masses.npoint import NPointSystem, param_blocks
 
 CHECKOUT_FILE = Path(__file__).resolve().parents[1] / "configs" / "scenarios" / "npoint_random.yaml"
 

@@ -9,7 +9,7 @@ from matplotlib.figure import Figure
 from findpath_env import render
 from findpath_env.integrate import get_stepper
 from findpath_env.scenario import load_scenario
-from findpath_env.systems import arm
+from findpath_env.systems.arms import arm
 
 
 def _trajectory(name: str, n: int):

@@ -12,7 +12,9 @@ import yaml
 import findpath_env  # noqa: F401
 from findpath_env.integrate import get_stepper
 from findpath_env.scenario import load_scenario
-from findpath_env.systems import arm, get_system, point
+from findpath_env.systems import get_system
+from findpath_env.systems.arms import arm
+from findpath_env.systems.point_masses import point
 
 
 @pytest.mark.parametrize("name", ["example1", "example3"])

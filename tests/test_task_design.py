@@ -14,8 +14,8 @@ from agents.metrics import is_collision
 from agents.vec_adapter import make_vector
 from findpath_env.random_scenarios import load_random_scenario, tiers
 from findpath_env.scenario import ScenarioError, load_scenario
-from findpath_env.systems.arm import OBSERVATION as ARM_OBSERVATION
-from findpath_env.systems.point import OBSERVATION as POINT_OBSERVATION
+from findpath_env.systems.arms.arm import OBSERVATION as ARM_OBSERVATION
+from findpath_env.systems.point_masses.point import OBSERVATION as POINT_OBSERVATION
 
 ENVS = {"FindPath2Point-v0": "point", "FindPath2Arm-v0": "arm"}
 TIERED = [(env_id, tier) for env_id, system in ENVS.items() for tier in tiers(system)]

@@ -4,7 +4,7 @@ r"""``FindPath2Arm-v0``: two revolute-prismatic arms swap sides around each othe
 
 Two planar arms, each a revolute joint at a fixed base and a prismatic joint, must bring their
 grippers to their targets without touching each other (paper §4, docs/models.md#arms; the maths
-is :mod:`findpath_env.systems.arm`)::
+is :mod:`findpath_env.systems.arms.arm`)::
 
     x1' = x2,  x2' = (u1 - 2 m2 x2 x3 x4) / (m1 r1^2 + m2 x3^2)     angle x1, extension x3
     x3' = x4,  x4' = (u2 + m2 x2^2 x3) / m2                          (robot 2: y, v, m3, m4, r2)
@@ -28,7 +28,7 @@ residual: ``clip(expert(s) + residual_scale * B * a, -B, B)`` in every RK4 stage
 reproduces the paper's closed loop exactly. With ``residual_space="acceleration"`` as well, the
 residual steers the law instead: ``residual_scale * a`` (accelerations) is added to the numerators
 of the accelerations the law (8)-(11) demands, before its speed-barrier factors and its saturation
-(``systems/arm.py: steered_control``), so that it fades as a joint nears its speed limit, where a
+(``systems/arms/arm.py: steered_control``), so that it fades as a joint nears its speed limit, where a
 torque added after the law pushes the joint through it (``tests/test_residual_space.py``).
 
 ## Observation space
@@ -95,7 +95,7 @@ As ``FindPath2Point-v0``: ``scenario`` (tier ``"random"``/``"random-hard"``, exa
 from __future__ import annotations
 
 from findpath_env.envs.base import FindPathEnv
-from findpath_env.systems import arm
+from findpath_env.systems.arms import arm
 
 
 class FindPath2ArmEnv(FindPathEnv):

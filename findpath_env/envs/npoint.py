@@ -4,7 +4,7 @@ paper's §3 for N objects, docs/npoint.md).
 ## Description
 
 ``num_objects`` point masses move in the plane (double integrators,
-:mod:`findpath_env.systems.npoint`). Each must reach its own target disk while avoiding the
+:mod:`findpath_env.systems.point_masses.npoint`). Each must reach its own target disk while avoiding the
 other objects and their targets. Scenarios are drawn per episode from the seeded N-point
 distribution (``configs/scenarios/npoint_random.yaml``, :mod:`findpath_env.npoint_scenarios`):
 targets on a ring, every object's straight path blocked by another target, as in Example 1.
@@ -87,8 +87,8 @@ from findpath_env.envs.base import CONSTRUCTOR_KWARGS, FindPathEnv, task_config
 from findpath_env.envs.task import RewardConfig
 from findpath_env.npoint_scenarios import NPointDistribution, load_npoint_distribution
 from findpath_env.scenario import ScenarioError
-from findpath_env.systems import npoint
-from findpath_env.systems.npoint import NPointSystem, check_num_objects
+from findpath_env.systems.point_masses import npoint
+from findpath_env.systems.point_masses.npoint import NPointSystem, check_num_objects
 
 
 def npoint_distribution(num_objects: int, scenario: Any) -> NPointDistribution:

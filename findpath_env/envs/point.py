@@ -5,7 +5,7 @@ r"""``FindPath2Point-v0``: two point masses find their targets around each other
 Two point masses move in the plane (double integrators). Each must reach its own target disk
 while avoiding the other's target and the other object. This is the paper's Section 3
 (Vanualailai, Ha & Nakagiri 1998), docs/models.md#point-masses; the maths is
-:mod:`findpath_env.systems.point`::
+:mod:`findpath_env.systems.point_masses.point`::
 
     x1' = x2, x2' = u1, x3' = x4, x4' = u2         object 1 at (x1, x3)
     y1' = y2, y2' = v1, y3' = y4, y4' = v2         object 2 at (y1, y3)
@@ -91,7 +91,7 @@ saturation the same law, at another scale: see ``FindPath2Arm-v0``, where it dif
 from __future__ import annotations
 
 from findpath_env.envs.base import FindPathEnv
-from findpath_env.systems import point
+from findpath_env.systems.point_masses import point
 
 
 class FindPath2PointEnv(FindPathEnv):

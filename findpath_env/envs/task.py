@@ -100,7 +100,7 @@ from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP, borrowed
 from findpath_env.scenario import arrived, check_frame_skip
 from findpath_env.systems import SPECS, get_system, spec
-from findpath_env.systems import npoint
+from findpath_env.systems.point_masses import npoint
 from findpath_env.systems.base import KernelMaths
 
 # ---------------------------------------------------------------------------- layouts
@@ -342,7 +342,7 @@ def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray
     ``(..., n_obs)``: ``clip(u / control_bound, -1, 1)``, a non-finite control (only on an
     antitarget's boundary) pushed to the bound. ``agents.expert.LiapunovExpert`` and the
     PettingZoo per-agent experts both act through this function; ``system="npoint"`` (N point
-    masses, ``(..., 2N)``) is :func:`findpath_env.systems.npoint.expert_actions`."""
+    masses, ``(..., 2N)``) is :func:`findpath_env.systems.point_masses.npoint.expert_actions`."""
     if spec(system).variable_objects:
         return npoint.expert_actions(central_obs, base_params, control_bound)
     states, params = decode_observation(system, np.asarray(central_obs, dtype=np.float64), base_params)

@@ -201,7 +201,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         is, agent 1 through :data:`~findpath_env.envs.task.AGENT_VIEWS` (the spec's
         ``agent_views``: what ``agent_observation(system, obs, 1)`` computes, without its
         ``obs[..., order]``, 3x slower than plain indexing on one observation); N objects:
-        agent ``k`` its own view, block ``k`` (:func:`findpath_env.systems.npoint.observe_views`)."""
+        agent ``k`` its own view, block ``k`` (:func:`findpath_env.systems.point_masses.npoint.observe_views`)."""
         central = self.centralised
         if central.system_name in AGENT_VIEWS:
             return [(None, None), *AGENT_VIEWS[central.system_name]]

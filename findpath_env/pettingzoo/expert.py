@@ -13,7 +13,7 @@ observation, so **the two agents' experts together are the centralised expert**
 (``agents.expert.LiapunovExpert``) bit for bit, also in zero-order hold (tested).
 
 For N point masses (``n_point_v0``) agent ``k``'s view alone determines the scene
-(:func:`findpath_env.systems.npoint.decode_view`): ``actions`` decodes it with the objects
+(:func:`findpath_env.systems.point_masses.npoint.decode_view`): ``actions`` decodes it with the objects
 renumbered from ``k`` and keeps object ``k``'s two controls; ``from_centralised`` slices the
 centralised expert (the two agree up to the float32 rounding of the two views).
 
@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from findpath_env.envs.task import agent_observation, expert_actions
-from findpath_env.systems.npoint import agent_expert_actions
+from findpath_env.systems.point_masses.npoint import agent_expert_actions
 from findpath_env.systems import spec
 
 

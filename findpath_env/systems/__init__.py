@@ -1,14 +1,17 @@
-"""The two systems of the paper behind one interface.
+"""The systems, one folder each, discovered by :mod:`~findpath_env.systems.registry`:
+:mod:`~findpath_env.systems.point_masses` (the paper's Section 3: two point masses, ``point``, and
+N of them, ``npoint``) and :mod:`~findpath_env.systems.arms` (Section 4, ``arm``).
 
-:mod:`~findpath_env.systems.point` (Section 3) and :mod:`~findpath_env.systems.arm` (Section 4)
+:mod:`~findpath_env.systems.point_masses.point` and :mod:`~findpath_env.systems.arms.arm`
 define the same functions (``dynamics``, ``terms``, ``barriers``, ``margins``, ``liapunov``,
 ``gradient``, ``expert_control``, ``gripper``, ``target_distance``) on component tuples.
 :class:`System` exposes them on ``(..., 8)`` state arrays, batched over any leading shape, in pure
 NumPy; :mod:`findpath_env.integrate` compiles the very same functions with numba for the fast
 batched and single-state steppers.
 
-Each system module ends with its :class:`~findpath_env.systems.spec.SystemSpec` (``SPEC``);
-:data:`SPECS` registers them and :func:`spec` looks one up: the rest of the package reads a
+Each system module ends with its :class:`~findpath_env.systems.spec.SystemSpec` (``SPEC``) and
+its :class:`~findpath_env.systems.base.KernelMaths` (``KERNEL_MATHS``, what the one RK4 and the one
+task kernel inline); its folder declares the specs (``SPECS``), :data:`SPECS` collects them and :func:`spec` looks one up: the rest of the package reads a
 system's names, layouts, defaults and hooks from there instead of branching on its name.
 """
 
@@ -19,7 +22,7 @@ from typing import Callable
 
 import numpy as np
 
-from findpath_env.systems import arm, npoint, point
+from findpath_env.systems.registry import discover
 from findpath_env.systems.spec import SystemSpec, param_index
 
 
@@ -98,13 +101,14 @@ class System:
         return self._call(self.module.target_distance, states, params)
 
 
-#: every system's spec, by name: adding a system is adding its module here
-SPECS: dict[str, SystemSpec] = {s.name: s for s in (point.SPEC, arm.SPEC, npoint.SPEC)}
-#: the fixed-layout systems (``(..., 8)`` states), whose kernels :mod:`findpath_env.integrate`
-#: and :mod:`findpath_env.envs.task` compile; the N-point family has its own
+#: every system's spec, by name: one folder per family, discovered (adding a system is adding
+#: its folder)
+SPECS: dict[str, SystemSpec] = {s.name: s for s in discover(__name__)}
+#: the fixed-layout systems (``(..., 8)`` states and a scenario YAML of named fields); the
+#: N-point family's array interface is ``NPointSystem(n)``
 SYSTEMS: dict[str, System] = {s.name: System(s.maths) for s in SPECS.values()
                               if not s.variable_objects}
-POINT, ARM = SYSTEMS[point.NAME], SYSTEMS[arm.NAME]
+POINT, ARM = SYSTEMS["point"], SYSTEMS["arm"]
 
 
 def spec(name: str) -> SystemSpec:

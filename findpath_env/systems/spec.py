@@ -1,7 +1,7 @@
 """What the layers above know about a system, in one frozen object per system.
 
-Every system module (:mod:`~findpath_env.systems.point`, :mod:`~findpath_env.systems.arm`,
-:mod:`~findpath_env.systems.npoint`) ends with its ``SPEC``, a :class:`SystemSpec`;
+Every system module (:mod:`~findpath_env.systems.point_masses.point`, :mod:`~findpath_env.systems.arms.arm`,
+:mod:`~findpath_env.systems.point_masses.npoint`) ends with its ``SPEC``, a :class:`SystemSpec`;
 :mod:`findpath_env.systems` registers them (``SPECS``, ``spec(name)``). Geometry, scenarios, the
 task kernels, rendering, PettingZoo and the agents read a system's facts from its spec instead of
 branching on its name, so adding a system is its maths module (with its spec), an env docstring
@@ -49,7 +49,7 @@ class SystemSpec:
     ``eq=False``: a spec is compared (and hashed) by identity, so it can key a registry.
 
     Fixed-size systems (the paper's two) give every field; the N-point family
-    (:mod:`~findpath_env.systems.npoint`) has per-N layouts, which its module computes from
+    (:mod:`~findpath_env.systems.point_masses.npoint`) has per-N layouts, which its module computes from
     ``num_objects`` (``state_size = 0`` and empty layout fields mark such a family).
     """
 

@@ -3,7 +3,7 @@ r"""N point masses, N = 2..8: the paper's Section 3 generalised (docs/npoint.md)
 State ``s`` (length ``4N``): object ``i`` (0-based) is the block ``s[4i:4i+4]`` =
 ``(x, x', y, y')``, at ``x_i = (s[4i], s[4i+2])`` with velocity ``v_i = (s[4i+1], s[4i+3])``.
 Controls ``u`` (length ``2N``): ``(u[2i], u[2i+1])`` is object ``i``'s acceleration. For N = 2
-both are the two-point layout of :mod:`findpath_env.systems.point` (``x``, then ``y``).
+both are the two-point layout of :mod:`findpath_env.systems.point_masses.point` (``x``, then ``y``).
 
 For object ``i``, with target ``p_i`` (radius ``rp_i``) and avoidance radius ``rap_i``::
 
@@ -29,7 +29,7 @@ Parameter vector (length ``2N^2 + 4N``; :func:`param_names`), field-major so tha
 Every function takes ``s`` indexable by ``0..4N-1`` and ``p`` by the positions above, and infers
 ``N = len(s) // 4``. ``s`` is a 1-D float array (numba, one state) or an array ``(4N, ...)`` of
 components (NumPy, batched over any trailing shape that broadcasts with ``p``'s components): the
-same source runs both ways, like :mod:`findpath_env.systems.point`, and compiled by numba inside
+same source runs both ways, like :mod:`findpath_env.systems.point_masses.point`, and compiled by numba inside
 :mod:`findpath_env.integrate_npoint`. The ``*_into`` forms write into a preallocated ``out`` of
 the state's (or control's) shape and allocate nothing; :class:`NPointSystem` is the
 ``(..., 4N)`` array interface.

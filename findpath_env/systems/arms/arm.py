@@ -31,7 +31,7 @@ clipped to ``[-amax, amax]`` (the paper's "trajectory control scheme", ``amax = 
 switches it off), realised by ``u1 = (m1 r1^2 + m2 x3^2) x2'* + 2 m2 x2 x3 x4`` and
 ``u2 = m2 x4'* - m2 x2^2 x3``. Without saturation ``dL/dt = -a1x x2^2 - a1y x4^2 - ...``.
 
-Calling convention as in :mod:`findpath_env.systems.point`: ``s`` indexable 0..7, ``p`` indexable
+Calling convention as in :mod:`findpath_env.systems.point_masses.point`: ``s`` indexable 0..7, ``p`` indexable
 by the ``PARAMS`` positions; floats, arrays or numba all run the same source.
 """
 

@@ -33,7 +33,7 @@ import sys
 import numpy as np
 from numba.extending import register_jitable
 
-from findpath_env.systems import npoint
+from findpath_env.systems.point_masses import npoint
 from findpath_env.systems.shapes import point_distance, point_segment_distance
 from findpath_env.systems.spec import SystemSpec, param_index
 
