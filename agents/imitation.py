@@ -52,7 +52,7 @@ data). On the points one seed in five ended at 54 % with ``last`` while its roun
 
 **BC + PPO.** BC into ``OUT/bc/``, then ``findpath train``'s PPO run in ``OUT`` whose model starts
 from the BC policy's weights and the demonstrations' normalisation statistics
-(:func:`agents.train.warm_start`). PPO's value network knows nothing yet, and the first policy updates would
+(:func:`agents.training.warm_start.warm_start`). PPO's value network knows nothing yet, and the first policy updates would
 follow the advantages of a random critic away from the expert's behaviour: ``critic_warmup``
 (:class:`agents.residual.CriticWarmup`) keeps the actor at its BC weights while only the value
 function learns, for the first ``critic_warmup`` steps. The exploration noise is the BC policy's
@@ -71,7 +71,7 @@ import numpy as np
 
 from agents.run_config import RunConfig
 from agents.user_input import UserError, output_dir
-from agents.train import IMITATION_ALGOS
+from agents.training.hyperparams import IMITATION_ALGOS
 
 LOSSES = ("nll", "mse")
 #: which of DAgger's policies is kept: the best on its learner-only rollouts, or the last
@@ -124,7 +124,7 @@ def _is_int(v: Any, minimum: int) -> bool:
 # ---------------------------------------------------------------------- configuration
 def split_overrides(items: list[str] | None) -> tuple[dict[str, Any], dict[str, Any]]:
     """``--hyperparams`` as ``(bc overrides, ppo overrides)``: ``ppo.<key>=v`` goes to PPO."""
-    from agents.train import parse_overrides
+    from agents.training.hyperparams import parse_overrides
 
     bc, ppo = {}, {}
     for key, value in parse_overrides(items).items():
@@ -154,7 +154,8 @@ def check_block(block: dict[str, Any]) -> None:
 def build_configs(args: argparse.Namespace) -> tuple[dict[str, Any], RunConfig]:
     """``(imitation config, PPO config)`` of a fresh run from the command line; the PPO config is
     what ``findpath train --algo ppo`` would resolve, with bc.yml's ``ppo:`` overrides."""
-    from agents.train import build_config, resolve_config
+    from agents.training.configure import build_config
+    from agents.training.hyperparams import resolve_config
 
     bc_over, ppo_over = split_overrides(args.hyperparams)
     block = resolve_config("bc", args.env, False, args.conf_file, bc_over)
@@ -207,7 +208,8 @@ def make_learner(ppo_config: RunConfig):
     ``VecNormalize`` if ppo.yml normalises; its statistics are set by :func:`set_obs_stats`)."""
     from stable_baselines3 import PPO
 
-    from agents.train import algo_kwargs, make_sb3_env
+    from agents.training.sb3_env import make_sb3_env
+    from agents.training.sb3_kwargs import algo_kwargs
 
     venv = make_sb3_env(ppo_config, ppo_config.n_envs, ppo_config.seed)
     kwargs = algo_kwargs("ppo", ppo_config.hyperparams, venv.action_space.shape[0])
@@ -331,7 +333,7 @@ def dagger_rollout(venv, policy_act: Callable[[np.ndarray], np.ndarray],
 # ---------------------------------------------------------------------- runs
 def _save(model, venv, path: Path, ppo_config: RunConfig, algo: str, demos: str) -> None:
     from agents.model_io import save_model
-    from agents.train import model_meta
+    from agents.training.checkpoints import model_meta
 
     save_model(model, path, {**model_meta(ppo_config), "imitation": algo, "demos": demos}, venv)
 
@@ -360,7 +362,8 @@ def train_imitation(config: dict[str, Any], ppo_config: RunConfig, out: Path,
     and ``imitation_log.json`` (losses per epoch; DAgger: per round samples, beta, success of the
     mixture policy). Returns the model path."""
     from agents.expert import LiapunovExpert
-    from agents.train import env_options, one_thread
+    from agents.training.loop import one_thread
+    from agents.training.sb3_env import env_options
     from agents.vec_adapter import make_vector
 
     one_thread()
@@ -425,7 +428,8 @@ def train_imitation(config: dict[str, Any], ppo_config: RunConfig, out: Path,
 def run_bc_ppo(config: dict[str, Any], ppo_config: RunConfig, out: Path,
                progress: bool = True):
     """BC into ``out/bc``, then PPO from it in ``out`` (``findpath train``'s layout)."""
-    from agents.train import train, write_config
+    from agents.training.configure import write_config
+    from agents.training.loop import train
 
     bc_out = output_dir(out / "bc")
     bc_config = {**config, "algo": "bc"}
@@ -438,7 +442,7 @@ def run_bc_ppo(config: dict[str, Any], ppo_config: RunConfig, out: Path,
 
 
 def run(args: argparse.Namespace) -> int:
-    """``findpath train --algo bc|dagger|bc-ppo`` (called by :func:`agents.train_command.run`)."""
+    """``findpath train --algo bc|dagger|bc-ppo`` (called by :func:`agents.commands.train.run`)."""
     from agents.vec_adapter import check_env_id, check_scenario
 
     if args.algo not in IMITATION_ALGOS:

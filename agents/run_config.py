@@ -1,7 +1,7 @@
 """The resolved configuration of one SB3 training run: :class:`RunConfig`, typed and frozen.
 
-:func:`agents.train.build_config` makes it from the command line, :func:`agents.train.train` runs
-it, and the run folder keeps it as ``config.yml`` (what ``findpath train --resume`` and the
+:func:`agents.training.configure.build_config` makes it from the command line,
+:func:`agents.training.loop.train` runs it, and the run folder keeps it as ``config.yml`` (what ``findpath train --resume`` and the
 sweeps' resume read back). The file's layout is :meth:`RunConfig.to_dict`: the same keys, in the
 same order, as the plain dict findpath wrote before this class existed, so the run folders of
 earlier versions load unchanged, and a ``config.yml`` is still readable without findpath::
@@ -17,7 +17,7 @@ earlier versions load unchanged, and a ``config.yml`` is still readable without 
     eval_episodes: 50
     save_freq: 50000
     device: cpu
-    hyperparams: {...}        # the resolved rl-baselines3-zoo block (agents.train.resolve_config)
+    hyperparams: {...}        # the resolved rl-baselines3-zoo block (agents.training.hyperparams.resolve_config)
     command: findpath train ...
     warm_start: {model: ..., log_std: ...}   # bc-ppo only
 

@@ -73,7 +73,7 @@ TARGETS: dict[str, Target] = {
                        # mutmut's 15 that is 10 minutes a mutant here; at 4, about 3 (a surviving
                        # mutant runs its tests once, in about their measured time)
                        timeout_multiplier=4.0),
-    # the zero-initialised actor and the critic warm-up, and train.py's residual wiring as far
+    # the zero-initialised actor and the critic warm-up, and the training residual wiring as far
     # as mutmut can target it (it mutates whole functions): the env options of the residual mode
     "residual": Target("agents/residual.py",
                        ("tests/test_residual.py", "tests/test_mutation_pins_residual.py",
@@ -103,8 +103,8 @@ TARGETS: dict[str, Target] = {
                           "tests/test_bad_input.py::test_pettingzoo_bad_action_dicts",
                           "tests/test_bad_input.py::test_pettingzoo_bad_reset_state")),
 }
-#: train.py's residual wiring, mutated with the residual target
-RESIDUAL_WIRING = Target("agents/train.py", (), ("env_options",))
+#: the residual wiring of training (agents/training/sb3_env.py), mutated with the residual target
+RESIDUAL_WIRING = Target("agents/training/sb3_env.py", (), ("env_options",))
 
 
 def _narrow(pyproject: str, only_mutate: list[str], tests: tuple[str, ...],

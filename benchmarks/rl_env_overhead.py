@@ -33,7 +33,10 @@ def _timed(obj, name: str, bucket: list[float]) -> None:
 def measure(algo: str, env_id: str, steps: int) -> dict:
     from agents.model_io import algo_class
     from agents.run_config import RunConfig
-    from agents.train import algo_kwargs, make_sb3_env, one_thread, resolve_config
+    from agents.training.hyperparams import resolve_config
+    from agents.training.loop import one_thread
+    from agents.training.sb3_env import make_sb3_env
+    from agents.training.sb3_kwargs import algo_kwargs
 
     one_thread()
     block = resolve_config(algo, env_id, False, None, {})

@@ -281,7 +281,7 @@ def test_bc_ppo_continues_the_bc_policy_with_ppo(tmp_path, demos):
 
 
 def test_warm_start_copies_the_bc_policy_and_its_statistics(tmp_path, demos):
-    from agents.train import warm_start
+    from agents.training.warm_start import warm_start
 
     out = tmp_path / "bc"
     assert train(out, "bc", "n_epochs=1", demos=demos) == 0

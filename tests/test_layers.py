@@ -139,25 +139,130 @@ def test_imports_follow_the_layers(path):
     assert violations(path) == []
 
 
-def test_no_import_cycles_in_agents():
-    """``agents`` is grouped by job: no module imports, directly or through others, one that
-    imports it back (lazy imports count)."""
-    graph = {me: {first_party_owner(n) for n in imports(p)} for me, p in MODULES.items()
-             if me.startswith("agents")}
-    graph = {me: {module_name(t) for t in targets if t is not None and module_name(t) != me
-                  and module_name(t).startswith("agents")} for me, targets in graph.items()}
-    cycles = []
-    for start in graph:
-        seen, todo = set(), list(graph[start])
-        while todo:
-            m = todo.pop()
-            if m == start:
-                cycles.append(start)
-                break
-            if m not in seen:
-                seen.add(m)
-                todo.extend(graph.get(m, ()))
-    assert cycles == []
+def import_graph() -> dict[str, set[str]]:
+    """Module -> the first-party modules importing it runs (every ``import`` in the file, lazy
+    ones too, and the string literals a module hands to ``importlib.import_module``): each
+    import's own module or its nearest enclosing one, and the packages above that one (Python
+    runs their ``__init__`` first). The importer's own packages are left out: they are already
+    being imported when it runs."""
+    graph = {}
+    for me, path in MODULES.items():
+        own = {".".join(me.split(".")[:i]) for i in range(1, len(me.split(".")) + 1)}
+        targets = set()
+        for name in imports(path) | dynamic_imports(path):
+            owner = first_party_owner(name)
+            if owner is None:
+                continue
+            target = module_name(owner)
+            parts = target.split(".")
+            targets |= {".".join(parts[:i]) for i in range(1, len(parts) + 1)} - own
+        graph[me] = {t for t in targets if t in MODULES}
+    return graph
+
+
+def dynamic_imports(path: Path) -> set[str]:
+    """The first-party module names given as string literals in a module that calls
+    ``importlib.import_module`` (the CLI's table of subcommands)."""
+    tree = ast.parse(path.read_text(), str(path))
+    calls = any(isinstance(n, ast.Call) and ast.unparse(n.func).endswith("import_module")
+                for n in ast.walk(tree))
+    if not calls:
+        return set()
+    return {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)
+            and isinstance(n.value, str) and n.value in MODULES}
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The import cycles of ``graph``: each strongly connected component of more than one module
+    (or a module importing itself), as a path ``a -> b -> ... -> a`` (Tarjan's algorithm)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1 or v in graph.get(v, ()):
+                found.append(cycle_path(graph, set(component)))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def cycle_path(graph: dict[str, set[str]], component: set[str]) -> list[str]:
+    """One cycle through the first (sorted) module of a strongly connected ``component``: the
+    shortest path back to it inside the component (breadth first)."""
+    start = min(component)
+    previous: dict[str, str] = {}
+    todo = [start]
+    while todo:
+        nxt = []
+        for v in todo:
+            for w in sorted(graph[v] & component):
+                if w == start:
+                    path = [v]
+                    while path[-1] != start:
+                        path.append(previous[path[-1]])
+                    return [start, *reversed(path[:-1]), start] if v != start else [start, start]
+                if w not in previous:
+                    previous[w] = v
+                    nxt.append(w)
+        todo = nxt
+    raise AssertionError(f"{sorted(component)} is no cycle")
+
+
+def test_cycles_are_found_in_a_known_graph():
+    """The detector itself: a three-module cycle, a self-import and an acyclic chain."""
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a", "d"}, "d": set(), "e": {"e"}, "f": {"d"}}
+    assert sorted(cycles(graph)) == [["a", "b", "c", "a"], ["e", "e"]]
+    assert cycles({"a": {"b"}, "b": set()}) == []
+
+
+def test_lazy_and_dynamic_imports_are_edges():
+    """Imports inside functions and the CLI's subcommand table count: the CLI reaches the train
+    command, which reaches the training loop."""
+    graph = import_graph()
+    assert "agents.commands.train" in graph["agents.cli"]
+    assert "agents.training.loop" in graph["agents.commands.train"]
+    assert "agents.expert" in graph["agents"]  # LiapunovExpert, imported inside __getattr__
+
+
+#: the one cycle the engine still has, until one kernel replaces the two task modules: an entry
+#: here whose cycle is gone fails the test below (delete the entry then)
+KNOWN_CYCLES = {
+    ("findpath_env.envs.task", "findpath_env.envs.task_npoint", "findpath_env.envs.task"):
+        "task_npoint builds on task, whose expert_actions hands N-point specs to task_npoint",
+}
+
+
+@pytest.mark.parametrize("package", ["agents", "findpath_env", "benchmarks"])
+def test_no_import_cycles(package):
+    """No module of ``package`` imports, directly or through others (lazy imports count), one
+    that imports it back (but the :data:`KNOWN_CYCLES`, which must still exist)."""
+    found = [tuple(c) for c in cycles(import_graph()) if c[0].split(".")[0] == package]
+    new = [" -> ".join(c) for c in found if c not in KNOWN_CYCLES]
+    gone = [" -> ".join(c) for c in KNOWN_CYCLES if c[0].split(".")[0] == package and c not in found]
+    assert new == [], "import cycles:\n" + "\n".join(new)
+    assert gone == [], "no longer cycles, delete them from KNOWN_CYCLES:\n" + "\n".join(gone)
 
 
 def test_every_module_is_in_the_file_table():

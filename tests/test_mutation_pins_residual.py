@@ -11,10 +11,14 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 from agents.residual import CriticWarmup, zero_init_actor
 from agents.run_config import RunConfig
-from agents.train import algo_class, algo_kwargs, build_config, make_sb3_env, one_thread, \
-    resolve_config
-from agents.train import train as train_run
-from agents.train_command import add_arguments
+from agents.commands.train import add_arguments
+from agents.model_io import algo_class
+from agents.training.configure import build_config
+from agents.training.hyperparams import resolve_config
+from agents.training.loop import one_thread
+from agents.training.loop import train as train_run
+from agents.training.sb3_env import make_sb3_env
+from agents.training.sb3_kwargs import algo_kwargs
 
 #: residual TD3 at smoke size (as tests/test_train.py's SMOKE["td3"])
 TD3_SMOKE = ["learning_starts=64", "batch_size=32", "buffer_size=2000"]
@@ -156,7 +160,7 @@ def test_zero_init_names_what_it_cannot_initialise():
 def test_env_options_of_the_residual_mode(hyperparams, scale):
     """The residual mode's env options: the config's ``residual_scale`` (default 0.3,
     DEFAULT_RESIDUAL_SCALE), the scenario and ``env_kwargs`` passed on."""
-    from agents.train import env_options
+    from agents.training.sb3_env import env_options
 
     config = RunConfig(algo="td3", env="FindPath2Point-v0", scenario="example1", seed=0,
                        residual=True, n_envs=1, n_timesteps=1, eval_freq=1, eval_episodes=1,

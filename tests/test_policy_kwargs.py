@@ -7,7 +7,7 @@ import rl_zoo3
 import torch as th
 import yaml
 
-from agents.train import parse_policy_kwargs
+from agents.training.sb3_kwargs import parse_policy_kwargs
 from agents.user_input import UserError
 
 
@@ -58,7 +58,7 @@ def test_anything_else_is_refused_by_name(text, fragment):
 
 
 def test_normalize_errors_name_normalize():
-    from agents.train import make_sb3_env  # noqa: F401  (normalize goes through the same parser)
+    from agents.training.sb3_env import make_sb3_env  # noqa: F401  (normalize goes through the same parser)
 
     with pytest.raises(UserError, match="^normalize 'dict\\(a=b\\)' cannot be parsed"):
         parse_policy_kwargs("dict(a=b)", "normalize")

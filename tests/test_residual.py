@@ -7,7 +7,11 @@ import torch as th
 from agents.model_io import normalize_obs, obs_rms_meta
 from agents.run_config import RunConfig
 from agents.residual import CriticWarmup, residual_env_kwargs, zero_init_actor
-from agents.train import algo_class, algo_kwargs, make_sb3_env, one_thread, resolve_config
+from agents.model_io import algo_class
+from agents.training.hyperparams import resolve_config
+from agents.training.loop import one_thread
+from agents.training.sb3_env import make_sb3_env
+from agents.training.sb3_kwargs import algo_kwargs
 from agents.vec_adapter import make_vector
 from findpath_env.integrate import get_stepper
 from findpath_env.scenario import load_scenario
@@ -83,7 +87,7 @@ def test_the_residual_mode_maps_through_the_layers(residual):
     """DEVELOPERS.md, "The residual mode": RunConfig.residual -> the env's expert_in_the_loop and
     residual_scale -> the kernels' expert weight and scale."""
     from findpath_env.envs.task import C_EXPERT_WEIGHT, C_RESIDUAL_SCALE
-    from agents.train import env_options
+    from agents.training.sb3_env import env_options
 
     block = resolve_config("ppo", "FindPath2Arm-v0", residual, None, {})
     config = RunConfig(algo="ppo", env="FindPath2Arm-v0", scenario=None, seed=0, residual=residual,

@@ -105,7 +105,7 @@ def test_the_steering_hyperparameter_file_trains_a_steering_residual(tmp_path):
     ``findpath eval`` rebuilds the steered env."""
     from agents.cli import main
     from agents.model_io import read_meta
-    from agents.train import algo_kwargs
+    from agents.training.sb3_kwargs import algo_kwargs
     from findpath_env.scenario import config_dir
 
     conf = config_dir() / "hyperparams" / "ppo_steered.yml"

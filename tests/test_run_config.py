@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from agents.run_config import RunConfig
-from agents.train import read_config, write_config
+from agents.training.configure import read_config, write_config
 from agents.user_input import UserError
 
 #: a config.yml as findpath wrote it before RunConfig (runs/ent/ppo/FindPath2Arm-v0/random/seed0)

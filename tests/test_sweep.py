@@ -26,7 +26,7 @@ CLI = [sys.executable, "-c", "import sys; from agents.cli import main; sys.exit(
 
 @pytest.fixture(scope="module")
 def local_ray():
-    from agents.sweep import ray_session
+    from agents.sweeps.ray_session import ray_session
 
     with ray_session(None):
         yield
@@ -35,7 +35,7 @@ def local_ray():
 @pytest.fixture(scope="module")
 def smoke_conf(tmp_path_factory) -> Path:
     """configs/hyperparams/ppo.yml with the point block at smoke size."""
-    from agents.train import resolve_config
+    from agents.training.hyperparams import resolve_config
 
     path = tmp_path_factory.mktemp("conf") / "ppo_smoke.yml"
     block = {**resolve_config("ppo", POINT, False, None, {}), **SMOKE_PPO}
@@ -89,7 +89,8 @@ def test_benchmark_on_ray_equals_the_trials_without_ray(local_ray, smoke_conf, t
     """A 2-trial sweep on local Ray: table, curves, models and per-trial Tune results; each
     trial's held-out episodes and EvalCallback log equal those of the same trial run in this
     process without Ray; `findpath eval` of a committed model reproduces its row."""
-    from agents.benchmark import HELDOUT_SEED, heldout_name, run_trial
+    from agents.sweeps.benchmark.heldout import HELDOUT_SEED, heldout_name
+    from agents.sweeps.benchmark.trial import run_trial
 
     assert main(bench_argv(smoke_conf, tmp_path)) == 0
     out = tmp_path / "results"
@@ -203,7 +204,8 @@ def test_tune_writes_a_yaml_that_findpath_train_reads(local_ray, short_tier, tmp
     """3 trials through OptunaSearch on Ray: the best block in the zoo layout, loadable by
     `findpath train --conf-file`; the same 3 trials without Ray (Optuna's own study) sample the
     same parameters (same TPE seed) and score the same."""
-    from agents.train import algo_kwargs, check_values, resolve_config
+    from agents.training.hyperparams import check_values, resolve_config
+    from agents.training.sb3_kwargs import algo_kwargs
 
     argv = TUNE_ARGV + ["--tier", str(short_tier)]
     out = tmp_path / "ray"
@@ -259,7 +261,7 @@ def _snapshot(root: Path) -> dict[str, bytes]:
 
 
 def test_foreign_or_corrupt_sweep_directories_are_refused_untouched(capsys, smoke_conf, tmp_path):
-    from agents.sweep import MARKER
+    from agents.sweeps.sweep_dir import MARKER
 
     runs = tmp_path / "runs"
     # a directory of another command
@@ -281,9 +283,10 @@ def test_foreign_or_corrupt_sweep_directories_are_refused_untouched(capsys, smok
     assert _snapshot(runs) == before
     # the same command, other settings
     (runs / "notes.txt").unlink()
-    from agents.benchmark import check_arguments, sweep_spec
+    from agents.commands.benchmark import check_arguments
+    from agents.sweeps.benchmark.ray_sweep import sweep_spec
     from agents.cli import build_parser
-    from agents.sweep import claim_sweep_dir
+    from agents.sweeps.sweep_dir import claim_sweep_dir
 
     args = build_parser().parse_args(bench_argv(smoke_conf, tmp_path))
     check_arguments(args)
@@ -325,8 +328,9 @@ def test_every_zoo_sample_is_a_block_findpath_train_accepts(algo):
     (policy_kwargs through its string, action noise through noise_type / noise_std)."""
     import optuna
 
-    from agents.train import parse_policy_kwargs, algo_kwargs, check_values, resolve_config
-    from agents.tune import sample, zoo_block
+    from agents.training.hyperparams import check_values, resolve_config
+    from agents.training.sb3_kwargs import parse_policy_kwargs, algo_kwargs
+    from agents.sweeps.tuning.space import sample, zoo_block
 
     base = resolve_config(algo, POINT, False, None, {})
     study = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=0))

@@ -79,9 +79,9 @@ def test_residual_training_records_its_mode(tmp_path, capsys):
 def test_residual_training_starts_at_the_expert(tmp_path):
     """Through ``train()``: the first actions residual TD3 takes (no exploration noise) are exactly
     zero, i.e. the expert itself, because the actor starts zero-initialised."""
-    from agents.train import build_config
-    from agents.train_command import add_arguments
-    from agents.train import train as train_run
+    from agents.training.configure import build_config
+    from agents.commands.train import add_arguments
+    from agents.training.loop import train as train_run
 
     parser = argparse.ArgumentParser()
     add_arguments(parser)
@@ -141,7 +141,7 @@ def test_resume_after_sigkill_continues_the_step_count(tmp_path):
 
 
 def test_best_evaluation_ranks_success_before_reward():
-    from agents.train import best_evaluation, evaluation_key
+    from agents.training.selection import best_evaluation, evaluation_key
 
     log = {"results": np.array([[30.0, 30.0], [10.0, 12.0], [11.0, 11.0], [50.0, 50.0]]),
            "successes": np.array([[0, 1], [1, 1], [1, 1], [0, 0]], dtype=float)}
@@ -159,7 +159,7 @@ def test_best_model_is_saved_at_the_most_successful_evaluation(tmp_path, monkeyp
     import gymnasium as gym
     from stable_baselines3.common.callbacks import EvalCallback
 
-    from agents.train import _eval_callback_class
+    from agents.training.callbacks import RunEvalCallback
 
     script = iter([(0.5, 10.0), (0.8, 5.0), (0.8, 7.0), (0.6, 20.0), (0.8, 7.0)])
 
@@ -178,10 +178,9 @@ def test_best_model_is_saved_at_the_most_successful_evaluation(tmp_path, monkeyp
 
     monkeypatch.setattr(EvalCallback, "_on_step", scripted_evaluation)
     saved = []
-    callback_class = _eval_callback_class()
 
     def make():
-        made = callback_class(tmp_path, gym.make("FindPath2Point-v0"),
+        made = RunEvalCallback(tmp_path, gym.make("FindPath2Point-v0"),
                               save_best=lambda model: saved.append(len(callback.evaluations_timesteps)))
         made.model = None  # set by SB3's init_callback; only handed to save_best here
         return made

@@ -15,7 +15,7 @@ import yaml
 
 from agents.cli import main
 from agents.model_io import ALGO_NAMES, algo_class
-from agents.train import RESIDUAL_KEY
+from agents.training.hyperparams import RESIDUAL_KEY
 from findpath_env.scenario import config_dir
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,6 +1,6 @@
 """The ``findpath train`` subcommand: its arguments, and the dispatch of ``--algo`` to SB3 training
-(:mod:`agents.train`) or to learning from the expert (:mod:`agents.imitation`, ``bc``,
-``dagger``, ``bc-ppo``). A module of its own because both of those import :mod:`agents.train`:
+(:mod:`agents.training`) or to learning from the expert (:mod:`agents.imitation`, ``bc``,
+``dagger``, ``bc-ppo``). A module of its own because both of those import :mod:`agents.training`:
 the command that chooses between them sits above both (no import cycle).
 """
 
@@ -8,9 +8,13 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
+from agents import imitation
 from agents.model_io import ALGO_NAMES
-from agents.train import IMITATION_ALGOS, build_config, read_config, train, write_config
+from agents.training.configure import build_config, read_config, write_config
+from agents.training.hyperparams import IMITATION_ALGOS
+from agents.training.loop import train
 from agents.user_input import UserError, output_dir
 
 
@@ -42,11 +46,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "pickles (runs code from them: only for your own runs)")
 
 
+def train_namespace(**values: Any) -> argparse.Namespace:
+    """``findpath train``'s arguments: its parser's defaults, then ``values``."""
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    args = parser.parse_args([])
+    for key, value in values.items():
+        if not hasattr(args, key):
+            raise KeyError(f"findpath train has no argument {key!r}")
+        setattr(args, key, value)
+    return args
+
+
 def run(args: argparse.Namespace) -> int:
     if args.algo in IMITATION_ALGOS and not args.resume:
-        from agents.imitation import run as run_imitation
-
-        return run_imitation(args)
+        return imitation.run(args)
     if args.demos is not None:
         raise UserError(f"--demos is for --algo {'/'.join(IMITATION_ALGOS)}, not {args.algo}")
     if args.resume:

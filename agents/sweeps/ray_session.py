@@ -1,4 +1,5 @@
-"""What ``findpath benchmark`` and ``findpath tune`` share: Ray start-up, sweep directories, threads.
+"""What ``findpath benchmark`` and ``findpath tune`` share on Ray Tune: Ray start-up, threads,
+``Tuner.restore``.
 
 Both run their trials as Ray Tune trials (``pip install 'findpath[sweep]'``):
 
@@ -9,10 +10,10 @@ Both run their trials as Ray Tune trials (``pip install 'findpath[sweep]'``):
 * every trial takes one CPU and runs torch, numba and OpenMP on one thread
   (:data:`TRIAL_ENV`, :func:`limit_threads`): ``num_cpus`` trials fill the machine without
   oversubscribing it;
-* a sweep directory is claimed by a marker (:data:`MARKER`) naming its command and settings
-  (:func:`claim_sweep_dir`); the same command resumes it (``Tuner.restore``: finished trials are
-  kept, unfinished ones restart from their last checkpoint, :func:`fit_or_restore`); a directory
-  of another command, with other settings, without a marker, or corrupt, is refused untouched.
+* a sweep directory (claimed by :func:`agents.sweeps.sweep_dir.claim_sweep_dir`) resumes when
+  the same command reruns (``Tuner.restore``: finished trials are kept, unfinished ones restart
+  from their last checkpoint, :func:`fit_or_restore`); a Tune directory without a readable
+  experiment is refused untouched (:func:`restorable_experiment`).
 """
 
 from __future__ import annotations
@@ -24,13 +25,11 @@ import socket
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
+from agents.training.loop import one_thread
 from agents.user_input import UserError
 
 #: the one-line hint when Ray Tune / Optuna are missing
 SWEEP_EXTRA_HINT = "pip install 'findpath[sweep]'"
-#: the marker file of a sweep directory: command, format and settings
-MARKER = "findpath_sweep.json"
-MARKER_FORMAT = 1
 #: seconds to wait for a cluster address to accept a connection
 REACH_TIMEOUT_S = 10.0
 #: environment of every trial's worker process: one thread each for torch (OpenMP), MKL, numba
@@ -55,8 +54,6 @@ def require_sweep(command: str, optuna: bool = False) -> None:
 def limit_threads() -> None:
     """One thread for torch, numba and OpenMP in this process (a trial's worker)."""
     os.environ.update(TRIAL_ENV)
-    from agents.train import one_thread
-
     one_thread()
 
 
@@ -180,45 +177,3 @@ def fit_or_restore(tune_dir: Path, restorable: bool, trainable: Any,
     else:
         tuner = make_tuner()
     return tuner.fit()
-
-
-# ---------------------------------------------------------------------- sweep directories
-def _normalised(spec: dict[str, Any]) -> dict[str, Any]:
-    return json.loads(json.dumps(spec))
-
-
-def claim_sweep_dir(path: Path, command: str, spec: dict[str, Any], flag: str) -> bool:
-    """Claim ``path`` for a sweep of ``command`` with settings ``spec`` (JSON-able); ``True``
-    if it already holds that very sweep (resume). A :class:`UserError` naming ``flag``, with
-    nothing written, if it holds anything else: another command's sweep, other settings,
-    files without a marker, or an unreadable marker."""
-    from findpath_env.records import atomic_write
-
-    marker = path / MARKER
-    if marker.exists():
-        try:
-            data = json.loads(marker.read_text())
-            if not isinstance(data, dict) or data.get("format") != MARKER_FORMAT:
-                raise ValueError("not a findpath sweep marker")
-            theirs, spec_theirs = data["command"], data["spec"]
-        except (ValueError, KeyError, UnicodeDecodeError) as exc:
-            raise UserError(f"{flag} {str(path)!r}: {MARKER} is unreadable ({exc}); corrupt "
-                            "sweep directory, left untouched: remove it or choose another") from None
-        if theirs != command:
-            raise UserError(f"{flag} {str(path)!r} holds a 'findpath {theirs}' sweep, not a "
-                            f"'findpath {command}' one; choose another {flag}")
-        ours = _normalised(spec)
-        changed = sorted(k for k in set(ours) | set(spec_theirs) if ours.get(k) != spec_theirs.get(k))
-        if changed:
-            was = {k: spec_theirs.get(k) for k in changed}
-            raise UserError(f"{flag} {str(path)!r} holds a sweep with other settings "
-                            f"({', '.join(changed)} were {was}); rerun it with those or choose "
-                            f"another {flag}")
-        return True
-    if path.exists() and any(path.iterdir()):
-        raise UserError(f"{flag} {str(path)!r} is not empty and has no {MARKER}: not a findpath "
-                        f"sweep directory, left untouched; choose another {flag}")
-    path.mkdir(parents=True, exist_ok=True)
-    atomic_write(marker, json.dumps({"format": MARKER_FORMAT, "command": command,
-                                     "spec": _normalised(spec)}, indent=1))
-    return False
