@@ -4,7 +4,9 @@ An SB3 model zip plus one extra member, ``findpath.json``: which algorithm, env 
 env options (residual mode and scale) the model was trained with, and the observation
 normalisation statistics if the run used ``VecNormalize``. So ``findpath eval --policy x.zip``
 needs nothing else, and copying a model (to ``results/models/``) is copying one file. SB3 ignores
-members it does not know, so the file stays loadable by plain ``SAC.load``.
+members it does not know, so the file stays loadable by plain ``SAC.load``. An SBX model (the
+``sbx`` extra, :mod:`agents.sbx_state`) carries its flax state once more as data, the member
+``sbx_state.msgpack``, since SB3's ``save`` keeps it only inside a pickle.
 
 Loading never executes code from the file: the model is rebuilt from its weights and JSON
 (:mod:`agents.safe_load`), and a checkpoint's ``VecNormalize`` statistics and replay buffer are
@@ -25,21 +27,27 @@ from typing import Any
 
 import numpy as np
 
+from agents import sbx_state
 from agents.user_input import UserError
 from findpath_env.records import atomic_path
 
 META_NAME = "findpath.json"
 #: the SB3 algorithms a model can be (:func:`algo_class`)
 ALGO_NAMES = ("ppo", "sac", "td3", "a2c")
+#: every algorithm ``findpath train`` runs: SB3's and SBX's (JAX, the ``sbx`` extra)
+TRAIN_ALGOS = ALGO_NAMES + sbx_state.SBX_ALGOS
 
 
 def algo_class(name: str) -> type:
-    """The SB3 class of ``name`` (SB3 is imported here: the CLI parser needs none of it)."""
+    """The SB3 (or SBX) class of ``name`` (imported here: the CLI parser needs none of it); an
+    SBX name without the ``sbx`` extra is a one-line :class:`UserError` saying what to install."""
+    if name in sbx_state.SBX_CLASSES:
+        return getattr(sbx_state.require_sbx(f"--algo {name}"), sbx_state.SBX_CLASSES[name])
     from stable_baselines3 import A2C, PPO, SAC, TD3
 
     classes = {"ppo": PPO, "sac": SAC, "td3": TD3, "a2c": A2C}
     if name not in classes:
-        raise UserError(f"unknown algorithm {name!r}; choose from {list(ALGO_NAMES)}")
+        raise UserError(f"unknown algorithm {name!r}; choose from {list(TRAIN_ALGOS)}")
     return classes[name]
 
 
@@ -62,13 +70,16 @@ def normalize_obs(obs: np.ndarray, stats: dict[str, Any] | None) -> np.ndarray:
 
 
 def save_model(model, path: str | os.PathLike, meta: dict[str, Any], vecnormalize=None) -> None:
-    """Write ``model`` to ``path`` (a ``.zip``) with ``meta`` and the normalisation stats."""
+    """Write ``model`` to ``path`` (a ``.zip``) with ``meta`` and the normalisation stats (and,
+    for an SBX model, its state as data: :data:`agents.sbx_state.STATE_MEMBER`)."""
     meta = {**meta, "obs_normalization": obs_rms_meta(vecnormalize),
             "num_timesteps": int(model.num_timesteps)}
     with atomic_path(path, ".zip") as tmp:
         model.save(tmp)
         with zipfile.ZipFile(tmp, "a") as zf:
             zf.writestr(META_NAME, json.dumps(meta, indent=1))
+            if sbx_state.is_sbx(model):
+                zf.writestr(sbx_state.STATE_MEMBER, sbx_state.state_bytes(model))
 
 
 #: ``findpath.json``'s ``algo`` of a lone SB3 policy (behaviour cloning, DAgger: no algorithm)

@@ -33,7 +33,7 @@ from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
 
-from agents.model_io import ALGO_NAMES
+from agents.model_io import TRAIN_ALGOS
 from agents.user_input import UserError
 
 
@@ -65,8 +65,8 @@ class RunConfig:
     warm_start: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
-        if self.algo not in ALGO_NAMES:
-            raise UserError(f"run config algo must be one of {list(ALGO_NAMES)}, got {self.algo!r}")
+        if self.algo not in TRAIN_ALGOS:
+            raise UserError(f"run config algo must be one of {list(TRAIN_ALGOS)}, got {self.algo!r}")
         if not isinstance(self.env, str) or not self.env:
             raise UserError(f"run config env must be an env id, got {self.env!r}")
         if self.scenario is not None and (not isinstance(self.scenario, str) or not self.scenario):

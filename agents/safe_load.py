@@ -10,6 +10,11 @@ instead rebuilds each serialized setting from its readable fields (:func:`rebuil
 hands them to SB3 as ``custom_objects``, which SB3 then uses *instead of* un-pickling; a setting
 it cannot rebuild is refused (:class:`PickleRefused`) unless the caller trusts the file.
 
+An SBX model (the ``sbx`` extra) keeps its parameters only in the pickled policy of ``data``;
+findpath's SBX zips carry them as data too (:mod:`agents.sbx_state`), and :func:`load_sb3_zip`
+builds the model afresh from the JSON and restores that state into it. An SBX zip without it
+is refused unless the caller trusts the file.
+
 Classes are only ever looked up by name in an allow-list of installed modules
 (:data:`CLASS_MODULES`) and must subclass what the setting needs (a policy, a buffer, a torch
 module or optimiser): nothing from the file is imported or called.
@@ -39,6 +44,7 @@ from typing import Any
 
 import numpy as np
 
+from agents import sbx_state
 from agents.user_input import UserError
 
 TRUST_FLAG = "--trust-pickle"
@@ -47,6 +53,7 @@ CLASS_MODULES = (
     "stable_baselines3.common.policies", "stable_baselines3.sac.policies",
     "stable_baselines3.td3.policies", "stable_baselines3.common.buffers",
     "stable_baselines3.common.torch_layers", "torch.nn.modules.activation", "torch.optim",
+    "sbx.sac.policies", "sbx.td3.policies", "sbx.crossq.policies", "sbx.ppo.policies",
 )
 #: serialized settings that only matter while training and are rebuilt by SB3 when absent
 #: (``_setup_learn`` / ``_setup_model`` recreate them from None)
@@ -215,10 +222,15 @@ def read_data(path: str | Path) -> dict[str, Any]:
 
 
 def detect_algo(data: dict[str, Any]) -> str | None:
-    """The algorithm name (``ppo``, ``a2c``, ``sac``, ``td3``) of a model's ``data``, from its
-    policy class and the settings only one algorithm has; None if unknown."""
+    """The algorithm name (``ppo``, ``a2c``, ``sac``, ``td3``, or an SBX one such as
+    ``sbx-sac``) of a model's ``data``, from its policy class and the settings only one
+    algorithm has; None if unknown."""
     item = data.get("policy_class")
     names = " ".join(str(v) for v in item.values()) if isinstance(item, dict) else ""
+    module = str(item.get("__module__", "")).split(".") if isinstance(item, dict) else []
+    if module and module[0] == "sbx":
+        name = f"sbx-{module[1]}" if len(module) > 1 else None
+        return name if name in sbx_state.SBX_ALGOS else None
     if "SACPolicy." in names:
         return "sac"
     if "TD3Policy." in names and "policy_delay" in data:
@@ -234,13 +246,28 @@ def load_sb3_zip(path: str | Path, algo_class: type, observation_space, action_s
     """``algo_class.load(path)`` without un-pickling: every serialized setting of ``data`` is
     ``settings[key]`` if given (a resumed run passes its own learning rate, noise, ...), else
     rebuilt by :func:`rebuild_setting`; weights are read weights-only. A setting that cannot be
-    rebuilt is a :class:`PickleRefused` unless ``trust_pickle``."""
+    rebuilt is a :class:`PickleRefused` unless ``trust_pickle``.
+
+    An SBX class (:mod:`agents.sbx_state`) is built afresh from the same settings (its networks
+    and states by its own ``_setup_model``), then its state is restored from the zip's
+    :data:`~agents.sbx_state.STATE_MEMBER`; an SBX zip without that member holds its parameters
+    only in a pickle and is refused unless ``trust_pickle``."""
     data = read_data(path)
     settings = dict(settings or {})
     spaces = {"observation_space": observation_space, "action_space": action_space}
     custom: dict[str, Any] = {}
+    state = None
+    if sbx_state.is_sbx(algo_class):
+        state = _member(path, sbx_state.STATE_MEMBER)
+        if state is None:
+            if not trust_pickle:
+                raise _refuse(path, f"an SBX model without {sbx_state.STATE_MEMBER} (its "
+                                    "parameters are only in the pickled policy)")
+            return _load(algo_class, path, env, device, settings, load_kwargs)  # SBX's own
+        rebuilt = sbx_state.rebuilt_settings(state, str(path))
+        custom.update({k: v for k, v in rebuilt.items() if k in data})
     for key, item in data.items():
-        if not (isinstance(item, dict) and ":serialized:" in item):
+        if not (isinstance(item, dict) and ":serialized:" in item) or key in custom:
             continue
         if key in settings:
             custom[key] = settings[key]
@@ -250,12 +277,27 @@ def load_sb3_zip(path: str | Path, algo_class: type, observation_space, action_s
             custom[key] = value
         elif not trust_pickle:
             raise _refuse(path, f"its setting {key!r} ({item.get(':type:', '?')})")
+    model = _load(algo_class, path, env, device, custom, load_kwargs)
+    if state is not None:
+        sbx_state.restore_state(model, state, str(path))
+    return model
+
+
+def _load(algo_class: type, path: str | Path, env, device: str, custom: dict[str, Any],
+          load_kwargs: dict[str, Any]):
+    """``algo_class.load`` with ``custom`` as its ``custom_objects``; its errors as one line."""
     try:
         return algo_class.load(str(path), env=env, device=device, custom_objects=custom,
                                **load_kwargs)
     except (ValueError, KeyError, RuntimeError, TypeError, AssertionError,
             zipfile.BadZipFile) as exc:
         raise UserError(f"model file {str(path)!r} cannot be loaded: {exc}".splitlines()[0]) from None
+
+
+def _member(path: str | Path, name: str) -> bytes | None:
+    """The bytes of the zip member ``name`` of ``path``, None if it has none."""
+    with zipfile.ZipFile(path) as zf:
+        return zf.read(name) if name in zf.namelist() else None
 
 
 # ---------------------------------------------------------------------- policy.save() files

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import base64
+import json
+import pickle
+import zipfile
 from pathlib import Path
 
 from agents.cli import main
@@ -16,3 +20,47 @@ def train_smoke_point_model(out: Path, *hyperparams: str) -> Path:
                  "2", "--eval-freq", "64", "--eval-episodes", "1", "--out", str(out),
                  "--no-progress-bar", "--hyperparams", *PPO_SMOKE, *hyperparams]) == 0
     return out / "final_model.zip"
+
+
+def one_line_error(capsys, argv, *fragments) -> str:
+    """``findpath ARGV`` fails with exit 2 and one line on stderr holding every fragment."""
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"findpath {argv[0]}: error: "), err
+    for fragment in fragments:
+        assert fragment in err, err
+    return err
+
+
+class WritesMarker:
+    """Un-pickling this writes a file: the stand-in for any code a downloaded file could run."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return exec, (f"open({self.path!r}, 'w').write('ran')",)
+
+
+def rewrite_zip(src, dst, change) -> None:
+    """Copy the zip ``src`` to ``dst`` with ``change(name, bytes) -> bytes`` applied (returning
+    None drops the member)."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for name in zin.namelist():
+            data = change(name, zin.read(name))
+            if data is not None:
+                zout.writestr(name, data)
+
+
+def poisoned_data(data: bytes, marker, extra_key: str | None = None) -> bytes:
+    """A model's ``data`` JSON with every cloudpickle payload replaced by one that writes
+    ``marker`` (and, with ``extra_key``, one more setting that only such a payload holds)."""
+    payload = base64.b64encode(pickle.dumps(WritesMarker(marker))).decode()
+    table = json.loads(data)
+    for item in table.values():
+        if isinstance(item, dict) and ":serialized:" in item:
+            item[":serialized:"] = payload
+    if extra_key:
+        table[extra_key] = {":type:": "<class 'object'>", ":serialized:": payload}
+    return json.dumps(table).encode()

@@ -79,7 +79,8 @@ def test_frozen_and_independent_of_its_source():
 
 
 @pytest.mark.parametrize("field, value, fragment", [
-    ("algo", "dqn", "algo must be one of ['ppo', 'sac', 'td3', 'a2c']"),
+    ("algo", "dqn", "algo must be one of ['ppo', 'sac', 'td3', 'a2c', 'sbx-sac', 'sbx-td3', "
+                    "'sbx-crossq', 'sbx-ppo']"),
     ("env", "", "env must be an env id"),
     ("scenario", 3, "scenario must be null (random) or a scenario name"),
     ("seed", -1, "seed must be an integer >= 0"),

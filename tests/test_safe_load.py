@@ -3,53 +3,22 @@ VecNormalize files must not run, and what cannot be rebuilt without them is refu
 
 from __future__ import annotations
 
-import base64
 import json
 import pickle
-import zipfile
 
 import numpy as np
 import pytest
 import torch as th
 
 from agents.cli import main
-from conftest import train_smoke_point_model
+from conftest import WritesMarker, poisoned_data, rewrite_zip, train_smoke_point_model
 
 EVAL = ["--episodes", "3", "--seed", "5", "--json", "--no-progress-bar"]
-
-
-class WritesMarker:
-    """Un-pickling this writes a file: the stand-in for any code a downloaded file could run."""
-
-    def __init__(self, path):
-        self.path = str(path)
-
-    def __reduce__(self):
-        return exec, (f"open({self.path!r}, 'w').write('ran')",)
 
 
 @pytest.fixture(scope="module")
 def point_model(tmp_path_factory):
     return train_smoke_point_model(tmp_path_factory.mktemp("model"), "normalize=false")
-
-
-def rewrite_zip(src, dst, change) -> None:
-    """Copy the zip ``src`` to ``dst`` with ``change(name, bytes) -> bytes`` applied."""
-    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
-        for name in zin.namelist():
-            zout.writestr(name, change(name, zin.read(name)))
-
-
-def poisoned_data(data: bytes, marker, extra_key: str | None = None) -> bytes:
-    """The ``data`` JSON with every cloudpickle payload replaced by one that writes ``marker``."""
-    payload = base64.b64encode(pickle.dumps(WritesMarker(marker))).decode()
-    table = json.loads(data)
-    for item in table.values():
-        if isinstance(item, dict) and ":serialized:" in item:
-            item[":serialized:"] = payload
-    if extra_key:
-        table[extra_key] = {":type:": "<class 'object'>", ":serialized:": payload}
-    return json.dumps(table).encode()
 
 
 def eval_json(capsys, argv) -> dict:

@@ -17,6 +17,7 @@ import pytest
 import yaml
 
 from agents.cli import main
+from conftest import one_line_error
 
 POINT = "FindPath2Point-v0"
 #: PPO at smoke size: 2 sub-envs x 32-step rollouts, one epoch
@@ -62,16 +63,6 @@ def bench_argv(conf: Path, root: Path, seeds: int = 2, timesteps: int = 64, save
     for flag, value in flags.items():
         argv += [f"--{flag.replace('_', '-')}", str(value)]
     return argv
-
-
-def one_line_error(capsys, argv, *fragments):
-    capsys.readouterr()
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith(f"findpath {argv[0]}: error: "), err
-    for fragment in fragments:
-        assert fragment in err, err
-    return err
 
 
 def tables_equal(a: Path, b: Path) -> None:

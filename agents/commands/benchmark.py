@@ -6,7 +6,8 @@
 
 Policies: ``ppo``, ``sac``, ``td3`` from scratch, ``residual-ppo``, ``residual-sac``,
 ``residual-td3`` on the expert, and ``bc``, ``dagger``, ``bc-ppo`` learnt from it
-(:mod:`agents.imitation`), on each env and tier (the env's ``scenario``, default ``random``),
+(:mod:`agents.imitation`); on request SBX's JAX learners ``sbx-sac``, ``sbx-td3``,
+``sbx-crossq``, ``sbx-ppo`` (the ``sbx`` extra); on each env and tier (the env's ``scenario``, default ``random``),
 ``--seeds`` seeds each. Each run's budget is its hyperparameter block's ``n_timesteps`` unless
 ``--timesteps`` is given (BC and DAgger are sized by epochs and rounds, not steps). Steps:
 
@@ -56,12 +57,15 @@ from typing import Any
 
 from agents.envs import check_env_id, check_scenario
 from agents.imitation import check_block
+from agents.model_io import algo_class
 from agents.sweeps.benchmark.curves import plot_curves
 from agents.sweeps.benchmark.heldout import HELDOUT_SEED
 from agents.sweeps.benchmark.local import run_locally
 from agents.sweeps.benchmark.ray_sweep import gather, run_sweep, sweep_spec
 from agents.sweeps.benchmark.report import report_rows, write_aggregate_report
-from agents.sweeps.benchmark.runs import DEFAULT_TIER, ENVS, POLICIES, Run, resolve_tier
+from agents.sweeps.benchmark.runs import (
+    DEFAULT_POLICIES, DEFAULT_TIER, ENVS, POLICIES, Run, resolve_tier,
+)
 from agents.sweeps.benchmark.settings import check_hyperparameters, conf_file_label
 from agents.sweeps.benchmark.tables import write_markdown
 from agents.sweeps.ray_session import (
@@ -82,7 +86,9 @@ def _split(value: str, allowed: tuple[str, ...], what: str) -> list[str]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--algos", default=",".join(POLICIES), help=f"comma list of {', '.join(POLICIES)}")
+    parser.add_argument("--algos", default=",".join(DEFAULT_POLICIES),
+                        help=f"comma list of {', '.join(POLICIES)} (default: all but the sbx-* "
+                             "ones, which need the 'sbx' extra)")
     parser.add_argument("--envs", default=",".join(ENVS), help="comma list of env ids")
     parser.add_argument("--tiers", default=DEFAULT_TIER,
                         help="comma list of scenarios each env is trained and evaluated on "
@@ -141,6 +147,7 @@ def check_arguments(args: argparse.Namespace) -> None:
             if run.imitation:
                 check_block(resolve_config("bc", env, False, None, {}))
             else:
+                algo_class(run.algo)  # an SBX policy without the 'sbx' extra: one line
                 check_values(resolve_config(run.algo, env, run.residual, args.conf_file, {}))
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from agents import imitation
-from agents.model_io import ALGO_NAMES
+from agents.model_io import TRAIN_ALGOS
 from agents.training.configure import build_config, read_config, write_config
 from agents.training.hyperparams import IMITATION_ALGOS
 from agents.training.loop import train
@@ -20,8 +20,9 @@ from agents.user_input import UserError, output_dir
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--algo", default="ppo",
-                        help=f"one of {', '.join(ALGO_NAMES + IMITATION_ALGOS)} (the last three "
-                             "learn from the expert: agents/imitation.py)")
+                        help=f"one of {', '.join(TRAIN_ALGOS + IMITATION_ALGOS)} (sbx-*: SBX on "
+                             "JAX, the 'sbx' extra; the last three learn from the expert: "
+                             "agents/imitation.py)")
     parser.add_argument("--demos", default=None,
                         help="bc/dagger/bc-ppo: Minari dataset of 'findpath demos' (default: "
                              "collect demo_episodes expert episodes into OUT/demos)")

@@ -15,6 +15,7 @@ import yaml
 from agents.envs import check_env_id, check_scenario
 from agents.model_io import algo_class
 from agents.run_config import RunConfig
+from agents.sbx_state import SBX_ALGOS
 from agents.training.hyperparams import check_values, parse_overrides, resolve_config
 from agents.user_input import UserError, at_least
 from findpath_env.records import atomic_path
@@ -25,6 +26,9 @@ def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = No
     """The resolved configuration of a fresh run from the command line (``overrides``: the
     hyperparameter overrides, default parsed from ``args.hyperparams``)."""
     algo_class(args.algo)
+    if args.residual and args.algo in SBX_ALGOS:
+        raise UserError(f"--residual learns on SB3's torch policies (zero-initialised actor, "
+                        f"critic warm-up), not with --algo {args.algo}")
     check_env_id(args.env)
     block = resolve_config(args.algo, args.env, args.residual, args.conf_file,
                            parse_overrides(args.hyperparams) if overrides is None else overrides)

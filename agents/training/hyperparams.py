@@ -7,7 +7,9 @@ string, ``noise_type``/``noise_std``, ``lin_<x>`` learning-rate schedules, ``env
 same file runs unchanged under ``python -m rl_zoo3.train --conf-file``. findpath's own keys
 (``residual_scale``, ``critic_warmup``) live under the top-level key ``residual:``, keyed by env
 id again, and override the env's block under ``--residual`` (zoo reads only the block of its
-``--env``, so it never sees them); ``--hyperparams k=v`` overrides last.
+``--env``, so it never sees them); ``--hyperparams k=v`` overrides last. The SBX algorithms
+(``sbx-sac``, ``sbx-td3``, ``sbx-ppo``) read the SB3 file of the same algorithm unless
+``configs/hyperparams/sbx-<algo>.yml`` exists (``sbx-crossq`` has its own).
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from agents.sbx_state import SBX_ALGOS, SBX_PREFIX
 from agents.user_input import UserError, parse_key_values
 from findpath_env.scenario import config_dir, load_yaml
 
@@ -31,7 +34,14 @@ DEFAULT_RESIDUAL_SCALE = 0.3
 
 
 def hyperparams_path(algo: str) -> Path:
-    return config_dir() / "hyperparams" / f"{algo}.yml"
+    """The packaged hyperparameter file of ``algo``: ``configs/hyperparams/<algo>.yml``. An SBX
+    algorithm without a file of its own reads its SB3 twin's (``sbx-sac`` -> ``sac.yml``), so the
+    two learners compare on the same settings and networks."""
+    folder = config_dir() / "hyperparams"
+    own = folder / f"{algo}.yml"
+    if algo in SBX_ALGOS and not own.is_file():
+        return folder / f"{algo.removeprefix(SBX_PREFIX)}.yml"
+    return own
 
 
 def parse_overrides(items: list[str] | None) -> dict[str, Any]:

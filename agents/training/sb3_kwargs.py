@@ -13,6 +13,7 @@ import torch as th
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
 
 from agents.model_io import algo_class
+from agents.sbx_state import is_sbx, jax_policy_kwargs
 from agents.training.hyperparams import SPECIAL_KEYS, check_values
 from agents.user_input import UserError
 
@@ -94,8 +95,8 @@ def parse_policy_kwargs(value, key: str = "policy_kwargs") -> dict[str, Any]:
 
 
 def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, Any]:
-    """Constructor arguments of the SB3 class from a hyperparameter block; unknown keys and bad
-    values are :class:`UserError`s naming them."""
+    """Constructor arguments of the SB3 (or SBX) class from a hyperparameter block; unknown keys
+    and bad values are :class:`UserError`s naming them."""
     cls = algo_class(algo)
     check_values(block)
     allowed = set(inspect.signature(cls.__init__).parameters) - {"self", "env"}
@@ -105,6 +106,8 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
         raise UserError(f"unknown hyperparameter(s) {unknown} for {algo}")
     kwargs.setdefault("policy", "MlpPolicy")
     kwargs["policy_kwargs"] = parse_policy_kwargs(kwargs.get("policy_kwargs"))
+    if is_sbx(cls):
+        kwargs["policy_kwargs"] = jax_policy_kwargs(kwargs["policy_kwargs"], algo)
     for key in ("learning_rate", "clip_range"):
         if key in kwargs:
             kwargs[key] = schedule(kwargs[key])

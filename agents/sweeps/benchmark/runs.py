@@ -12,10 +12,16 @@ from typing import Any
 
 import yaml
 
+from agents.sbx_state import SBX_ALGOS
+
 
 #: what ``findpath train --algo`` learns from the expert's demonstrations (agents/imitation.py)
 IMITATION_POLICIES = ("bc", "dagger", "bc-ppo")
-POLICIES = ("ppo", "sac", "td3", "residual-ppo", "residual-sac", "residual-td3") + IMITATION_POLICIES
+#: what ``--algos`` runs by default
+DEFAULT_POLICIES = ("ppo", "sac", "td3", "residual-ppo", "residual-sac", "residual-td3") + \
+    IMITATION_POLICIES
+#: every policy ``--algos`` may name: the defaults and SBX's learners (JAX, the 'sbx' extra)
+POLICIES = DEFAULT_POLICIES + SBX_ALGOS
 ENVS = ("FindPath2Point-v0", "FindPath2Arm-v0")
 #: the tier every env has: its packaged random scenario distribution
 DEFAULT_TIER = "random"

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from agents.sweeps.benchmark.runs import Run, protocol, read_yaml
-from agents.training.hyperparams import resolve_config
+from agents.training.hyperparams import hyperparams_path, resolve_config
 from agents.user_input import UserError
 
 
@@ -53,7 +53,8 @@ def check_hyperparameters(run: Run, run_dir: Path, conf_file: str | None) -> Non
     other = sorted(k for k in set(trained) | set(wanted)
                    if k != "n_timesteps" and trained.get(k) != wanted.get(k))
     if other:
-        source = conf_file_label(conf_file) or f"configs/hyperparams/{run.algo}.yml"
+        source = conf_file_label(conf_file) or \
+            f"configs/hyperparams/{hyperparams_path(run.algo).name}"
         found = ", ".join(f"{k} {trained.get(k)!r}, not {wanted.get(k)!r}" for k in other)
         raise UserError(f"{run_dir} was trained with other hyperparameters than {source} gives "
                         f"{run.policy} on {run.env}: {found} (pass its --conf-file, or use "
