@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -127,6 +128,7 @@ def main(argv=None) -> int:
                 "--rounds >= 1")
     require_sbx("benchmarks/sbx_throughput.py")  # before anything imports JAX: one XLA thread
     one_thread()
+    load_before = os.getloadavg()
     rows = []
     pairs = [pair for pair in PAIRS if pair[0] in wanted]
     bar = tqdm(total=len(pairs) * (2 + 2 * args.rounds), desc="sbx throughput", unit="segment")
@@ -154,6 +156,7 @@ def main(argv=None) -> int:
     bar.close()
     command = "python benchmarks/sbx_throughput.py " + " ".join(sys.argv[1:] if argv is None else argv)
     header = provenance(command)
+    header["load_average"] = {"start": list(load_before), "end": list(os.getloadavg())}
     out = Path(args.out)
     atomic_write(out.with_suffix(".json"), json.dumps(
         {"provenance": header, "seconds_per_turn": args.seconds, "rounds": args.rounds,
@@ -169,7 +172,10 @@ def markdown(rows: list[dict], header: dict, args) -> str:
              f"second of `learn` (rollouts and updates, no EvalCallback), the median of "
              f"{args.rounds} turns of {args.seconds:g} s taken in alternation after a warm-up "
              "(`warmup_s`: `learning_starts` and the first updates, with SBX's JIT "
-             "compilation). torch, numba and XLA on one thread each.", "",
+             "compilation). torch, numba and XLA on one thread each. Load average (1, 5, 15 min) "
+             f"{_load(header, 'start')} at the start, {_load(header, 'end')} at the end: the "
+             "machine is shared, and the turns alternate so that both learners of a pair see "
+             "the same load.", "",
              "| pair | n_envs | train_freq x gradient_steps | network | SB3 steps/s | SBX steps/s "
              "| SBX / SB3 | SB3 warm-up s | SBX warm-up s |", "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
@@ -182,6 +188,10 @@ def markdown(rows: list[dict], header: dict, args) -> str:
                      f"{a['steps_per_s']:.0f} | {b['steps_per_s']:.0f} | {row['sbx_over_sb3']:.2f} "
                      f"| {a['warmup_s']:.1f} | {b['warmup_s']:.1f} |")
     return "\n".join(lines) + "\n"
+
+
+def _load(header: dict, when: str) -> str:
+    return ", ".join(f"{x:.1f}" for x in header["load_average"][when])
 
 
 if __name__ == "__main__":
