@@ -1,7 +1,7 @@
 """The resolved configuration of one SB3 training run: :class:`RunConfig`, typed and frozen.
 
-:func:`agents.train.build_config` makes it from the command line, :func:`agents.train.train` runs
-it, and the run folder keeps it as ``config.yml`` (what ``findpath train --resume`` and the
+:func:`agents.training.configure.build_config` makes it from the command line,
+:func:`agents.training.loop.train` runs it, and the run folder keeps it as ``config.yml`` (what ``findpath train --resume`` and the
 sweeps' resume read back). The file's layout is :meth:`RunConfig.to_dict`: the same keys, in the
 same order, as the plain dict findpath wrote before this class existed, so the run folders of
 earlier versions load unchanged, and a ``config.yml`` is still readable without findpath::
@@ -17,7 +17,7 @@ earlier versions load unchanged, and a ``config.yml`` is still readable without 
     eval_episodes: 50
     save_freq: 50000
     device: cpu
-    hyperparams: {...}        # the resolved rl-baselines3-zoo block (agents.train.resolve_config)
+    hyperparams: {...}        # the resolved rl-baselines3-zoo block (agents.training.hyperparams.resolve_config)
     command: findpath train ...
     warm_start: {model: ..., log_std: ...}   # bc-ppo only
 
@@ -33,7 +33,7 @@ from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
 
-from agents.model_io import ALGO_NAMES
+from agents.model_io import TRAIN_ALGOS
 from agents.user_input import UserError
 
 
@@ -65,8 +65,8 @@ class RunConfig:
     warm_start: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
-        if self.algo not in ALGO_NAMES:
-            raise UserError(f"run config algo must be one of {list(ALGO_NAMES)}, got {self.algo!r}")
+        if self.algo not in TRAIN_ALGOS:
+            raise UserError(f"run config algo must be one of {list(TRAIN_ALGOS)}, got {self.algo!r}")
         if not isinstance(self.env, str) or not self.env:
             raise UserError(f"run config env must be an env id, got {self.env!r}")
         if self.scenario is not None and (not isinstance(self.scenario, str) or not self.scenario):

@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from agents.run_config import RunConfig
-from agents.train import read_config, write_config
+from agents.training.configure import read_config, write_config
 from agents.user_input import UserError
 
 #: a config.yml as findpath wrote it before RunConfig (runs/ent/ppo/FindPath2Arm-v0/random/seed0)
@@ -79,7 +79,8 @@ def test_frozen_and_independent_of_its_source():
 
 
 @pytest.mark.parametrize("field, value, fragment", [
-    ("algo", "dqn", "algo must be one of ['ppo', 'sac', 'td3', 'a2c']"),
+    ("algo", "dqn", "algo must be one of ['ppo', 'sac', 'td3', 'a2c', 'sbx-sac', 'sbx-td3', "
+                    "'sbx-crossq', 'sbx-ppo']"),
     ("env", "", "env must be an env id"),
     ("scenario", 3, "scenario must be null (random) or a scenario name"),
     ("seed", -1, "seed must be an integer >= 0"),
