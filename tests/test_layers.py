@@ -248,21 +248,12 @@ def test_lazy_and_dynamic_imports_are_edges():
 
 #: the one cycle the engine still has, until one kernel replaces the two task modules: an entry
 #: here whose cycle is gone fails the test below (delete the entry then)
-KNOWN_CYCLES = {
-    ("findpath_env.envs.task", "findpath_env.envs.task_npoint", "findpath_env.envs.task"):
-        "task_npoint builds on task, whose expert_actions hands N-point specs to task_npoint",
-}
-
-
 @pytest.mark.parametrize("package", ["agents", "findpath_env", "benchmarks"])
 def test_no_import_cycles(package):
     """No module of ``package`` imports, directly or through others (lazy imports count), one
-    that imports it back (but the :data:`KNOWN_CYCLES`, which must still exist)."""
-    found = [tuple(c) for c in cycles(import_graph()) if c[0].split(".")[0] == package]
-    new = [" -> ".join(c) for c in found if c not in KNOWN_CYCLES]
-    gone = [" -> ".join(c) for c in KNOWN_CYCLES if c[0].split(".")[0] == package and c not in found]
-    assert new == [], "import cycles:\n" + "\n".join(new)
-    assert gone == [], "no longer cycles, delete them from KNOWN_CYCLES:\n" + "\n".join(gone)
+    that imports it back."""
+    found = [" -> ".join(c) for c in cycles(import_graph()) if c[0].split(".")[0] == package]
+    assert found == [], "import cycles:\n" + "\n".join(found)
 
 
 def test_every_module_is_in_the_file_table():
