@@ -25,6 +25,7 @@ COMMANDS = {
     "tune": ("agents.tune", "search an algorithm's hyperparameters with Optuna (on Ray Tune)"),
     "expert-map": ("agents.expert_map", "map where the expert succeeds, collides or is trapped"),
     "demos": ("agents.demos", "write expert demonstrations as a Minari dataset"),
+    "leaderboard": ("agents.leaderboard", "write the documentation's leaderboard and the README's table from results/"),
 }
 
 

@@ -20,7 +20,7 @@ FindPath2Point-v0: &point
   # an entropy bonus keeps exploring through the early hover plateau (a policy that only brakes
   # avoids every violation): without it the exploration std fell from 0.37 to 0.12 by 400k steps
   # and one of three seeds escaped only at 1.4M (34 % success at 1.5M); with 0.01 all three
-  # reached 100 % by 0.4-0.75M steps (results/benchmark.md, results/ablation_ent0/)
+  # reached 100 % by 0.4-0.75M steps (results/benchmark.md; without it: results/ablation_ent0/, a 3-seed probe)
   ent_coef: 0.01
   normalize: "dict(norm_obs=True, norm_reward=True)"
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0)"

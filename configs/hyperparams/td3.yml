@@ -28,7 +28,7 @@ FindPath2Arm-v0:
 # sees this one, and `python -m rl_zoo3.train --conf-file` runs on this file unchanged.
 residual:
   FindPath2Point-v0: &residual
-    n_timesteps: 100000     # 3 seeds at 100 % within it on the points (results/residual_offpolicy)
+    n_timesteps: 100000     # 5 seeds at 100 % held-out within it on the points (results/benchmark.md)
     # a cost on the residual (not on the expert's control: task.py) keeps the actor's mean near 0;
     # with the env's 0.01 both collapsed within 30-60k steps (agents/residual.py)
     env_kwargs: {reward: {control_cost: 0.1}}
