@@ -48,7 +48,7 @@ guarantee is for the best (or the mixture) of the policies, not the last
 learner ran alone (``beta_r = 0``) measures the policy fitted so far, a last check of
 ``dagger_episodes`` episodes measures the final fit, and ties go to the later policy (more
 data). On the points one seed in five ended at 54 % with ``last`` while its rounds had reached
-100 % (README). These rollouts are training data, never the held-out episodes.
+100 % (docs/research/default-tiers.md). These rollouts are training data, never the held-out episodes.
 
 **BC + PPO.** BC into ``OUT/bc/``, then ``findpath train``'s PPO run in ``OUT`` whose model starts
 from the BC policy's weights and the demonstrations' normalisation statistics

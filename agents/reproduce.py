@@ -160,7 +160,7 @@ def _shift(ours: list[float | None], ref: list[float | None]) -> list[float | No
 
 
 def summarise(traj: Trajectory) -> dict[str, Any]:
-    """The issue's per-example record plus extras (see the module docstring)."""
+    """The per-example record plus extras (see the module docstring)."""
     sc, ev = traj.scenario, traj.evaluation
     system = get_system(sc.system)
     L, rate = ev["liapunov"], ev["liapunov_rate"]

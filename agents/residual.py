@@ -41,7 +41,7 @@ Why residual SAC and TD3 collapse on the points
 Measured on the current task (bound 15, 10 RK4 steps per decision, the honest reward), one seed
 each, 50 evaluation episodes every 10k steps: residual SAC with the packaged settings is at 100 %
 after 10k steps, 80 % at 20k and 0 % from 30k on; residual TD3 holds 96-100 % to 40k, then falls to
-24 % at 50k and 2 % at 60k (README, "RL baselines"). What breaks is the actor's *mean*, not its
+24 % at 50k and 2 % at 60k (docs/research/residual-cost.md). What breaks is the actor's *mean*, not its
 noise. The collapsed SAC actor outputs a nearly constant residual, mean (-0.40, -0.31, -0.10,
 -0.12), mean |a| 0.46. A constant offset c on all four actions costs the expert nothing up to c =
 0.2 and every success at c = 0.4: the expert's restoring force then balances the offset outside the

@@ -26,7 +26,7 @@ from findpath_env.scenario import PAPER_EXAMPLES, load_scenario
 from findpath_env.systems import get_system
 
 SIZES = (1, 1_000, 100_000)
-TARGET = {"point": 7e6, "arm": 2e6}  # trajectory-steps/s at N = 1e5 (issue 2)
+TARGET = {"point": 7e6, "arm": 2e6}  # trajectory-steps/s at N = 1e5: the targets
 
 
 def _states(scenario, n: int, rng) -> np.ndarray:

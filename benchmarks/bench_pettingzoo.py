@@ -1,5 +1,5 @@
 """Speed of the PettingZoo envs: one ``parallel_env`` step of ``two_point_v0`` / ``two_arm_v0``
-against one step of the centralised Gymnasium env it wraps (issue 4: at most 2x).
+against one step of the centralised Gymnasium env it wraps (target: at most 2x).
 
     OMP_NUM_THREADS=1 python benchmarks/bench_pettingzoo.py [--out results] [--steps 2000]
         [--rounds 21] [--repeats 3]

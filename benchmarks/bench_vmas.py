@@ -166,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
              f"| env | env-steps / s, median of {rounds} rounds | min - max |", "|---|---|---|"]
     lines += [f"| {k} | {np.median(v):.4g} | {min(v):.4g} - {max(v):.4g} |" for k, v in rates.items()]
     lines += ["", f"**FindPathNPoint-v0 / VMAS: {record['ratio_median']:.2f}x** (median of the "
-              "per-round ratios " + ", ".join(f"{r:.2f}" for r in ratios) + "; issue 15 asks >= 3x).",
+              "per-round ratios " + ", ".join(f"{r:.2f}" for r in ratios) + "; the target: >= 3x).",
               "", "What one step is:", "",
               f"* FindPathNPoint-v0: one decision of `frame_skip` = {sub['frame_skip']} RK4 steps "
               f"(dt 0.03; 4 stages of the N-body dynamics each, plus the expert's gradient in "

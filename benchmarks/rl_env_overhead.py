@@ -1,4 +1,4 @@
-"""How much of SB3's training wall time is the environment (issue 5: target < 10 % for PPO).
+"""How much of SB3's training wall time is the environment (target: < 10 % for PPO).
 
     OMP_NUM_THREADS=1 python benchmarks/rl_env_overhead.py [--algo ppo] [--steps 40960]
 

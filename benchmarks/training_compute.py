@@ -6,9 +6,10 @@ evaluations included; the gaps between a run's segments do not count. A file cop
 folder (a probe run reused in the benchmark's layout) counts once. The held-out evaluations, BC and
 DAgger (no TensorBoard log) come on top. It is wall time on shared cores, not CPU time.
 
-    python benchmarks/training_compute.py runs/ent runs/ent-extra runs/steer runs/steer-lin runs/probe
+    python benchmarks/training_compute.py DIR [DIR ...]
 
-Writes ``results/training_compute.md`` (one row per folder given).
+with the directories ``findpath benchmark --runs-dir`` and ``findpath train --out`` wrote (not part
+of the repository). Writes ``results/training_compute.md`` (one row per folder given).
 """
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """Bad input at every public entry point: a clear error naming what is wrong and what is allowed,
-never a traceback from deep inside NumPy, nothing half-written (issue 6).
+never a traceback from deep inside NumPy, nothing half-written.
 
 Complements the field-by-field scenario checks of ``test_scenario.py``, the env checks of
 ``test_envs.py`` / ``test_vector_env.py`` / ``test_pettingzoo.py`` and the in-process CLI checks of

@@ -1,5 +1,5 @@
 """Same seed, same trajectory, bit for bit — single, vector and PettingZoo envs and evaluation —
-in this interpreter and in a fresh one; different seeds differ (issue 6).
+in this interpreter and in a fresh one; different seeds differ.
 
 Every trajectory runs on a short random distribution (so episodes end and autoreset draws new
 scenarios from the seeded generators), with seeded random actions (plain mode) or random

@@ -51,7 +51,7 @@ def test_expert_succeeds_on_paper_examples(env_id, example, loop):
 
 
 #: the expert's success rate on random scenarios: 100 % (points) and 99 % (arms, the rest traps
-#: and timeouts) over 1000 episodes (README); these are floors for 48 episodes
+#: and timeouts) over 1000 episodes (docs/environments.md, the tiers); these are floors for 48 episodes
 MIN_SUCCESS = {"FindPath2Point-v0": 1.0, "FindPath2Arm-v0": 0.95}
 
 

@@ -178,7 +178,7 @@ def test_initial_states_start_the_first_episodes():
 
 def test_the_table_keeps_each_real_geometry_clearance_and_no_info_masks():
     """The points' clearances are ``collision`` and ``target`` (docs/corrections.md, real
-    geometry) and the arena's ``out_of_bounds`` (README); the vector env's ``_name`` masks are not
+    geometry) and the arena's ``out_of_bounds`` (docs/environments.md); the vector env's ``_name`` masks are not
     clearances. Example 1's expert keeps all three positive."""
     summary, table = evaluate("expert", "FindPath2Point-v0", "example1", 1, 0)
     assert table.clearance_names == ("collision", "target", "out_of_bounds")

@@ -1,4 +1,4 @@
-"""``findpath reproduce``: the JSON layout of issue 2, the paper's arrival times, the figures."""
+"""``findpath reproduce``: the JSON layout of its record, the paper's arrival times, the figures."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import pytest
 from agents import reproduce
 from findpath_env.scenario import PAPER_EXAMPLES, load_scenario
 
-#: reproduced arrival times (docs/findings.md#arrival-times) and the issue's tolerance
+#: reproduced arrival times (docs/findings.md#arrival-times) and their tolerance
 EXPECTED = {"example1": (22.61, 24.56), "example3": (29.40, 29.40), "example4": (36.31, 46.83)}
 TOLERANCE = 0.02
 KEYS = {"arrival_time", "paper_arrival_time", "final_distance", "min_margin", "max_dLdt",

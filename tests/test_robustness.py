@@ -1,4 +1,4 @@
-"""Numerical robustness through the public env API, property-based (issue 6).
+"""Numerical robustness through the public env API, property-based.
 
 Random scenarios and random admissible states, random actions and random residuals, states a
 hair outside an antitarget (where the expert's control grows like 1/V^2): observations, rewards

@@ -11,7 +11,7 @@ from agents.run_config import RunConfig
 from agents.train import read_config, write_config
 from agents.user_input import UserError
 
-#: a config.yml as findpath wrote it before RunConfig (runs/ent/ppo/FindPath2Arm-v0/random/seed0)
+#: a config.yml as findpath wrote it before RunConfig (a run of findpath benchmark --runs-dir)
 OLD_CONFIG = """\
 algo: ppo
 env: FindPath2Arm-v0

@@ -1,4 +1,4 @@
-"""The RL task's design (issue: RL that learns from scratch): an honest reward, the decision
+"""The RL task's design (RL that learns from scratch): an honest reward, the decision
 interval (``frame_skip``), the point masses' arena, and the difficulty tiers."""
 
 from __future__ import annotations
@@ -148,7 +148,7 @@ def test_default_episodes_are_short(env_id):
     env = gym.make(env_id)
     n = env.unwrapped.scenario.n_steps
     k = env.unwrapped.frame_skip
-    limit = 300 if env_id == "FindPath2Point-v0" else 600  # arms: measured, k <= 5 (README)
+    limit = 300 if env_id == "FindPath2Point-v0" else 600  # arms: measured, k <= 5 (docs/environments.md)
     assert k > 1 and int(np.ceil(n / k)) <= limit
 
 

@@ -58,7 +58,7 @@ def test_train_and_evaluate_every_algorithm(tmp_path, algo, capsys):
     assert result == json.loads(json.dumps(summary))  # the CLI reports what the API computes
     assert result["episodes"] == 2
     assert sum(result[f"{outcome}_rate"] for outcome in OUTCOMES) == pytest.approx(1.0)
-    # 256 steps from scratch: no success (from-scratch agents do not solve the task, README)
+    # 256 steps from scratch: no success (from-scratch agents do not solve the task in 256 steps: the leaderboard's budgets)
     assert result["success_rate"] == 0.0 and result["time_to_target"] is None
 
 

@@ -11,14 +11,14 @@ FindPath2Point-v0: &point
   learning_rate: 1.0e-3    # Adam
   weight_decay: 0.0
   n_envs: 8                # sub-envs of DAgger's rollouts (native vector env)
-  dagger_rounds: 16        # points, one seed (README): 86.6 % after 8 rounds, 99.2 % after 16
+  dagger_rounds: 16        # points, one seed: 86.6 % after 8 rounds, 99.2 % after 16
   dagger_episodes: 10      # episodes per DAgger round, labelled by the expert
   dagger_beta: 0.5         # round r acts with the expert w.p. beta * beta_decay^r at each step:
   dagger_beta_decay: 0.0   # 0.5 in round 0, the learner alone afterwards
   dagger_select: best      # keep the policy that did best on its learner-only rounds (or: last)
   warm_start_log_std: null # bc-ppo: PPO's exploration log-std after BC (null: BC's fitted one)
   ppo:                     # bc-ppo: overrides of ppo.yml's block
-    n_timesteps: 750000    # half of PPO-from-scratch's 1.5M (issue target: its final success in half the steps)
+    n_timesteps: 750000    # half of PPO-from-scratch's 1.5M (the target: its final success in half the steps)
     critic_warmup: 16384   # value function only for the first 8 rollouts: the actor stays BC's
 FindPath2Arm-v0:
   <<: *point

@@ -1,4 +1,4 @@
-# Residual PPO that steers the Liapunov law on the arm hard tier (README "Steering the law",
+# Residual PPO that steers the Liapunov law on the arm hard tier (docs/research/arm-hard-tier.md,
 # docs/models.md): `findpath benchmark --conf-file configs/hyperparams/ppo_steered.yml --algos
 # residual-ppo --envs FindPath2Arm-v0 --tiers random-hard` (results/steer_arm_hard/README.md).
 # The env block is ppo.yml's arm block; only the residual block differs from ppo.yml's.

@@ -35,7 +35,7 @@ residual:
     residual_scale: 0.3
     learning_starts: 0
     critic_warmup: 20000      # critic only for the first 20k steps: with 5000, two of five point
-                              # seeds were at 18 % and 34 % at 10k steps (README, RL baselines)
+                              # seeds were at 18 % and 34 % at 10k steps (docs/research/default-tiers.md)
     noise_std: 0.05
   FindPath2Arm-v0:
     <<: *residual

@@ -3,7 +3,7 @@
 # (one retracts while the other slips past its gripper). Until this tier was split off it was the
 # default distribution. The expert succeeds 98-99 % here, while PPO from scratch with the packaged
 # settings learns 0 %: it parks one gripper on its target, which blocks the other's passage
-# (README, "RL baselines"). This is where learning from the expert (residual RL, BC, DAgger)
+# (docs/research/default-tiers.md). This is where learning from the expert (residual RL, BC, DAgger)
 # matters. The control bound and decision interval are the default tier's; they were first
 # measured on this distribution (results/expert_bound_FindPath2Arm-v0_random-swap.md,
 # results/expert_frame_skip_FindPath2Arm-v0_random-swap.md).

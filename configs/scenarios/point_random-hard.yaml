@@ -6,7 +6,7 @@
 # about 0.1 per time unit, about 20 from their targets (traps by agents.metrics' definition) or run
 # out of time (timeouts). Every draw keeps |p1 - p2| >= rap, so every goal is reachable.
 # Success falls with the targets' separation and when the starts are mirror-symmetric.
-# The expert's measured rates: README ("Difficulty tiers") and results/expert_tiers.md.
+# The expert's measured rates: docs/environments.md (the difficulty tiers) and results/expert_tiers.md.
 name: point_random-hard
 system: point
 base: example1
