@@ -3,7 +3,7 @@
 # (an equilibrium of its Liapunov flow) about 1.5 m from their targets, typically when a target
 # sits toward the other robot's base (success falls from 73 % to 9 % as p1's x goes from -0.2 to
 # +0.2). A longer horizon does not help (t_final 60: the same rate).
-# The expert's measured rates: README ("Difficulty tiers") and results/expert_tiers.md.
+# The expert's measured rates: docs/environments.md (the difficulty tiers) and results/expert_tiers.md.
 #
 # Random two-arm scenarios around the paper's Example 3 (docs/models.md#arms), for FindPath2Arm-v0.
 # Everything not sampled below (bases, radii, masses, beta, convergence, saturation, joint and
