@@ -14,6 +14,8 @@ theme:
   palette:
     - scheme: default
   font: false  # no web fonts: the site works offline
+extra_css:
+  - stylesheets/extra.css
 hooks:
   - docs/hooks/site_files.py
 plugins:

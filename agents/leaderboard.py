@@ -311,7 +311,7 @@ def budget_cell(row: Row) -> str:
 def seeds_cell(row: Row) -> str:
     if not row.trained:
         return ""
-    return f"{len(row.seeds)}: " + " / ".join(pct(v) for v in row.per_seed)
+    return f"{len(row.seeds)}: " + ", ".join(pct(v) for v in row.per_seed)
 
 
 def link(path: str, text: str | None = None) -> str:

@@ -3,6 +3,7 @@
 * The package's docstrings use Sphinx roles (``:class:`~a.b.C```, ``:mod:`a.b```, ``:func:``,
   ``:meth:``, ``:data:``, ``:attr:``), which Markdown does not know: each becomes inline code of
   the name (the last component for ``~``).
+* reST field lists (``:param name: text``) become ``name``: text.
 * A paragraph ending in reST's literal-block marker ``::`` ends in one colon (the indented
   block after it is already a code block in Markdown).
 * An environment class documents itself with its module's docstring (``__doc__ = __doc__`` in
@@ -15,6 +16,7 @@ import re
 
 import griffe
 
+FIELD = re.compile(r":param (\w+):")
 LITERAL = re.compile(r"(?<=\S)::$", re.MULTILINE)
 ROLE = re.compile(r":(?:py:)?(?:class|mod|func|meth|data|attr|exc|obj|const):`(~?)([^`]+)`")
 
@@ -33,4 +35,5 @@ class FindpathDocstrings(griffe.Extension):
 
     def on_object(self, *, obj, **kwargs) -> None:
         if obj.docstring is not None:
-            obj.docstring.value = LITERAL.sub(":", ROLE.sub(_code, obj.docstring.value))
+            text = ROLE.sub(_code, obj.docstring.value)
+            obj.docstring.value = FIELD.sub(r"`\1`:", LITERAL.sub(":", text))
