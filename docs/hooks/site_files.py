@@ -5,6 +5,8 @@
   and a page one folder down ``../results/x.png``. The reports (``*.md``) become pages outside the
   navigation; raw data files (``*.npz``) stay out.
 * ``examples/``: the example scripts, as files to download.
+* Lists: GitHub starts a list right after a paragraph line, Python-Markdown needs a blank line
+  before it; the pages (and the results' reports) are written for both, so one is added.
 * ``cli.md``: generated from the ``findpath`` command's own parser (``findpath VERB --help`` of
   every subcommand), so the page is never out of date.
 """
@@ -12,6 +14,7 @@
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -45,6 +48,27 @@ def _cli_markdown() -> str:
         sub = next(a for a in parser._actions if a.dest == "command").choices[name]
         lines += ["", f"## findpath {name}", "", "```text", sub.format_help().strip(), "```"]
     return "\n".join(lines) + "\n"
+
+
+LIST_ITEM = re.compile(r"^(?:[-*+] |\d+\. )")
+
+
+def _blank_line_before_lists(markdown: str) -> str:
+    out: list[str] = []
+    fenced = False
+    for line in markdown.split("\n"):
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+        prev = out[-1] if out else ""
+        if (not fenced and LIST_ITEM.match(line) and prev.strip() and not LIST_ITEM.match(prev)
+                and not prev.startswith((" ", "\t", "|", "#"))):
+            out.append("")
+        out.append(line)
+    return "\n".join(out)
+
+
+def on_page_markdown(markdown, page, config, files):
+    return _blank_line_before_lists(markdown)
 
 
 def on_files(files, config):
