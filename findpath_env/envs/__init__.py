@@ -3,7 +3,7 @@
 ``FindPath2Point-v0`` (:class:`FindPath2PointEnv`), ``FindPath2Arm-v0`` (:class:`FindPath2ArmEnv`)
 and ``FindPathNPoint-v0`` (:class:`FindPathNPointEnv`, N = 2..8), vectorised by
 :class:`~findpath_env.envs.vector.FindPathVectorEnv`; they step through the task kernels of
-:mod:`findpath_env.envs.task` (N objects: :mod:`findpath_env.envs.task_npoint`).
+:mod:`findpath_env.envs.task` (one kernel for every system and number of objects).
 """
 
 from findpath_env.envs.arm import FindPath2ArmEnv

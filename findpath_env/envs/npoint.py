@@ -9,7 +9,7 @@ other objects and their targets. Scenarios are drawn per episode from the seeded
 distribution (``configs/scenarios/npoint_random.yaml``, :mod:`findpath_env.npoint_scenarios`):
 targets on a ring, every object's straight path blocked by another target, as in Example 1.
 Everything else is ``FindPath2Point-v0``'s (:mod:`findpath_env.envs.point`), computed by the
-N-object task kernel (:mod:`findpath_env.envs.task_npoint`): one ``step`` is one decision of
+one task kernel of every system (:mod:`findpath_env.envs.task`): one ``step`` is one decision of
 ``frame_skip`` RK4 steps, the same reward, success, violations and info. The one difference is
 the default decision interval: 5 RK4 steps (0.15 time units) instead of the two-point tier's 10,
 because held over 10 steps the expert enters another object's target in a third to half of the
@@ -39,7 +39,7 @@ for N = 2, 140 for 5, 368 for 8). View ``k`` (``6N - 2`` numbers) is object ``k`
 
 for ``m = 1 .. N - 1``. Every entry is a difference (translation invariant, in the arena's units:
 tens), and each view alone determines the state up to a translation and all targets, so the task
-is Markov (:func:`~findpath_env.envs.task_npoint.decode_view`, which the expert uses).
+is Markov (:func:`~findpath_env.systems.point_masses.npoint.decode_view`, which the expert uses).
 ``n_point_v0`` gives agent ``k`` exactly view ``k``.
 
 ## Rewards, episode end, info
@@ -55,10 +55,10 @@ than ``success_speed`` (1.0), or on a violation: ``collision`` (object discs of
 ``distance`` and ``speed`` (``(N,)`` arrays: each object's distance to its target centre and
 speed), ``clearance`` (``{"collision", "target", "out_of_bounds"}``), ``violation``,
 ``liapunov``, ``liapunov_rate``. The task output (``task_output``, the vector env's ``(R, width)``
-buffer; layout ``output_columns``, :func:`~findpath_env.envs.task_npoint.output_columns`) also
-holds, as the two-object envs' ``TARGET_DISTANCES`` and ``CONTROL`` columns, the distances
+buffer; layout ``output_columns``, :class:`~findpath_env.envs.task.OutputColumns`, the same names
+as every env's) also holds the distances
 (``[target_distances]``, ``N``) and the control applied at the step's start in action units
-(``[applied_control]``, ``2N``).
+(``[control]``, ``2N``).
 
 ## Starting state
 

@@ -597,8 +597,7 @@ def _objects_of(params: np.ndarray) -> int:
 
 
 #: the N-point family: its layouts depend on ``num_objects`` (the functions above), so the
-#: fixed-layout fields are empty; its kernels are :mod:`findpath_env.integrate_npoint` and
-#: :mod:`findpath_env.envs.task_npoint`
+#: fixed-layout fields are empty; its kernels are every system's (:data:`KERNEL_MATHS`)
 SPEC = SystemSpec(
     name=NAME, maths=sys.modules[__name__], state_names=(), control_names=(), params=(),
     P=param_index(()), object_names=(), object_label="object", observation_names=(),
