@@ -31,25 +31,13 @@ from numba.extending import register_jitable
 
 from findpath_env._numba import MATHS_STAMP
 from findpath_env.systems import SPECS, System, get_system
-from findpath_env.systems.base import KernelMaths
+from findpath_env.systems.base import KernelMaths, jitable_as
 
 #: rows of the stages' scratch ``work``: the expert's scratch, the control, k1..k4, the stage state
 W_EXPERT, W_CONTROL, W_K1, W_K2, W_K3, W_K4, W_STAGE = range(7)
 WORK_ROWS = 7
-
-
-def jitable_as(tag: str):
-    """``register_jitable`` under a per-build name that also carries the maths' source stamp
-    (:data:`findpath_env._numba.MATHS_STAMP`). Kernels built by one factory for several systems
-    would otherwise share their helpers' names, which numba uses to tell inlined helpers (and
-    on-disk cache entries) apart; the stamp makes an edit of the maths invalidate the cache."""
-    prefix = f"{tag}_{MATHS_STAMP}"
-
-    def decorate(fn):
-        fn.__name__ = f"{prefix}_{fn.__name__}"
-        fn.__qualname__ = f"{prefix}_{fn.__qualname__}"
-        return register_jitable(fn)
-    return decorate
+#: rows of a parallel batch that share one scratch
+CHUNK = 64
 
 
 @register_jitable
@@ -158,10 +146,12 @@ def build(maths: KernelMaths) -> SimpleNamespace:
         """One RK4 step of every row (``params``, ``held``, ``lo``, ``hi``: one row each)."""
         if len(stamp) == 0:
             return
-        for i in prange(states.shape[0]):
+        rows = states.shape[0]
+        for c in prange((rows + CHUNK - 1) // CHUNK):  # one scratch per chunk of rows
             work = np.empty((WORK_ROWS, states.shape[1]))
-            rk4(states[i], params[i], held[i], w, lo[i], hi[i], h, steer, work, out_s[i],
-                out_u[i])
+            for i in range(c * CHUNK, min(rows, (c + 1) * CHUNK)):
+                rk4(states[i], params[i], held[i], w, lo[i], hi[i], h, steer, work, out_s[i],
+                    out_u[i])
 
     @njit(cache=True)
     def simulate(state, params, held, w, lo, hi, h, steer, out_s, out_u):
@@ -202,11 +192,11 @@ def build(maths: KernelMaths) -> SimpleNamespace:
 
 
 def _as_rows(a, n: int, width: int, name: str) -> np.ndarray:
-    """``a`` broadcast to ``(n, width)`` float64, C-contiguous."""
+    """``a`` broadcast to ``(n, width)`` float64 (a view where possible: no copy per call)."""
     a = np.asarray(a, dtype=np.float64)
     if a.shape[-1:] != (width,):
         raise ValueError(f"{name} must have shape ({width},) or ({n}, {width}), got {a.shape}")
-    return np.ascontiguousarray(np.broadcast_to(a, (n, width)))
+    return np.broadcast_to(a, (n, width))
 
 
 _BUILDS: dict[str, SimpleNamespace] = {}

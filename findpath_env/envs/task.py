@@ -136,6 +136,8 @@ RESIDUAL_SPACES = ("control", "acceleration")
 (W_LO, W_HI, W_RESIDUAL, W_CONTROL, W_COSTS, W_OLD, W_NEW, W_GRADIENT, W_RATE,
  W_BARRIERS) = range(integrate.WORK_ROWS, integrate.WORK_ROWS + 10)
 TASK_WORK_ROWS = integrate.WORK_ROWS + 10
+#: rows of a parallel batch that share one scratch
+CHUNK = 64
 
 
 @dataclass(frozen=True)
@@ -470,15 +472,14 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
         out[i, O.liapunov_rate] = rate if np.isfinite(rate) else 0.0
 
     @integrate.jitable_as(tag)
-    def reset_row(i, states, params, bound, cfg, memory, obs, out, work):
+    def reset_row(i, states, params, bound, cfg, memory, obs, out, w):
         states, params, bound, cfg = borrowed(states), borrowed(params), borrowed(bound), borrowed(cfg)
-        memory, obs, out, work = borrowed(memory), borrowed(obs), borrowed(out), borrowed(work)
+        memory, obs, out, w = borrowed(memory), borrowed(obs), borrowed(out), borrowed(w)
         s = states[i]
         p = params[i]
         b = bound[i]
         n = len(s) // per_object
         nc = len(b)
-        w = work[i]
         lo, hi, r, u = w[W_LO, :nc], w[W_HI, :nc], w[W_RESIDUAL, :nc], w[W_CONTROL, :nc]
         memory[i, M.step] = 0.0
         for k in range(n):
@@ -505,10 +506,10 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
         out[i, O.substeps] = 0.0
 
     @integrate.jitable_as(tag)
-    def step_row(i, states, params, actions, bound, cfg, memory, obs, out, work):
+    def step_row(i, states, params, actions, bound, cfg, memory, obs, out, w):
         # borrowed: the row views and the calls below skip reference counting (findpath_env._numba)
         states, params, actions, bound = borrowed(states), borrowed(params), borrowed(actions), borrowed(bound)
-        cfg, memory, obs, out, work = borrowed(cfg), borrowed(memory), borrowed(obs), borrowed(out), borrowed(work)
+        cfg, memory, obs, out, w = borrowed(cfg), borrowed(memory), borrowed(obs), borrowed(out), borrowed(w)
         a = actions[i]
         nc = len(a)
         for j in range(nc):
@@ -521,7 +522,6 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
         b = bound[i]
         m = len(s)
         n = m // per_object
-        w = work[i]
         lo, hi, r, u = w[W_LO, :nc], w[W_HI, :nc], w[W_RESIDUAL, :nc], w[W_CONTROL, :nc]
         costs, s_old, new = w[W_COSTS, :n], w[W_OLD, :m], w[W_NEW, :m]
         bar = w[W_BARRIERS, :n_barriers(n)]
@@ -605,6 +605,8 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
     # the closure keys numba's on-disk cache on the maths they inline (findpath_env._numba)
     stamp = f"{tag}_{MATHS_STAMP}"
 
+    # the scratch ``work`` (TASK_WORK_ROWS, width) is one row's, reused row after row: a
+    # scratch per row would be a buffer the size of the batch, walked through once per step
     @njit(cache=True, error_model="numpy")
     def step_one(states, params, actions, bound, cfg, memory, obs, out, work):
         if len(stamp) == 0:
@@ -613,11 +615,15 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
 
     @njit(cache=True, parallel=True, error_model="numpy")
     def step_batch(states, params, actions, bound, cfg, memory, obs, out, work, active):
+        """``step_rows`` in parallel: the rows in chunks of ``CHUNK``, one scratch per chunk."""
         if len(stamp) == 0:
             return
-        for i in prange(states.shape[0]):
-            if active[i]:
-                step_row(i, states, params, actions, bound, cfg, memory, obs, out, work)
+        rows = states.shape[0]
+        for c in prange((rows + CHUNK - 1) // CHUNK):
+            scratch = np.empty_like(work)
+            for i in range(c * CHUNK, min(rows, (c + 1) * CHUNK)):
+                if active[i]:
+                    step_row(i, states, params, actions, bound, cfg, memory, obs, out, scratch)
 
     @njit(cache=True, error_model="numpy")
     def step_rows(states, params, actions, bound, cfg, memory, obs, out, work, active):
@@ -648,8 +654,8 @@ class TaskKernels:
 
     Buffers (:meth:`buffers`; all C-contiguous, rows = environments): ``states`` (R, S),
     ``params`` (R, P), ``actions`` and ``bound`` (R, A), ``memory`` (R, M_ARRIVAL + K) float64,
-    ``obs`` (R, n_obs) float32, ``out`` (R, ``columns.width``) float64, ``work`` the rows'
-    scratch. ``cfg`` is :meth:`TaskConfig.vector`.
+    ``obs`` (R, n_obs) float32, ``out`` (R, ``columns.width``) float64, ``work`` one row's
+    scratch (the kernels reuse it row after row). ``cfg`` is :meth:`TaskConfig.vector`.
 
     * :meth:`step_one` steps row 0 serially (the single env's hot path);
     * :meth:`step` steps the rows where ``active`` (R,) bool is true (in parallel with more than
@@ -681,7 +687,7 @@ class TaskKernels:
             actions=np.zeros((rows, self.n_controls)), bound=np.zeros((rows, self.n_controls)),
             memory=np.zeros((rows, M_ARRIVAL + self.n_objects)),
             obs=np.zeros((rows, self.n_obs), dtype=np.float32), out=np.zeros((rows, self.n_out)),
-            work=np.zeros((rows, TASK_WORK_ROWS, width)),
+            work=np.zeros((TASK_WORK_ROWS, width)),
         )
 
     def step_one(self, b: SimpleNamespace, cfg: np.ndarray) -> None:

@@ -34,7 +34,12 @@ the kernel inlines, so two builds that inline different maths must not share hel
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import ModuleType
 from typing import Callable
+
+from numba.extending import register_jitable
+
+from findpath_env._numba import MATHS_STAMP
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,3 +65,102 @@ class KernelMaths:
 
     def __repr__(self) -> str:
         return f"KernelMaths({self.tag!r})"
+
+
+def jitable_as(tag: str):
+    """``register_jitable`` under a per-build name that also carries the maths' source stamp
+    (:data:`findpath_env._numba.MATHS_STAMP`). Helpers built by one factory for several systems
+    would otherwise share their names, which numba uses to tell inlined helpers (and on-disk
+    cache entries) apart; the stamp makes an edit of the maths invalidate the cache."""
+    prefix = f"{tag}_{MATHS_STAMP}"
+
+    def decorate(fn):
+        fn.__name__ = f"{prefix}_{fn.__name__}"
+        fn.__qualname__ = f"{prefix}_{fn.__qualname__}"
+        return register_jitable(fn)
+    return decorate
+
+
+def tuple_kernel_maths(module: ModuleType, *, object_state: int, object_control: int,
+                       clearance_names: tuple[str, ...]) -> KernelMaths:
+    """The :class:`KernelMaths` of a system whose maths return tuples of floats (the paper's two
+    systems: ``dynamics``, ``expert_control``, ``steered_control``, ``liapunov``, ``gradient``,
+    ``barriers``, ``margins``, ``target_distance``, ``speeds``, ``observation``,
+    ``task_clearances``, ``swept_collision`` and ``BARRIERS`` of ``module``): each written into
+    the kernels' arrays. The floating-point operations are the tuple functions' own, so the
+    compiled kernels and the NumPy interface agree bit for bit, and LLVM keeps the tuples in
+    registers."""
+    dynamics, expert_control, steered_control = (module.dynamics, module.expert_control,
+                                                 module.steered_control)
+    gradient, barriers, margins = module.gradient, module.barriers, module.margins
+    target_distance, speeds, observation = module.target_distance, module.speeds, module.observation
+    task_clearances, swept_collision = module.task_clearances, module.swept_collision
+    n_barrier_values = len(module.BARRIERS)
+    tag = module.NAME
+    jitable = jitable_as(f"{tag}_maths")
+
+    @jitable
+    def store(t, out):
+        for j in range(len(t)):
+            out[j] = t[j]
+        return out
+
+    @jitable
+    def dynamics_into(s, u, p, out):
+        return store(dynamics(s, u, p), out)
+
+    @jitable
+    def expert_into(s, p, work, out):
+        return store(expert_control(s, p), out)
+
+    @jitable
+    def steered_into(s, p, rho, work, out):
+        return store(steered_control(s, p, rho), out)
+
+    @jitable
+    def gradient_into(s, p, out):
+        return store(gradient(s, p), out)
+
+    @jitable
+    def barriers_into(s, p, out):
+        return store(barriers(s, p), out)
+
+    @jitable
+    def margins_into(s, p, out):
+        return store(margins(s, p), out)
+
+    @jitable
+    def n_barriers(n):
+        return n_barrier_values
+
+    @jitable
+    def target_distances_into(s, p, out):
+        return store(target_distance(s, p), out)
+
+    @jitable
+    def speeds_into(s, out):
+        return store(speeds(s), out)
+
+    @jitable
+    def observe(s, p, lim, out):
+        o = observation(s, p)
+        for j in range(len(o)):
+            out[j] = min(max(o[j], -lim), lim)
+
+    @jitable
+    def clearances_into(s_old, s, p, radius, arena_radius, out):
+        """``task_clearances``, the first (collision) lowered to ``swept_collision`` where that
+        is smaller: objects cannot tunnel through each other between samples."""
+        store(task_clearances(s, p, radius, arena_radius), out)
+        swept = swept_collision(s_old, s, radius)
+        if swept < out[0]:
+            out[0] = swept
+        return out
+
+    return KernelMaths(
+        tag=tag, object_state=object_state, object_control=object_control,
+        clearance_names=tuple(clearance_names), dynamics=dynamics_into, expert=expert_into,
+        steered=steered_into, liapunov=module.liapunov, gradient=gradient_into,
+        barriers=barriers_into, margins=margins_into, n_barriers=n_barriers,
+        target_distances=target_distances_into, speeds=speeds_into, observe=observe,
+        clearances=clearances_into)

@@ -44,7 +44,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from findpath_env.systems.shapes import point_distance, point_segment_distance, segment_distance
-from findpath_env.systems.base import KernelMaths
+from findpath_env.systems.base import tuple_kernel_maths
 from findpath_env.systems.spec import SystemSpec, param_index
 
 NAME = "arm"
@@ -508,85 +508,9 @@ def target_margins(p):
 
 
 # ---------------------------------------------------------------------------- compiled kernels
-# the tuple functions above, written into the kernels' arrays (the same operations, so the
-# compiled kernels and the NumPy interface agree bit for bit)
-@register_jitable
-def _store(t, out):
-    for j in range(len(t)):
-        out[j] = t[j]
-    return out
-
-
-@register_jitable
-def _dynamics_into(s, u, p, out):
-    return _store(dynamics(s, u, p), out)
-
-
-@register_jitable
-def _expert_into(s, p, work, out):
-    return _store(expert_control(s, p), out)
-
-
-@register_jitable
-def _steered_into(s, p, rho, work, out):
-    return _store(steered_control(s, p, rho), out)
-
-
-@register_jitable
-def _gradient_into(s, p, out):
-    return _store(gradient(s, p), out)
-
-
-@register_jitable
-def _barriers_into(s, p, out):
-    return _store(barriers(s, p), out)
-
-
-@register_jitable
-def _margins_into(s, p, out):
-    return _store(margins(s, p), out)
-
-
-@register_jitable
-def _n_barriers(n):
-    return len(BARRIERS)
-
-
-@register_jitable
-def _target_distances_into(s, p, out):
-    return _store(target_distance(s, p), out)
-
-
-@register_jitable
-def _speeds_into(s, out):
-    return _store(speeds(s), out)
-
-
-@register_jitable
-def _observe(s, p, lim, out):
-    o = observation(s, p)
-    for j in range(len(o)):
-        out[j] = min(max(o[j], -lim), lim)
-
-
-@register_jitable
-def _clearances_into(s_old, s, p, radius, arena_radius, out):
-    """:func:`task_clearances`, the collision clearance lowered to :func:`swept_collision` where
-    that is smaller."""
-    _store(task_clearances(s, p, radius, arena_radius), out)
-    swept = swept_collision(s_old, s, radius)
-    if swept < out[0]:
-        out[0] = swept
-    return out
-
-
-KERNEL_MATHS = KernelMaths(
-    tag=NAME, object_state=4, object_control=2, clearance_names=CLEARANCES,
-    dynamics=_dynamics_into, expert=_expert_into, steered=_steered_into, liapunov=liapunov,
-    gradient=_gradient_into, barriers=_barriers_into, margins=_margins_into,
-    n_barriers=_n_barriers, target_distances=_target_distances_into, speeds=_speeds_into,
-    observe=_observe, clearances=_clearances_into)
-
+#: the tuple functions above, written into the kernels' arrays (the same operations)
+KERNEL_MATHS = tuple_kernel_maths(sys.modules[__name__], object_state=4, object_control=2,
+                                  clearance_names=CLEARANCES)
 
 SPEC = SystemSpec(
     name=NAME, maths=sys.modules[__name__], state_names=STATE, control_names=CONTROLS,

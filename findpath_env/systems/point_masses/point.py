@@ -35,6 +35,7 @@ from numba.extending import register_jitable
 
 from findpath_env.systems.point_masses import npoint
 from findpath_env.systems.shapes import point_distance, point_segment_distance
+from findpath_env.systems.base import tuple_kernel_maths
 from findpath_env.systems.spec import SystemSpec, param_index
 
 NAME = "point"
@@ -183,17 +184,7 @@ def observation(s, p):
             s[0] - p[P.p2c1], s[2] - p[P.p2c2], s[4] - p[P.p1c1], s[6] - p[P.p1c2], s[4] - s[0], s[6] - s[2])
 
 
-@register_jitable
-def observe(s, p, lim, out):
-    """:func:`observation` into ``out``, clipped to ``[-lim, lim]`` (the compiled kernels')."""
-    o = observation(s, p)
-    for j in range(len(o)):
-        out[j] = min(max(o[j], -lim), lim)
 
-
-#: the compiled kernels run the two point masses as the N-point maths with N = 2 (the same
-#: floating-point operations in the same order: tests/test_npoint.py) and this observation
-KERNEL_MATHS = npoint.kernel_maths(observe=observe, tag=NAME)
 
 
 def decode_observation(o: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -284,6 +275,14 @@ def param_vector(prm) -> list[float]:
 def target_margins(p):
     """``(targets_disjoint,)``: the target disks' centre distance minus their radii."""
     return (np.hypot(p[P.p1c1] - p[P.p2c1], p[P.p1c2] - p[P.p2c2]) - p[P.rp1] - p[P.rp2],)
+
+
+# ---------------------------------------------------------------------------- compiled kernels
+#: the tuple functions above, written into the kernels' arrays. The N-point maths with N = 2
+#: performs the same floating-point operations in the same order (tests/test_npoint.py), but
+#: its loops over the objects cost several times more per step at N = 2 than these tuples
+KERNEL_MATHS = tuple_kernel_maths(sys.modules[__name__], object_state=4, object_control=2,
+                                  clearance_names=CLEARANCES + ("out_of_bounds",))
 
 
 SPEC = SystemSpec(
