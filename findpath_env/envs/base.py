@@ -125,6 +125,8 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         b.bound[0] = control_bound
         b.params[0] = base_params
         self._cfg = self.config.vector()
+        self._step_kernel = self._task.step_one_kernel()
+        self._step_arguments = self._task.step_one_arguments(b, self._cfg)
         self._clearance_names = self._task.clearance_names
         self._violation_names = ("",) + self._task.violation_names  # index = code + 1
         self._objects = self.object_names = tuple(object_names)
@@ -244,7 +246,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         it there itself (the PettingZoo env writes its agents' actions, each validated, and
         steps through here); a non-finite action is still a ``ValueError``. Returns what
         :meth:`step` returns; :attr:`last_output` is the step's task output."""
-        self._task.step_one(self._b, self._cfg)
+        self._step_kernel(*self._step_arguments)
         out = self._last_out = self._out[0].tolist()
         if out[O.bad_action]:
             raise ValueError(f"action must be finite, got {self._action[0].tolist()}")
@@ -258,12 +260,13 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
     def _info(self, out: list[float]) -> dict[str, Any]:
         """The info dict from one row of the task output (plain Python floats)."""
         c = self.output_columns
+        row = self._out[0]
         return {
             "is_success": out[O.success] > 0.0,
             "time": out[O.time],
             "arrival_time": dict(zip(self._objects, out[c.arrival])),
-            "distance": np.array(out[c.distance]),
-            "speed": np.array(out[c.speed]),
+            "distance": row[c.distance].copy(),
+            "speed": row[c.speed].copy(),
             "clearance": dict(zip(self._clearance_names, out[c.clearance])),
             "violation": self._violation_names[int(out[O.violation]) + 1],
             "liapunov": out[O.liapunov],

@@ -89,7 +89,7 @@ from __future__ import annotations
 
 import math
 from collections import namedtuple
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 from types import SimpleNamespace
 
 import numpy as np
@@ -143,47 +143,33 @@ CHUNK = 64
 @dataclass(frozen=True)
 class OutputColumns:
     """Where everything is in a row of the step output of ``n_objects`` objects with
-    ``n_controls`` controls: the fixed columns (:data:`O`), then per object ``distance``,
-    ``speed``, ``arrival`` and ``cost`` (``n_objects`` each, object order), the applied
-    ``control`` (``n_controls``) and the ``clearance`` columns; ``width`` is the row's length.
-    Every consumer reads these names (slices of the row), never positions."""
+    ``n_controls`` controls: the fixed columns (:data:`O`; ``columns.reward`` is ``O.reward``),
+    then per object ``distance``, ``speed``, ``arrival`` and ``cost`` (``n_objects`` each, object
+    order), the applied ``control`` (``n_controls``) and the ``clearance`` columns; ``width`` is
+    the row's length. Every consumer reads these names (slices of the row), never positions."""
 
     n_objects: int
     n_controls: int
     clearance_names: tuple[str, ...]
+    distance: slice = field(init=False)
+    speed: slice = field(init=False)
+    arrival: slice = field(init=False)
+    cost: slice = field(init=False)
+    control: slice = field(init=False)
+    clearance: slice = field(init=False)
+    width: int = field(init=False)
 
-    def _block(self, k: int, width: int) -> slice:
-        start = FIXED_COLUMNS + k * self.n_objects
-        return slice(start, start + width)
-
-    @property
-    def distance(self) -> slice:
-        return self._block(0, self.n_objects)
-
-    @property
-    def speed(self) -> slice:
-        return self._block(1, self.n_objects)
-
-    @property
-    def arrival(self) -> slice:
-        return self._block(2, self.n_objects)
-
-    @property
-    def cost(self) -> slice:
-        return self._block(3, self.n_objects)
-
-    @property
-    def control(self) -> slice:
-        return self._block(4, self.n_controls)
-
-    @property
-    def clearance(self) -> slice:
-        start = FIXED_COLUMNS + 4 * self.n_objects + self.n_controls
-        return slice(start, start + len(self.clearance_names))
-
-    @property
-    def width(self) -> int:
-        return self.clearance.stop
+    def __post_init__(self):
+        # computed once: the single env reads them at every step
+        k, start = self.n_objects, FIXED_COLUMNS
+        for i, name in enumerate(("distance", "speed", "arrival", "cost")):
+            object.__setattr__(self, name, slice(start + i * k, start + (i + 1) * k))
+        control = start + 4 * k
+        object.__setattr__(self, "control", slice(control, control + self.n_controls))
+        clearance = control + self.n_controls
+        object.__setattr__(self, "clearance",
+                           slice(clearance, clearance + len(self.clearance_names)))
+        object.__setattr__(self, "width", clearance + len(self.clearance_names))
 
     def __getattr__(self, name: str):
         """The fixed columns by name: ``columns.reward`` is ``O.reward``."""
@@ -692,8 +678,17 @@ class TaskKernels:
 
     def step_one(self, b: SimpleNamespace, cfg: np.ndarray) -> None:
         """One decision of row 0 of the buffers ``b``."""
-        self._k.step_one(b.states, b.params, b.actions, b.bound, cfg, b.memory, b.obs, b.out,
-                         b.work)
+        self._k.step_one(*self.step_one_arguments(b, cfg))
+
+    def step_one_kernel(self):
+        """The compiled kernel behind :meth:`step_one`, for a caller that steps one env many
+        times with the same buffers: ``kernel(*step_one_arguments(b, cfg))`` skips a Python
+        call and nine attribute lookups per step (the single env's hot path)."""
+        return self._k.step_one
+
+    @staticmethod
+    def step_one_arguments(b: SimpleNamespace, cfg: np.ndarray) -> tuple:
+        return (b.states, b.params, b.actions, b.bound, cfg, b.memory, b.obs, b.out, b.work)
 
     def step(self, b: SimpleNamespace, cfg: np.ndarray, active: np.ndarray) -> None:
         """One decision of every active row of ``b``."""
