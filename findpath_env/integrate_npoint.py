@@ -31,7 +31,7 @@ from numba.extending import register_jitable
 from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP
 from findpath_env.systems.point_masses import npoint
-from findpath_env.systems.point_masses.npoint import NPointSystem, check_num_objects, n_params
+from findpath_env.systems.point_masses.npoint import NPointSystem, check_dim, check_num_objects, n_params
 
 #: outcome codes of :func:`rollouts` (those of :data:`agents.metrics.OUTCOMES`)
 OUTCOMES = ("success", "violation", "trap", "timeout")
@@ -44,29 +44,35 @@ O_OUTCOME, O_VIOLATION, O_TIME, O_STEPS, O_HOME = range(5)
 N_OUT = 5
 
 
-_SIM = integrate.kernels(npoint.KERNEL_MATHS)
-_rk4 = _SIM.rk4
+def _build(maths):
+    """The kernels of one dimension's maths (``maths.object_control`` components per position,
+    a closure constant); the maths' source stamp in their closure keys numba's on-disk cache on
+    the maths they inline (:mod:`findpath_env._numba`). Sums over components start from the
+    first and add the others in order: in the plane the operations of the planar source."""
+    _rk4 = integrate.kernels(maths).rk4
+    clearances = maths.clearances
+    D = maths.object_control
+    W = maths.object_state
+    tag = f"{maths.tag}_{MATHS_STAMP}"
 
+    @integrate.jitable_as(maths.tag)
+    def rk4_closed_loop(s, p, lo, hi, h, work, out):
+        """One closed-loop RK4 step from ``s`` into ``out``: the one RK4
+        (:mod:`findpath_env.integrate`) with the law clipped to ``[lo, hi]`` in every stage and
+        a zero residual; ``work`` is ``(WORK_ROWS + 2, len(s))`` scratch (the last two rows: the
+        zero residual and the first stage's control)."""
+        r, first = work[integrate.WORK_ROWS], work[integrate.WORK_ROWS + 1]
+        for j in range(len(lo)):
+            r[j] = 0.0
+        _rk4(s, p, r[:len(lo)], 1.0, lo, hi, h, 0.0, work, out, first[:len(lo)])
 
-@register_jitable
-def rk4_closed_loop(s, p, lo, hi, h, work, out):
-    """One closed-loop RK4 step from ``s`` (``4N``) into ``out``: the one RK4
-    (:mod:`findpath_env.integrate`) with the law clipped to ``[lo, hi]`` in every stage and a
-    zero residual; ``work`` is ``(WORK_ROWS + 2, 4N)`` scratch (the last two rows: the zero
-    residual and the first stage's control)."""
-    r, first = work[integrate.WORK_ROWS], work[integrate.WORK_ROWS + 1]
-    for j in range(len(lo)):
-        r[j] = 0.0
-    _rk4(s, p, r[:len(lo)], 1.0, lo, hi, h, 0.0, work, out, first[:len(lo)])
-
-
-clearances = npoint.clearances_into
-
-
-def _build():
-    """The kernels; the maths' source stamp in their closure keys numba's on-disk cache on the
-    maths they inline (:mod:`findpath_env._numba`)."""
-    tag = f"npoint_{MATHS_STAMP}"
+    @register_jitable
+    def gap(s, p, i):
+        """``|x_i - p_i|``."""
+        acc = (s[W * i] - p[D * i]) ** 2
+        for c in range(1, D):
+            acc = acc + (s[W * i + 2 * c] - p[D * i + c]) ** 2
+        return acc ** 0.5
 
     @njit(cache=True)
     def simulate(state, params, lo, hi, h, out):
@@ -81,12 +87,12 @@ def _build():
     @njit(cache=True, parallel=True, error_model="numpy")
     def rollouts(states, params, lo, hi, h, n_steps, frame_skip, radius, arena_radius,
                  success_tolerance, success_speed, trap_speed, trap_duration, out):
-        """One closed-loop episode per row of ``states`` ``(E, 4N)`` / ``params`` ``(E, P)``;
-        ``out`` ``(E, N_OUT)`` gets the outcome (module docstring)."""
+        """One closed-loop episode per row of ``states`` ``(E, 2 dim N)`` / ``params``
+        ``(E, P)``; ``out`` ``(E, N_OUT)`` gets the outcome (module docstring)."""
         if len(tag) == 0:
             return
         m = states.shape[1]
-        n = m // 4
+        n = m // W
         for e in prange(states.shape[0]):
             p = params[e]
             s = states[e].copy()
@@ -94,10 +100,11 @@ def _build():
             new = np.empty(m)
             work = np.empty((integrate.WORK_ROWS + 2, m))
             clear = np.empty(3)
-            prev = np.empty(2 * n)
+            prev = np.empty(D * n)
             stall = np.zeros(n)
             for i in range(n):
-                prev[2 * i], prev[2 * i + 1] = s[4 * i], s[4 * i + 2]
+                for c in range(D):
+                    prev[D * i + c] = s[W * i + 2 * c]
             trapped = False
             success = False
             code = -1
@@ -122,20 +129,25 @@ def _build():
                     code = 3
                 success = code < 0
                 for i in range(n):
-                    speed = (s[4 * i + 1] ** 2 + s[4 * i + 3] ** 2) ** 0.5
-                    dist = ((s[4 * i] - p[2 * i]) ** 2 + (s[4 * i + 2] - p[2 * i + 1]) ** 2) ** 0.5
-                    success = success and dist < success_tolerance and speed < success_speed
+                    speed = s[W * i + 1] ** 2
+                    for k in range(1, D):
+                        speed = speed + s[W * i + 2 * k + 1] ** 2
+                    speed = speed ** 0.5
+                    success = success and gap(s, p, i) < success_tolerance and speed < success_speed
                 terminated = success or code >= 0
                 truncated = not terminated and step >= n_steps
                 if sub == frame_skip or terminated or truncated:  # one decision interval
                     dt = sub * h
                     for i in range(n):
-                        x, y = s[4 * i], s[4 * i + 2]
-                        moved = ((x - prev[2 * i]) ** 2 + (y - prev[2 * i + 1]) ** 2) ** 0.5
-                        away = ((x - p[2 * i]) ** 2 + (y - p[2 * i + 1]) ** 2) ** 0.5 > p[2 * n + i]
+                        moved = (s[W * i] - prev[D * i]) ** 2
+                        for k in range(1, D):
+                            moved = moved + (s[W * i + 2 * k] - prev[D * i + k]) ** 2
+                        moved = moved ** 0.5
+                        away = gap(s, p, i) > p[D * n + i]
                         stall[i] = stall[i] + dt if moved / dt < trap_speed and away else 0.0
                         trapped = trapped or stall[i] >= trap_duration - 1e-12
-                        prev[2 * i], prev[2 * i + 1] = x, y
+                        for k in range(D):
+                            prev[D * i + k] = s[W * i + 2 * k]
                     sub = 0
                 if terminated or truncated:
                     break
@@ -146,14 +158,15 @@ def _build():
             out[e, O_STEPS] = step
             home = 0
             for i in range(n):
-                home += ((s[4 * i] - p[2 * i]) ** 2 + (s[4 * i + 2] - p[2 * i + 1]) ** 2) ** 0.5 \
-                    < p[2 * n + i]
+                home += gap(s, p, i) < p[D * n + i]
             out[e, O_HOME] = home
 
-    return simulate, rollouts
+    return rk4_closed_loop, simulate, rollouts
 
 
-_simulate, _rollouts = _build()
+_KERNELS = {dim: _build(npoint.KERNEL_MATHS_BY_DIM[dim]) for dim in npoint.DIMS}
+#: the planar closed-loop step (jitable), for other kernels and the tests
+rk4_closed_loop = _KERNELS[2][0]
 
 
 def _rows(a, n_rows: int, width: int, name: str, n: int) -> np.ndarray:
@@ -164,41 +177,44 @@ def _rows(a, n_rows: int, width: int, name: str, n: int) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _bounds(bound, n: int) -> tuple[np.ndarray, np.ndarray]:
-    b = np.broadcast_to(np.asarray(bound, dtype=np.float64), (2 * n,))
+def _bounds(bound, width: int) -> tuple[np.ndarray, np.ndarray]:
+    b = np.broadcast_to(np.asarray(bound, dtype=np.float64), (width,))
     if not np.all(b > 0):
         raise ValueError(f"control bound must be > 0 (inf: unbounded), got {bound!r}")
     return np.ascontiguousarray(-b), np.ascontiguousarray(b)
 
 
-def simulate(num_objects: int, state, params, h: float, n_steps: int, bound=np.inf) -> np.ndarray:
-    """Closed-loop trajectory: states ``(n_steps + 1, 4N)`` at ``t = k h`` from ``state``
-    ``(4N,)`` under the law clipped to ``[-bound, bound]`` (a number or ``(2N,)``)."""
-    n = check_num_objects(num_objects)
+def simulate(num_objects: int, state, params, h: float, n_steps: int, bound=np.inf,
+             dim: int = 2) -> np.ndarray:
+    """Closed-loop trajectory: states ``(n_steps + 1, 2 dim N)`` at ``t = k h`` from ``state``
+    ``(2 dim N,)`` under the law clipped to ``[-bound, bound]`` (a number or ``(dim N,)``)."""
+    n, dim = check_num_objects(num_objects), check_dim(dim)
     s, p = (np.ascontiguousarray(a, dtype=np.float64) for a in (state, params))
-    for a, width, name in ((s, 4 * n, "state"), (p, n_params(n), "params")):
+    for a, width, name in ((s, 2 * dim * n, "state"), (p, n_params(n, dim), "params")):
         if a.shape != (width,):
-            raise ValueError(f"{name} must have shape ({width},) for num_objects={n}, got {a.shape}")
-    lo, hi = _bounds(bound, n)
-    out = np.empty((int(n_steps) + 1, 4 * n))
-    _simulate(s, p, lo, hi, float(h), out)
+            where = f"num_objects={n}" + (f", dim={dim}" if dim != 2 else "")
+            raise ValueError(f"{name} must have shape ({width},) for {where}, got {a.shape}")
+    lo, hi = _bounds(bound, dim * n)
+    out = np.empty((int(n_steps) + 1, 2 * dim * n))
+    _KERNELS[dim][1](s, p, lo, hi, float(h), out)
     return out
 
 
 def rollouts(num_objects: int, states, params, *, h: float, n_steps: int, frame_skip: int,
              bound, radius: float, arena_radius: float, success_tolerance: float,
-             success_speed: float, trap_speed: float, trap_duration: float) -> np.ndarray:
-    """Closed-loop episodes from ``states`` ``(E, 4N)`` with ``params`` ``(E, P)``: an
+             success_speed: float, trap_speed: float, trap_duration: float,
+             dim: int = 2) -> np.ndarray:
+    """Closed-loop episodes (in ``dim`` dimensions) from ``states`` ``(E, 2 dim N)`` with ``params`` ``(E, P)``: an
     ``(E, N_OUT)`` array (columns ``O_OUTCOME``, ``O_VIOLATION``, ``O_TIME``, ``O_STEPS``, ``O_HOME``).
     Rows are independent, so the result does not depend on numba's thread count."""
-    n = check_num_objects(num_objects)
+    n, dim = check_num_objects(num_objects), check_dim(dim)
     states = np.asarray(states)
     e = states.shape[0] if states.ndim == 2 else 0
-    s = _rows(states, e, 4 * n, "states", n)
-    p = _rows(params, e, n_params(n), "params", n)
-    lo, hi = _bounds(bound, n)
+    s = _rows(states, e, 2 * dim * n, "states", n)
+    p = _rows(params, e, n_params(n, dim), "params", n)
+    lo, hi = _bounds(bound, dim * n)
     out = np.empty((e, N_OUT))
-    _rollouts(s, p, lo, hi, float(h), int(n_steps), int(frame_skip), float(radius),
+    _KERNELS[dim][2](s, p, lo, hi, float(h), int(n_steps), int(frame_skip), float(radius),
               float(arena_radius), float(success_tolerance), float(success_speed),
               float(trap_speed), float(trap_duration), out)
     return out

@@ -44,12 +44,12 @@ from __future__ import annotations
 
 import sys
 from collections import namedtuple
+from types import SimpleNamespace
 
 import numpy as np
 from numba.extending import register_jitable
 
 from findpath_env.systems.base import KernelMaths
-from findpath_env.systems.shapes import point_distance, point_segment_distance
 from findpath_env.systems.spec import SystemSpec, param_index
 
 NAME = "npoint"
@@ -57,6 +57,11 @@ MIN_OBJECTS, MAX_OBJECTS = 2, 8
 #: an episode is trapped after TRAP_DURATION time units of every object slower than TRAP_SPEED
 #: away from its target (the spec's thresholds; the two point masses share them)
 TRAP_SPEED, TRAP_DURATION = 0.05, 3.0
+
+
+DIMS = (2, 3)
+#: the coordinate names of a position, velocity, target or control component
+AXES = ("x", "y", "z")
 
 
 def check_num_objects(num_objects) -> int:
@@ -68,27 +73,36 @@ def check_num_objects(num_objects) -> int:
     return int(num_objects)
 
 
-def n_params(n: int) -> int:
-    """Length of the parameter vector for ``n`` objects: ``2 n^2 + 4 n``."""
-    return 2 * n * n + 4 * n
+def check_dim(dim) -> int:
+    """``dim`` as an int, or a ValueError naming the allowed values ``DIMS``."""
+    if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim not in DIMS:
+        raise ValueError(f"dim must be one of {', '.join(map(str, DIMS))} (the plane or space), "
+                         f"got {dim!r}")
+    return int(dim)
 
 
-def state_names(n: int) -> tuple[str, ...]:
-    """``x_i, vx_i, y_i, vy_i`` for i = 1..n (1-based, as the paper numbers objects)."""
-    return tuple(f"{c}{i + 1}" for i in range(n) for c in ("x", "vx", "y", "vy"))
+def n_params(n: int, dim: int = 2) -> int:
+    """Length of the parameter vector for ``n`` objects in ``dim`` dimensions:
+    ``2 n^2 + 2 dim n`` (``2 n^2 + 4 n`` in the plane)."""
+    return 2 * n * n + 2 * dim * n
 
 
-def control_names(n: int) -> tuple[str, ...]:
-    return tuple(f"u{i + 1}{c}" for i in range(n) for c in ("x", "y"))
+def state_names(n: int, dim: int = 2) -> tuple[str, ...]:
+    """``x_i, vx_i, y_i, vy_i[, z_i, vz_i]`` for i = 1..n (1-based, as the paper numbers objects)."""
+    return tuple(f"{v}{c}{i + 1}" for i in range(n) for c in AXES[:dim] for v in ("", "v"))
 
 
-def param_names(n: int) -> tuple[str, ...]:
+def control_names(n: int, dim: int = 2) -> tuple[str, ...]:
+    return tuple(f"u{i + 1}{c}" for i in range(n) for c in AXES[:dim])
+
+
+def param_names(n: int, dim: int = 2) -> tuple[str, ...]:
     """Names of the parameter vector, in its order (1-based object numbers)."""
-    names = [f"p{i + 1}c{k + 1}" for i in range(n) for k in range(2)]
+    names = [f"p{i + 1}c{k + 1}" for i in range(n) for k in range(dim)]
     names += [f"rp{i + 1}" for i in range(n)] + [f"rap{i + 1}" for i in range(n)]
     names += [f"b{kind}_{i + 1}_{j + 1}" for i in range(n) for j in range(n) if j != i
               for kind in ("T", "O")]
-    names += [f"a{i + 1}{c}" for i in range(n) for c in ("x", "y")]
+    names += [f"a{i + 1}{c}" for i in range(n) for c in AXES[:dim]]
     return tuple(names)
 
 
@@ -102,207 +116,354 @@ def barrier_names(n: int) -> tuple[str, ...]:
 ParamBlocks = namedtuple("ParamBlocks", "targets target_radii avoidance_radii betas damping")
 
 
-def param_blocks(n: int) -> ParamBlocks:
+def param_blocks(n: int, dim: int = 2) -> ParamBlocks:
     """Slices of the five blocks of the parameter vector for ``n`` objects (module docstring):
     ``p[..., param_blocks(n).target_radii]`` is ``rp_1..rp_n``; ``targets`` holds
-    ``(p_1x, p_1y, p_2x, ...)``."""
-    damping = damping_index(n, 0)
-    return ParamBlocks(slice(0, 2 * n), slice(2 * n, 3 * n), slice(3 * n, 4 * n),
-                       slice(4 * n, damping), slice(damping, damping + 2 * n))
+    ``(p_1x, p_1y[, p_1z], p_2x, ...)``."""
+    damping = dim * n + 2 * n + 2 * n * (n - 1)
+    return ParamBlocks(slice(0, dim * n), slice(dim * n, (dim + 1) * n),
+                       slice((dim + 1) * n, (dim + 2) * n), slice((dim + 2) * n, damping),
+                       slice(damping, damping + dim * n))
 
 
-# --------------------------------------------------------------------------- layout (jitable)
-@register_jitable
-def target_radius_index(n, j):
-    """Position of ``rp_j``."""
-    return 2 * n + j
-
-
-@register_jitable
-def avoidance_radius_index(n, j):
-    """Position of ``rap_j``."""
-    return 3 * n + j
-
-
-@register_jitable
-def beta_index(n, i, j):
-    """Position of ``bT_ij`` in the parameter vector (``bO_ij`` follows it); ``j != i``."""
-    return 4 * n + 2 * (i * (n - 1) + (j if j < i else j - 1))
-
-
-@register_jitable
-def damping_index(n, i):
-    """Position of ``a_ix`` (``a_iy`` follows it)."""
-    return 4 * n + 2 * n * (n - 1) + 2 * i
+def dims_of(params) -> tuple[int, int]:
+    """``(N, dim)`` from a parameter vector's length ``2 N^2 + 2 dim N`` (unique over N = 2..8
+    and dim in {2, 3}), or a ValueError naming the allowed lengths."""
+    size = np.shape(params)[-1]
+    for dim in DIMS:
+        for n in range(MIN_OBJECTS, MAX_OBJECTS + 1):
+            if n_params(n, dim) == size:
+                return n, dim
+    raise ValueError(f"params must have 2N^2 + 2 dim N entries for some N in "
+                     f"{MIN_OBJECTS}..{MAX_OBJECTS} and dim in {DIMS}, got {size}")
 
 
 # --------------------------------------------------------------------------- the functions
-@register_jitable
-def attraction(s, p, i):
-    """``F_i = |x_i - p_i|^2 / 2``."""
-    ex = s[4 * i] - p[2 * i]
-    ey = s[4 * i + 2] - p[2 * i + 1]
-    return 0.5 * (ex * ex + ey * ey)
+def _build(dim: int, prefix: str) -> SimpleNamespace:
+    """The maths in ``dim`` dimensions, jitable (``dim`` a closure constant, so numba unrolls
+    the component loops). Object ``i``'s component ``c`` is at ``s[2 dim i + 2 c]`` (its
+    velocity after it), target component at ``p[dim i + c]``. Every sum over components starts
+    from the first term and adds the others in order, so ``dim = 2`` performs exactly the planar
+    operations (``ex * ex + ey * ey``) and a zero third component adds an exact ``+ 0.0``."""
+    D = dim
+    W = 2 * dim  # state entries per object
+    fns = {}
 
+    def jitable(fn):
+        fn.__name__ = f"{prefix}_{fn.__name__}"
+        fn.__qualname__ = f"{prefix}_{fn.__qualname__}"
+        fns[fn.__name__[len(prefix) + 1:]] = jitted = register_jitable(fn)
+        return jitted
 
-@register_jitable
-def _outside(ax, ay, bx, by, r):
-    """``(|a - b|^2 - r^2) / 2``: positive exactly when ``a`` is outside the disk ``(b, r)``."""
-    dx = ax - bx
-    dy = ay - by
-    return 0.5 * (dx * dx + dy * dy - r * r)
+    @jitable
+    def target_radius_index(n, j):
+        """Position of ``rp_j``."""
+        return D * n + j
 
+    @jitable
+    def avoidance_radius_index(n, j):
+        """Position of ``rap_j``."""
+        return (D + 1) * n + j
 
-@register_jitable
-def target_barrier(s, p, i, j):
-    """``T_ij = (|x_i - p_j|^2 - rp_j^2) / 2`` (> 0 outside j's target)."""
-    return _outside(s[4 * i], s[4 * i + 2], p[2 * j], p[2 * j + 1],
-                    p[target_radius_index(len(s) // 4, j)])
+    @jitable
+    def beta_index(n, i, j):
+        """Position of ``bT_ij`` in the parameter vector (``bO_ij`` follows it); ``j != i``."""
+        return (D + 2) * n + 2 * (i * (n - 1) + (j if j < i else j - 1))
 
+    @jitable
+    def damping_index(n, i):
+        """Position of ``a_i``'s first component (the others follow it)."""
+        return (D + 2) * n + 2 * n * (n - 1) + D * i
 
-@register_jitable
-def object_barrier(s, p, i, j):
-    """``O_ij = (|x_i - x_j|^2 - rap_j^2) / 2`` (> 0 outside j's avoidance disk)."""
-    return _outside(s[4 * i], s[4 * i + 2], s[4 * j], s[4 * j + 2],
-                    p[avoidance_radius_index(len(s) // 4, j)])
+    @jitable
+    def attraction(s, p, i):
+        """``F_i = |x_i - p_i|^2 / 2``."""
+        e = s[W * i] - p[D * i]
+        acc = e * e
+        for c in range(1, D):
+            e = s[W * i + 2 * c] - p[D * i + c]
+            acc = acc + e * e
+        return 0.5 * acc
 
+    @jitable
+    def target_barrier(s, p, i, j):
+        """``T_ij = (|x_i - p_j|^2 - rp_j^2) / 2`` (> 0 outside j's target)."""
+        d = s[W * i] - p[D * j]
+        acc = d * d
+        for c in range(1, D):
+            d = s[W * i + 2 * c] - p[D * j + c]
+            acc = acc + d * d
+        r = p[target_radius_index(len(s) // W, j)]
+        return 0.5 * (acc - r * r)
 
-@register_jitable
-def barrier_sum(s, p, i, start):
-    """``start + sum_{j != i} (bT_ij / T_ij + bO_ij / O_ij)``, summed in that order (``start``
-    0 for L, 1 for its gradient: each as the two-point source adds it)."""
-    n = len(s) // 4
-    total = start
-    for j in range(n):
-        if j != i:
-            k = beta_index(n, i, j)
-            total = total + p[k] / target_barrier(s, p, i, j)
-            total = total + p[k + 1] / object_barrier(s, p, i, j)
-    return total
+    @jitable
+    def object_barrier(s, p, i, j):
+        """``O_ij = (|x_i - x_j|^2 - rap_j^2) / 2`` (> 0 outside j's avoidance region)."""
+        d = s[W * i] - s[W * j]
+        acc = d * d
+        for c in range(1, D):
+            d = s[W * i + 2 * c] - s[W * j + 2 * c]
+            acc = acc + d * d
+        r = p[avoidance_radius_index(len(s) // W, j)]
+        return 0.5 * (acc - r * r)
 
-
-@register_jitable
-def liapunov(s, p):
-    """``L`` (defined where every ``T_ij, O_ij > 0``)."""
-    n = len(s) // 4
-    L = 0.0
-    for i in range(n):
-        F = attraction(s, p, i)
-        L = L + (F + 0.5 * (s[4 * i + 1] * s[4 * i + 1] + s[4 * i + 3] * s[4 * i + 3]))
-        L = L + F * barrier_sum(s, p, i, 0.0)
-    return L
-
-
-@register_jitable
-def gradient_into(s, p, out):
-    """Exact ``dL/ds`` into ``out`` (the state's shape). Position components::
-
-        dL/dx_i = (x_i - p_i)(1 + sum_j (bT_ij/T_ij + bO_ij/O_ij)) - sum_j (x_i - p_j) bT_ij F_i/T_ij^2
-                  - sum_j (x_i - x_j) (bO_ij F_i/O_ij^2 + bO_ji F_j/O_ji^2)
-
-    the last bracket collecting the other objects' terms ``F_j bO_ji / O_ji``; velocity
-    components are the velocities (L depends on them only through ``V0_i``)."""
-    n = len(s) // 4
-    for i in range(n):
-        xi = s[4 * i]
-        yi = s[4 * i + 2]
-        F = attraction(s, p, i)
-        weight = barrier_sum(s, p, i, 1.0)
-        gx = (xi - p[2 * i]) * weight
-        gy = (yi - p[2 * i + 1]) * weight
+    @jitable
+    def barrier_sum(s, p, i, start):
+        """``start + sum_{j != i} (bT_ij / T_ij + bO_ij / O_ij)``, summed in that order (``start``
+        0 for L, 1 for its gradient: each as the two-point source adds it)."""
+        n = len(s) // W
+        total = start
         for j in range(n):
             if j != i:
                 k = beta_index(n, i, j)
-                T = target_barrier(s, p, i, j)
-                AT = p[k] * F / (T * T)
-                gx = gx - (xi - p[2 * j]) * AT
-                gy = gy - (yi - p[2 * j + 1]) * AT
-                O = object_barrier(s, p, i, j)
-                Oji = object_barrier(s, p, j, i)
-                # O_ij and O_ji both depend on x_i - x_j: the mutual-avoidance coupling
-                A = p[k + 1] * F / (O * O) + p[beta_index(n, j, i) + 1] * attraction(s, p, j) / (Oji * Oji)
-                gx = gx - (xi - s[4 * j]) * A
-                gy = gy - (yi - s[4 * j + 2]) * A
-        out[4 * i] = gx
-        out[4 * i + 1] = s[4 * i + 1]
-        out[4 * i + 2] = gy
-        out[4 * i + 3] = s[4 * i + 3]
-    return out
+                total = total + p[k] / target_barrier(s, p, i, j)
+                total = total + p[k + 1] / object_barrier(s, p, i, j)
+        return total
+
+    @jitable
+    def kinetic(s, i):
+        """``|v_i|^2``."""
+        v = s[W * i + 1]
+        acc = v * v
+        for c in range(1, D):
+            v = s[W * i + 2 * c + 1]
+            acc = acc + v * v
+        return acc
+
+    @jitable
+    def liapunov(s, p):
+        """``L`` (defined where every ``T_ij, O_ij > 0``)."""
+        n = len(s) // W
+        L = 0.0
+        for i in range(n):
+            F = attraction(s, p, i)
+            L = L + (F + 0.5 * kinetic(s, i))
+            L = L + F * barrier_sum(s, p, i, 0.0)
+        return L
+
+    @jitable
+    def gradient_into(s, p, out):
+        """Exact ``dL/ds`` into ``out`` (the state's shape). Position components::
+
+            dL/dx_i = (x_i - p_i)(1 + sum_j (bT_ij/T_ij + bO_ij/O_ij)) - sum_j (x_i - p_j) bT_ij F_i/T_ij^2
+                      - sum_j (x_i - x_j) (bO_ij F_i/O_ij^2 + bO_ji F_j/O_ji^2)
+
+        the last bracket collecting the other objects' terms ``F_j bO_ji / O_ji``; velocity
+        components are the velocities (L depends on them only through ``V0_i``). The position
+        components accumulate in ``out`` (component by component, in the planar order)."""
+        n = len(s) // W
+        for i in range(n):
+            F = attraction(s, p, i)
+            weight = barrier_sum(s, p, i, 1.0)
+            for c in range(D):
+                out[W * i + 2 * c] = (s[W * i + 2 * c] - p[D * i + c]) * weight
+            for j in range(n):
+                if j != i:
+                    k = beta_index(n, i, j)
+                    T = target_barrier(s, p, i, j)
+                    AT = p[k] * F / (T * T)
+                    for c in range(D):
+                        out[W * i + 2 * c] = out[W * i + 2 * c] - (s[W * i + 2 * c] - p[D * j + c]) * AT
+                    O = object_barrier(s, p, i, j)
+                    Oji = object_barrier(s, p, j, i)
+                    # O_ij and O_ji both depend on x_i - x_j: the mutual-avoidance coupling
+                    A = p[k + 1] * F / (O * O) + p[beta_index(n, j, i) + 1] * attraction(s, p, j) / (Oji * Oji)
+                    for c in range(D):
+                        out[W * i + 2 * c] = out[W * i + 2 * c] - (s[W * i + 2 * c] - s[W * j + 2 * c]) * A
+            for c in range(D):
+                out[W * i + 2 * c + 1] = s[W * i + 2 * c + 1]
+        return out
+
+    @jitable
+    def expert_control_into(s, p, grad, out):
+        """The Liapunov control law ``u_i = -grad_{x_i} L - a_i v_i`` into ``out`` (length
+        ``dim N``); ``grad`` is scratch of the state's shape (it holds ``dL/ds`` afterwards)."""
+        n = len(s) // W
+        gradient_into(s, p, grad)
+        for i in range(n):
+            d = damping_index(n, i)
+            for c in range(D):
+                out[D * i + c] = -grad[W * i + 2 * c] - p[d + c] * s[W * i + 2 * c + 1]
+        return out
+
+    @jitable
+    def dynamics_into(s, u, out):
+        """``ds/dt`` of the double integrators under accelerations ``u`` into ``out``."""
+        n = len(s) // W
+        for i in range(n):
+            for c in range(D):
+                out[W * i + 2 * c] = s[W * i + 2 * c + 1]
+                out[W * i + 2 * c + 1] = u[D * i + c]
+        return out
+
+    @jitable
+    def barriers_into(s, p, out):
+        """``T_ij, O_ij`` for every ordered pair (``barrier_names`` order) into ``out``
+        (length ``2N(N-1)``); the state is admissible where all are positive."""
+        n = len(s) // W
+        m = 0
+        for i in range(n):
+            for j in range(n):
+                if j != i:
+                    out[m] = target_barrier(s, p, i, j)
+                    out[m + 1] = object_barrier(s, p, i, j)
+                    m += 2
+        return out
+
+    @jitable
+    def target_gap(s, p, i, j):
+        """``|x_i - p_j|``."""
+        acc = (s[W * i] - p[D * j]) ** 2
+        for c in range(1, D):
+            acc = acc + (s[W * i + 2 * c] - p[D * j + c]) ** 2
+        return acc ** 0.5
+
+    @jitable
+    def object_gap(s, i, j):
+        """``|x_i - x_j|``."""
+        acc = (s[W * i] - s[W * j]) ** 2
+        for c in range(1, D):
+            acc = acc + (s[W * i + 2 * c] - s[W * j + 2 * c]) ** 2
+        return acc ** 0.5
+
+    @jitable
+    def margins_into(s, p, out):
+        """Signed distances outside each antitarget, in ``barrier_names`` order."""
+        n = len(s) // W
+        m = 0
+        for i in range(n):
+            for j in range(n):
+                if j != i:
+                    out[m] = target_gap(s, p, i, j) - p[target_radius_index(n, j)]
+                    out[m + 1] = object_gap(s, i, j) - p[avoidance_radius_index(n, j)]
+                    m += 2
+        return out
+
+    @jitable
+    def target_distance_into(s, p, out):
+        """Distance of each object to its own target centre into ``out`` (length ``N``)."""
+        n = len(s) // W
+        for i in range(n):
+            out[i] = target_gap(s, p, i, i)
+        return out
+
+    @jitable
+    def steered_into(s, p, rho, grad, out):
+        """The law with the accelerations ``rho`` added to it: for unit masses without
+        saturation the same as a residual added after the law (the arms' differs)."""
+        expert_control_into(s, p, grad, out)
+        for j in range(len(rho)):
+            out[j] = out[j] + rho[j]
+        return out
+
+    @jitable
+    def speeds_into(s, out):
+        """Each object's speed ``|v_i|`` into ``out`` (length ``N``)."""
+        for i in range(len(s) // W):
+            out[i] = kinetic(s, i) ** 0.5
+        return out
+
+    @jitable
+    def dynamics(s, u, p, out):
+        return dynamics_into(s, u, out)
+
+    @jitable
+    def observe_views(s, p, lim, out):
+        """The N views (:func:`view_names`) of state ``s`` into ``out``, clipped to
+        ``[-lim, lim]``. View ``k`` (``dim (3N - 1)`` numbers) is what object ``k`` sees, its
+        own block first, each entry a ``dim``-vector::
+
+            x_k - p_k, v_k                             own position relative to own target, velocity
+            for m = 1 .. N-1, j = (k + m) mod N:       the others, in cyclic order after k
+                x_j - x_k, v_j - v_k, x_k - p_j        j relative to k (a moving antitarget), its
+                                                       relative velocity, k relative to j's target
+        """
+        n = len(s) // W
+        size = D * (3 * n - 1)
+        for k in range(n):
+            b = k * size
+            for c in range(D):
+                xk = s[W * k + 2 * c]
+                out[b + c] = min(max(xk - p[D * k + c], -lim), lim)
+                out[b + D + c] = min(max(s[W * k + 2 * c + 1], -lim), lim)
+            for m in range(1, n):
+                j = (k + m) % n
+                e = b + 2 * D + 3 * D * (m - 1)
+                for c in range(D):
+                    xk = s[W * k + 2 * c]
+                    out[e + c] = min(max(s[W * j + 2 * c] - xk, -lim), lim)
+                    out[e + D + c] = min(max(s[W * j + 2 * c + 1] - s[W * k + 2 * c + 1], -lim), lim)
+                    out[e + 2 * D + c] = min(max(xk - p[D * j + c], -lim), lim)
+
+    @jitable
+    def centroid(p, n, c):
+        """Component ``c`` of the targets' centroid."""
+        m = 0.0
+        for i in range(n):
+            m += p[D * i + c]
+        return m / n
+
+    @jitable
+    def swept_gap(s_old, s, i, j):
+        """Distance from the origin to the segment from ``x_j - x_i`` at ``s_old`` to it at
+        ``s`` (:func:`findpath_env.systems.shapes.point_segment_distance` in ``dim``
+        dimensions, the same operations for ``dim = 2``)."""
+        a = s_old[W * j] - s_old[W * i]
+        d = (s[W * j] - s[W * i]) - a
+        num = (0.0 - a) * d
+        den = d * d
+        for c in range(1, D):
+            a = s_old[W * j + 2 * c] - s_old[W * i + 2 * c]
+            d = (s[W * j + 2 * c] - s[W * i + 2 * c]) - a
+            num = num + (0.0 - a) * d
+            den = den + d * d
+        t = num / np.maximum(den, TINY)
+        t = np.minimum(np.maximum(t, 0.0), 1.0)
+        a = s_old[W * j] - s_old[W * i]
+        d = (s[W * j] - s[W * i]) - a
+        acc = (0.0 - (a + t * d)) ** 2
+        for c in range(1, D):
+            a = s_old[W * j + 2 * c] - s_old[W * i + 2 * c]
+            d = (s[W * j + 2 * c] - s[W * i + 2 * c]) - a
+            acc = acc + (0.0 - (a + t * d)) ** 2
+        return acc ** 0.5
+
+    @jitable
+    def clearances_into(s_old, s, p, radius, arena_radius, out):
+        """``(collision, target, out_of_bounds)`` at ``s`` into ``out`` (:data:`TASK_CLEARANCES`):
+        ``collision`` the closest pair of object balls of ``radius``, also along the straight
+        line between consecutive samples of their relative position (``s_old`` to ``s``: fast
+        objects cannot tunnel through each other; pass ``s_old = s`` for a state without a
+        previous one), ``target`` the deepest centre inside another object's target,
+        ``out_of_bounds`` ``arena_radius`` minus the farthest object's distance from the
+        targets' centroid (a frame the observation carries, so the arena keeps the task Markov
+        and translation invariant)."""
+        n = len(s) // W
+        collision = np.inf
+        target = np.inf
+        far = 0.0
+        for i in range(n):
+            acc = (s[W * i] - centroid(p, n, 0)) ** 2
+            for c in range(1, D):
+                acc = acc + (s[W * i + 2 * c] - centroid(p, n, c)) ** 2
+            far = max(far, acc ** 0.5)
+            for j in range(n):
+                if j == i:
+                    continue
+                target = min(target, target_gap(s, p, i, j) - p[D * n + j])
+                if j > i:
+                    swept = swept_gap(s_old, s, i, j) - 2.0 * radius
+                    end = object_gap(s, i, j) - 2.0 * radius
+                    collision = min(collision, min(end, swept))
+        out[0] = collision
+        out[1] = target
+        out[2] = arena_radius - far
+        return out
+
+    return SimpleNamespace(dim=dim, n_barriers=n_barriers, **fns)
 
 
-@register_jitable
-def expert_control_into(s, p, grad, out):
-    """The Liapunov control law ``u_i = -grad_{x_i} L - a_i v_i`` into ``out`` (length ``2N``);
-    ``grad`` is scratch of the state's shape (it holds ``dL/ds`` afterwards)."""
-    n = len(s) // 4
-    gradient_into(s, p, grad)
-    for i in range(n):
-        d = damping_index(n, i)
-        out[2 * i] = -grad[4 * i] - p[d] * s[4 * i + 1]
-        out[2 * i + 1] = -grad[4 * i + 2] - p[d + 1] * s[4 * i + 3]
-    return out
-
-
-@register_jitable
-def dynamics_into(s, u, out):
-    """``ds/dt`` of the double integrators under accelerations ``u`` into ``out``."""
-    n = len(s) // 4
-    for i in range(n):
-        out[4 * i] = s[4 * i + 1]
-        out[4 * i + 1] = u[2 * i]
-        out[4 * i + 2] = s[4 * i + 3]
-        out[4 * i + 3] = u[2 * i + 1]
-    return out
-
-
-@register_jitable
-def barriers_into(s, p, out):
-    """``T_ij, O_ij`` for every ordered pair (``barrier_names`` order) into ``out``
-    (length ``2N(N-1)``); the state is admissible where all are positive."""
-    n = len(s) // 4
-    m = 0
-    for i in range(n):
-        for j in range(n):
-            if j != i:
-                out[m] = target_barrier(s, p, i, j)
-                out[m + 1] = object_barrier(s, p, i, j)
-                m += 2
-    return out
-
-
-@register_jitable
-def margins_into(s, p, out):
-    """Signed distances outside each antitarget disk, in ``barrier_names`` order."""
-    n = len(s) // 4
-    m = 0
-    for i in range(n):
-        for j in range(n):
-            if j != i:
-                out[m] = ((s[4 * i] - p[2 * j]) ** 2 + (s[4 * i + 2] - p[2 * j + 1]) ** 2) ** 0.5 \
-                    - p[target_radius_index(n, j)]
-                out[m + 1] = ((s[4 * i] - s[4 * j]) ** 2 + (s[4 * i + 2] - s[4 * j + 2]) ** 2) ** 0.5 \
-                    - p[avoidance_radius_index(n, j)]
-                m += 2
-    return out
-
-
-@register_jitable
-def target_distance_into(s, p, out):
-    """Distance of each object to its own target centre into ``out`` (length ``N``)."""
-    n = len(s) // 4
-    for i in range(n):
-        out[i] = ((s[4 * i] - p[2 * i]) ** 2 + (s[4 * i + 2] - p[2 * i + 1]) ** 2) ** 0.5
-    return out
-
-
-@register_jitable
-def steered_into(s, p, rho, grad, out):
-    """The law with the accelerations ``rho`` added to it: for unit masses without saturation
-    the same as a residual added after the law (the arms' differs)."""
-    expert_control_into(s, p, grad, out)
-    for j in range(len(rho)):
-        out[j] = out[j] + rho[j]
-    return out
+TINY = 1e-300  # as findpath_env.systems.shapes
 
 
 @register_jitable
@@ -311,163 +472,130 @@ def n_barriers(n):
     return 2 * n * (n - 1)
 
 
-@register_jitable
-def speeds_into(s, out):
-    """Each object's speed ``|v_i|`` into ``out`` (length ``N``)."""
-    for i in range(len(s) // 4):
-        out[i] = (s[4 * i + 1] * s[4 * i + 1] + s[4 * i + 3] * s[4 * i + 3]) ** 0.5
-    return out
+#: the maths per dimension: ``MATHS[dim].liapunov`` ... (the planar names are this module's)
+MATHS = {2: _build(2, "npoint2"), 3: _build(3, "npoint3")}
 
 
-@register_jitable
-def _dynamics(s, u, p, out):
-    return dynamics_into(s, u, out)
+def maths(dim: int) -> SimpleNamespace:
+    """The jitable functions of the ``dim``-dimensional maths (:func:`_build`)."""
+    return MATHS[check_dim(dim)]
 
 
-@register_jitable
-def observe_views(s, p, lim, out):
-    """The N views (:func:`view_names`) of state ``s`` into ``out``, clipped to ``[-lim, lim]``.
-
-    View ``k`` (``6N - 2`` numbers) is what object ``k`` sees, its own block first::
-
-        x_k - p_k, v_k                             own position relative to own target, velocity
-        for m = 1 .. N-1, j = (k + m) mod N:       the others, in cyclic order after k
-            x_j - x_k, v_j - v_k, x_k - p_j        j relative to k (a moving antitarget), its
-                                                   relative velocity, k relative to j's target
-    """
-    n = len(s) // 4
-    size = 6 * n - 2
-    for k in range(n):
-        b = k * size
-        xk, yk, vxk, vyk = s[4 * k], s[4 * k + 2], s[4 * k + 1], s[4 * k + 3]
-        out[b] = min(max(xk - p[2 * k], -lim), lim)
-        out[b + 1] = min(max(yk - p[2 * k + 1], -lim), lim)
-        out[b + 2] = min(max(vxk, -lim), lim)
-        out[b + 3] = min(max(vyk, -lim), lim)
-        for m in range(1, n):
-            j = (k + m) % n
-            c = b + 4 + 6 * (m - 1)
-            out[c] = min(max(s[4 * j] - xk, -lim), lim)
-            out[c + 1] = min(max(s[4 * j + 2] - yk, -lim), lim)
-            out[c + 2] = min(max(s[4 * j + 1] - vxk, -lim), lim)
-            out[c + 3] = min(max(s[4 * j + 3] - vyk, -lim), lim)
-            out[c + 4] = min(max(xk - p[2 * j], -lim), lim)
-            out[c + 5] = min(max(yk - p[2 * j + 1], -lim), lim)
+_PLANE = MATHS[2]
+target_radius_index = _PLANE.target_radius_index
+avoidance_radius_index = _PLANE.avoidance_radius_index
+beta_index = _PLANE.beta_index
+damping_index = _PLANE.damping_index
+attraction = _PLANE.attraction
+target_barrier = _PLANE.target_barrier
+object_barrier = _PLANE.object_barrier
+barrier_sum = _PLANE.barrier_sum
+liapunov = _PLANE.liapunov
+gradient_into = _PLANE.gradient_into
+expert_control_into = _PLANE.expert_control_into
+dynamics_into = _PLANE.dynamics_into
+barriers_into = _PLANE.barriers_into
+margins_into = _PLANE.margins_into
+target_distance_into = _PLANE.target_distance_into
+steered_into = _PLANE.steered_into
+speeds_into = _PLANE.speeds_into
+observe_views = _PLANE.observe_views
+clearances_into = _PLANE.clearances_into
 
 
-def view_size(n: int) -> int:
-    """Length of one object's view: ``4 + 6 (n - 1)``."""
-    return 6 * n - 2
+def view_size(n: int, dim: int = 2) -> int:
+    """Length of one object's view: ``dim (3 n - 1)`` (``6 n - 2`` in the plane)."""
+    return dim * (3 * n - 1)
 
 
-def view_names(n: int) -> tuple[str, ...]:
-    """Names of the ``n (6n - 2)`` entries of :func:`observe_views` (0-based objects, ``k`` the
-    viewer)."""
+def view_names(n: int, dim: int = 2) -> tuple[str, ...]:
+    """Names of the ``n dim (3n - 1)`` entries of :func:`observe_views` (0-based objects, ``k``
+    the viewer)."""
+    ax = AXES[:dim]
     names = []
     for k in range(n):
-        names += [f"x{k}-p{k}.x", f"x{k}-p{k}.y", f"v{k}.x", f"v{k}.y"]
+        names += [f"x{k}-p{k}.{c}" for c in ax] + [f"v{k}.{c}" for c in ax]
         for m in range(1, n):
             j = (k + m) % n
-            names += [f"x{j}-x{k}.x", f"x{j}-x{k}.y", f"v{j}-v{k}.x", f"v{j}-v{k}.y",
-                      f"x{k}-p{j}.x", f"x{k}-p{j}.y"]
+            names += [f"x{j}-x{k}.{c}" for c in ax] + [f"v{j}-v{k}.{c}" for c in ax] + \
+                [f"x{k}-p{j}.{c}" for c in ax]
     return tuple(names)
-
-
-@register_jitable
-def clearances_into(s_old, s, p, radius, arena_radius, out):
-    """``(collision, target, out_of_bounds)`` at ``s`` into ``out`` (:data:`TASK_CLEARANCES`):
-    ``collision`` the closest pair of object discs of ``radius``, also along the straight line
-    between consecutive samples of their relative position (``s_old`` to ``s``: fast objects
-    cannot tunnel through each other; pass ``s_old = s`` for a state without a previous one),
-    ``target`` the deepest centre inside another object's target, ``out_of_bounds``
-    ``arena_radius`` minus the farthest object's distance from the targets' centroid (a frame
-    the observation carries, so the arena keeps the task Markov and translation invariant)."""
-    n = len(s) // 4
-    collision = np.inf
-    target = np.inf
-    mx = 0.0
-    my = 0.0
-    for i in range(n):
-        mx += p[2 * i]
-        my += p[2 * i + 1]
-    mx /= n
-    my /= n
-    far = 0.0
-    for i in range(n):
-        xi, yi = s[4 * i], s[4 * i + 2]
-        far = max(far, ((xi - mx) ** 2 + (yi - my) ** 2) ** 0.5)
-        for j in range(n):
-            if j == i:
-                continue
-            d = ((xi - p[2 * j]) ** 2 + (yi - p[2 * j + 1]) ** 2) ** 0.5 - p[2 * n + j]
-            target = min(target, d)
-            if j > i:
-                swept = point_segment_distance(
-                    0.0, 0.0, s_old[4 * j] - s_old[4 * i], s_old[4 * j + 2] - s_old[4 * i + 2],
-                    s[4 * j] - s[4 * i], s[4 * j + 2] - s[4 * i + 2]) - 2.0 * radius
-                end = point_distance(xi, yi, s[4 * j], s[4 * j + 2]) - 2.0 * radius
-                collision = min(collision, min(end, swept))
-    out[0] = collision
-    out[1] = target
-    out[2] = arena_radius - far
-    return out
 
 
 #: the task's clearances (:func:`clearances_into`), in violation order
 TASK_CLEARANCES = ("collision", "target", "out_of_bounds")
 
 
-def kernel_maths(observe=observe_views, tag: str = "npoint") -> KernelMaths:
-    """The N-point maths for the compiled kernels, with the observation ``observe`` (the N
-    views by default; the two-point env passes its own)."""
+def kernel_maths(observe=None, tag: str | None = None, dim: int = 2) -> KernelMaths:
+    """The N-point maths in ``dim`` dimensions for the compiled kernels, with the observation
+    ``observe`` (the N views by default; the two-point env passes its own); ``tag`` defaults to
+    ``"npoint"`` in the plane and ``"npoint3"`` in space."""
+    m = maths(dim)
     return KernelMaths(
-        tag=tag, object_state=4, object_control=2, clearance_names=TASK_CLEARANCES,
-        dynamics=_dynamics, expert=expert_control_into, steered=steered_into,
-        liapunov=liapunov, gradient=gradient_into, barriers=barriers_into, margins=margins_into,
-        n_barriers=n_barriers, target_distances=target_distance_into, speeds=speeds_into,
-        observe=observe, clearances=clearances_into)
+        tag=tag or ("npoint" if dim == 2 else f"npoint{dim}"), object_state=2 * dim,
+        object_control=dim, clearance_names=TASK_CLEARANCES,
+        dynamics=m.dynamics, expert=m.expert_control_into, steered=m.steered_into,
+        liapunov=m.liapunov, gradient=m.gradient_into, barriers=m.barriers_into,
+        margins=m.margins_into, n_barriers=n_barriers, target_distances=m.target_distance_into,
+        speeds=m.speeds_into, observe=observe or m.observe_views, clearances=m.clearances_into)
 
 
-KERNEL_MATHS = kernel_maths()
+#: the compiled kernels' maths per dimension
+KERNEL_MATHS_BY_DIM = {dim: kernel_maths(dim=dim) for dim in DIMS}
+KERNEL_MATHS = KERNEL_MATHS_BY_DIM[2]
+
+
+SPEC_OBSERVATION_LIMIT = 1.0e3  # the observation's clip (SPEC.observation_limit)
 
 
 # --------------------------------------------------------------------------- array interface
-def _checked(a, width: int, name: str, n: int) -> np.ndarray:
+def _checked(a, width: int, name: str, system) -> np.ndarray:
     a = np.asarray(a, dtype=np.float64)
     if a.ndim == 0 or a.shape[-1] != width:
-        raise ValueError(f"{name} must have shape (..., {width}) for num_objects={n}, "
-                         f"got {a.shape}")
+        where = f"num_objects={system.num_objects}" + (f", dim={system.dim}" if system.dim != 2 else "")
+        raise ValueError(f"{name} must have shape (..., {width}) for {where}, got {a.shape}")
     return a
 
 
-def _components(arrays, widths, names, n: int) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
+def _components(arrays, widths, names, system) -> tuple[tuple[np.ndarray, ...], tuple[int, ...]]:
     """The arrays ``(..., width)`` broadcast to one leading shape, components first
     ``(width, ...)``, and that leading shape."""
-    arrays = [_checked(a, w, name, n) for a, w, name in zip(arrays, widths, names)]
+    arrays = [_checked(a, w, name, system) for a, w, name in zip(arrays, widths, names)]
     lead = np.broadcast_shapes(*(a.shape[:-1] for a in arrays))
     return tuple(np.moveaxis(np.broadcast_to(a, lead + a.shape[-1:]), -1, 0) for a in arrays), lead
 
 
 class NPointSystem:
-    """The functions above on ``(..., 4N)`` state arrays and ``(..., 2N^2 + 4N)`` parameters
-    (or ``(P,)`` for one scenario), in pure NumPy; results have the broadcast leading shape."""
+    """The functions above on ``(..., 2 dim N)`` state arrays and ``(..., 2N^2 + 2 dim N)``
+    parameters (or ``(P,)`` for one scenario), in pure NumPy; results have the broadcast
+    leading shape. ``dim`` is 2 (the plane, the default) or 3 (space)."""
 
-    def __init__(self, num_objects: int):
+    def __init__(self, num_objects: int, dim: int = 2):
         self.num_objects = n = check_num_objects(num_objects)
-        self.state_names = state_names(n)
-        self.control_names = control_names(n)
-        self.param_names = param_names(n)
+        self.dim = d = check_dim(dim)
+        self.state_names = state_names(n, d)
+        self.control_names = control_names(n, d)
+        self.param_names = param_names(n, d)
         self.barrier_names = barrier_names(n)
+        self.maths = maths(d)
         #: the maths the compiled kernels inline (:class:`findpath_env.integrate.Stepper`)
-        self.kernel_maths = KERNEL_MATHS
+        self.kernel_maths = KERNEL_MATHS_BY_DIM[d]
 
     def __repr__(self) -> str:
-        return f"NPointSystem({self.num_objects})"
+        return f"NPointSystem({self.num_objects})" if self.dim == 2 else \
+            f"NPointSystem({self.num_objects}, dim={self.dim})"
+
+    @property
+    def state_size(self) -> int:
+        return 2 * self.dim * self.num_objects
+
+    @property
+    def control_size(self) -> int:
+        return self.dim * self.num_objects
 
     def _broadcast(self, states, params) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
-        n = self.num_objects
-        (s, p), lead = _components((states, params), (4 * n, len(self.param_names)),
-                                   ("states", "params"), n)
+        (s, p), lead = _components((states, params), (self.state_size, len(self.param_names)),
+                                   ("states", "params"), self)
         return s, p, lead
 
     def _apply(self, fn, width: int, states, params) -> np.ndarray:
@@ -479,25 +607,25 @@ class NPointSystem:
     def liapunov(self, states, params) -> np.ndarray:
         """L, shape ``(...)``."""
         s, p, lead = self._broadcast(states, params)
-        return np.broadcast_to(liapunov(s, p), lead).copy()
+        return np.broadcast_to(self.maths.liapunov(s, p), lead).copy()
 
     def gradient(self, states, params) -> np.ndarray:
-        """Exact ``dL/ds``, shape ``(..., 4N)``."""
-        return self._apply(gradient_into, 4 * self.num_objects, states, params)
+        """Exact ``dL/ds``, shape ``(..., 2 dim N)``."""
+        return self._apply(self.maths.gradient_into, self.state_size, states, params)
 
     def expert_control(self, states, params) -> np.ndarray:
-        """The control law, shape ``(..., 2N)``."""
+        """The control law, shape ``(..., dim N)``."""
         s, p, lead = self._broadcast(states, params)
-        out = np.empty((2 * self.num_objects,) + lead)
-        expert_control_into(s, p, np.empty(s.shape), out)
+        out = np.empty((self.control_size,) + lead)
+        self.maths.expert_control_into(s, p, np.empty(s.shape), out)
         return np.moveaxis(out, 0, -1)
 
     def dynamics(self, states, controls) -> np.ndarray:
-        """``ds/dt``, shape ``(..., 4N)``; ``controls`` ``(..., 2N)``."""
-        n = self.num_objects
-        (s, u), lead = _components((states, controls), (4 * n, 2 * n), ("states", "controls"), n)
-        out = np.empty((4 * n,) + lead)
-        dynamics_into(s, u, out)
+        """``ds/dt``, shape ``(..., 2 dim N)``; ``controls`` ``(..., dim N)``."""
+        (s, u), lead = _components((states, controls), (self.state_size, self.control_size),
+                                   ("states", "controls"), self)
+        out = np.empty((self.state_size,) + lead)
+        self.maths.dynamics_into(s, u, out)
         return np.moveaxis(out, 0, -1)
 
     def liapunov_rate(self, states, controls, params) -> np.ndarray:
@@ -506,53 +634,67 @@ class NPointSystem:
 
     def barriers(self, states, params) -> np.ndarray:
         """``(..., 2N(N-1))`` in ``barrier_names`` order (> 0 is admissible)."""
-        return self._apply(barriers_into, len(self.barrier_names), states, params)
+        return self._apply(self.maths.barriers_into, len(self.barrier_names), states, params)
 
     def margins(self, states, params) -> np.ndarray:
         """Signed distances outside each antitarget, ``(..., 2N(N-1))``."""
-        return self._apply(margins_into, len(self.barrier_names), states, params)
+        return self._apply(self.maths.margins_into, len(self.barrier_names), states, params)
 
     def target_distance(self, states, params) -> np.ndarray:
         """Distance of each object to its own target centre, ``(..., N)``."""
-        return self._apply(target_distance_into, self.num_objects, states, params)
+        return self._apply(self.maths.target_distance_into, self.num_objects, states, params)
+
+    def observation(self, states, params, limit: float = SPEC_OBSERVATION_LIMIT) -> np.ndarray:
+        """The N views (:func:`observe_views`), ``(..., N dim (3N - 1))``."""
+        return self._apply(lambda s, p, out: self.maths.observe_views(s, p, limit, out),
+                           self.num_objects * view_size(self.num_objects, self.dim), states, params)
 
 
 # --------------------------------------------------------------------------- the expert
 def relabelled_params(params: np.ndarray, order) -> np.ndarray:
-    """``params`` ``(..., 2N^2 + 4N)`` with the objects renumbered: new object ``m`` is old
-    object ``order[m]`` (targets, radii, every ``bT/bO`` pair and damping follow it)."""
+    """``params`` ``(..., P)`` with the objects renumbered: new object ``m`` is old object
+    ``order[m]`` (targets, radii, every ``bT/bO`` pair and damping follow it)."""
     n = len(order)
-    idx = np.empty(n_params(n), dtype=np.intp)
+    n_, dim = dims_of(params)
+    m_ = maths(dim)
+    idx = np.empty(n_params(n, dim), dtype=np.intp)
+    comps = np.arange(dim)
     for m, i in enumerate(order):
-        idx[2 * m:2 * m + 2] = (2 * i, 2 * i + 1)
-        idx[target_radius_index(n, m)] = target_radius_index(n, i)
-        idx[avoidance_radius_index(n, m)] = avoidance_radius_index(n, i)
+        idx[dim * m:dim * m + dim] = dim * i + comps
+        idx[m_.target_radius_index(n, m)] = m_.target_radius_index(n, i)
+        idx[m_.avoidance_radius_index(n, m)] = m_.avoidance_radius_index(n, i)
         for m2, j in enumerate(order):
             if m2 != m:
-                idx[beta_index(n, m, m2)] = beta_index(n, i, j)
-                idx[beta_index(n, m, m2) + 1] = beta_index(n, i, j) + 1
-        idx[damping_index(n, m):damping_index(n, m) + 2] = damping_index(n, i) + np.arange(2)
+                idx[m_.beta_index(n, m, m2)] = m_.beta_index(n, i, j)
+                idx[m_.beta_index(n, m, m2) + 1] = m_.beta_index(n, i, j) + 1
+        idx[m_.damping_index(n, m) + comps] = m_.damping_index(n, i) + comps
     return np.asarray(params)[..., idx]
 
 
 def decode_view(view: np.ndarray, base_params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """States ``(..., 4N)`` and parameters ``(..., P)`` that reproduce one view ``(..., 6N - 2)``
-    (object ``0`` of the result is the viewer, ``m`` the ``m``-th after it in cyclic order), in
-    the frame with the viewer at the origin; ``base_params`` ``(P,)`` gives the fixed entries
-    (already in that order), the targets are overwritten."""
+    """States ``(..., 2 dim N)`` and parameters ``(..., P)`` that reproduce one view
+    ``(..., dim (3N - 1))`` (object ``0`` of the result is the viewer, ``m`` the ``m``-th after
+    it in cyclic order), in the frame with the viewer at the origin; ``base_params`` ``(P,)``
+    gives the fixed entries (already in that order) and the dimension, the targets are
+    overwritten."""
     v = np.asarray(view, dtype=np.float64)
-    n = (v.shape[-1] + 2) // 6
+    n, D = dims_of(base_params)
+    if v.shape[-1] != view_size(n, D):
+        raise ValueError(f"view must have {view_size(n, D)} entries for num_objects={n}, dim={D}, "
+                         f"got {v.shape[-1]}")
+    W = 2 * D
     params = np.broadcast_to(np.asarray(base_params, dtype=np.float64),
-                             v.shape[:-1] + (n_params(n),)).copy()
-    s = np.zeros(v.shape[:-1] + (4 * n,))
-    params[..., 0:2] = -v[..., 0:2]          # p_0 = x_0 - (x_0 - p_0), x_0 = 0
-    s[..., 1], s[..., 3] = v[..., 2], v[..., 3]
+                             v.shape[:-1] + (n_params(n, D),)).copy()
+    s = np.zeros(v.shape[:-1] + (W * n,))
+    for c in range(D):
+        params[..., c] = -v[..., c]          # p_0 = x_0 - (x_0 - p_0), x_0 = 0
+        s[..., 2 * c + 1] = v[..., D + c]
     for m in range(1, n):
-        c = 4 + 6 * (m - 1)
-        s[..., 4 * m], s[..., 4 * m + 2] = v[..., c], v[..., c + 1]
-        s[..., 4 * m + 1] = v[..., c + 2] + v[..., 2]
-        s[..., 4 * m + 3] = v[..., c + 3] + v[..., 3]
-        params[..., 2 * m:2 * m + 2] = -v[..., c + 4:c + 6]
+        e = 2 * D + 3 * D * (m - 1)
+        for c in range(D):
+            s[..., W * m + 2 * c] = v[..., e + c]
+            s[..., W * m + 2 * c + 1] = v[..., e + D + c] + v[..., D + c]
+            params[..., D * m + c] = -v[..., e + 2 * D + c]
     return s, params
 
 
@@ -566,34 +708,30 @@ def _normalised(u: np.ndarray, control_bound: np.ndarray) -> np.ndarray:
 
 def expert_actions(central_obs: np.ndarray, base_params: np.ndarray,
                    control_bound: np.ndarray) -> np.ndarray:
-    """Normalised centralised expert actions ``(..., 2N)`` float32 from observations
-    ``(..., N (6N - 2))``: the Liapunov law on the state decoded from object 0's view."""
-    n = NPointSystem(_objects_of(base_params)).num_objects
-    s, p = decode_view(np.asarray(central_obs)[..., :view_size(n)], base_params)
+    """Normalised centralised expert actions ``(..., dim N)`` float32 from observations
+    ``(..., N dim (3N - 1))``: the Liapunov law on the state decoded from object 0's view."""
+    n, dim = dims_of(base_params)
+    s, p = decode_view(np.asarray(central_obs)[..., :view_size(n, dim)], base_params)
     with np.errstate(all="ignore"):
-        u = NPointSystem(n).expert_control(s, p)
-    return _normalised(u, np.broadcast_to(control_bound, (2 * n,)))
+        u = NPointSystem(n, dim).expert_control(s, p)
+    return _normalised(u, np.broadcast_to(control_bound, (dim * n,)))
 
 
 def agent_expert_actions(view: np.ndarray, agent: int, base_params: np.ndarray,
                          control_bound: np.ndarray) -> np.ndarray:
-    """Object ``agent``'s normalised expert action ``(..., 2)`` from its own view
-    ``(..., 6N - 2)``: the law on the decoded, relabelled scene, object 0's part."""
-    n = _objects_of(base_params)
+    """Object ``agent``'s normalised expert action ``(..., dim)`` from its own view
+    ``(..., dim (3N - 1))``: the law on the decoded, relabelled scene, object 0's part."""
+    n, dim = dims_of(base_params)
     order = [(agent + m) % n for m in range(n)]
     s, p = decode_view(view, relabelled_params(base_params, order))
     with np.errstate(all="ignore"):
-        u = NPointSystem(n).expert_control(s, p)[..., 0:2]
-    return _normalised(u, np.asarray(control_bound)[2 * agent:2 * agent + 2])
+        u = NPointSystem(n, dim).expert_control(s, p)[..., 0:dim]
+    return _normalised(u, np.asarray(control_bound)[dim * agent:dim * agent + dim])
 
 
 def _objects_of(params: np.ndarray) -> int:
-    """N from a parameter vector's length ``2N^2 + 4N``."""
-    size = np.shape(params)[-1]
-    n = int(round((-4 + (16 + 8 * size) ** 0.5) / 4))
-    if n_params(n) != size:
-        raise ValueError(f"params must have 2N^2 + 4N entries for some N in 2..8, got {size}")
-    return n
+    """N from a parameter vector's length ``2N^2 + 2 dim N``."""
+    return dims_of(params)[0]
 
 
 #: the N-point family: its layouts depend on ``num_objects`` (the functions above), so the
@@ -602,7 +740,7 @@ def _objects_of(params: np.ndarray) -> int:
 SPEC = SystemSpec(
     name=NAME, maths=sys.modules[__name__], state_names=(), control_names=(), params=(),
     P=param_index(()), object_names=(), object_label="object", observation_names=(),
-    observation_limit=1.0e3, agent_views=(), clearance_names=TASK_CLEARANCES[:2],
+    observation_limit=SPEC_OBSERVATION_LIMIT, agent_views=(), clearance_names=TASK_CLEARANCES[:2],
     task_clearance_names=TASK_CLEARANCES, safety_key="object_radius",
     safety_defaults={}, scenario_fields={}, scenario_defaults={},
     target_condition_names=(), target_condition_labels={},
