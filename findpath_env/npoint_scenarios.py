@@ -32,7 +32,7 @@ from findpath_env.scenario import (
     load_yaml, step_count,
 )
 from findpath_env.systems.point_masses.npoint import (
-    NPointSystem, beta_index, check_num_objects, damping_index, n_params, param_blocks,
+    DIMS, NPointSystem, check_dim, check_num_objects, maths, n_params, param_blocks,
 )
 
 #: per-object fields: name -> values per object (convergence: a pair)
@@ -44,10 +44,32 @@ POSITIVE = ("dt", "t_final", "control_bound", "object_radius", "success_toleranc
 PAIRS = ("start_jitter", "velocity_jitter")  # (along, across) the nominal path, >= 0
 KEYS = {"name", "description", "frame_skip", "target_jitter", "max_tries", *PER_OBJECT,
         *POSITIVE, *PAIRS}
+#: optional keys: ``dim`` (2 when absent; a file of one dimension serves only that dimension)
+OPTIONAL = {"description", "dim", "layout"}
+#: where the targets lie: on a ring (in the plane z = 0 in space) or on a sphere (space only)
+LAYOUTS = {2: ("ring",), 3: ("sphere", "ring")}
 
 
-def default_path() -> Path:
-    return config_dir() / "scenarios" / "npoint_random.yaml"
+def default_path(dim: int = 2) -> Path:
+    """The packaged distribution of ``dim`` dimensions: ``npoint_random.yaml`` (the plane) or
+    ``npoint3_random.yaml`` (space)."""
+    return config_dir() / "scenarios" / ("npoint_random.yaml" if check_dim(dim) == 2
+                                         else f"npoint{dim}_random.yaml")
+
+
+def sphere_directions(n: int) -> np.ndarray:
+    """``n`` unit vectors spread over the sphere (the Fibonacci lattice), ordered from the top
+    down, so that direction ``(i + n // 2) mod n`` lies across the sphere from ``i``."""
+    k = np.arange(n) + 0.5
+    z = 1.0 - 2.0 * k / n
+    r = np.sqrt(1.0 - z * z)
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * k
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=-1)
+
+
+def _min_separation(directions: np.ndarray) -> float:
+    d = np.linalg.norm(directions[:, None] - directions[None], axis=-1)
+    return float(d[~np.eye(len(directions), dtype=bool)].min())
 
 
 def _per_object(value: Any, n: int, width: int, field: str) -> np.ndarray:
@@ -81,7 +103,8 @@ def _per_object(value: Any, n: int, width: int, field: str) -> np.ndarray:
 class NPointDistribution:
     """A seeded distribution of N-point scenarios; build it with :func:`load_npoint_distribution`.
     Arrays are per object: ``target_radius`` ... ``beta_object`` ``(N,)``, ``convergence``
-    ``(N, 2)``."""
+    ``(N, dim)``. ``dim`` 2: targets on a ring of radius ``ring_radius``; 3: on a sphere of
+    that radius (:func:`sphere_directions`)."""
 
     name: str
     num_objects: int
@@ -105,6 +128,8 @@ class NPointDistribution:
     success_speed: float
     max_tries: int = 1000
     description: str = ""
+    dim: int = 2
+    layout: str = "ring"
 
     @property
     def n_steps(self) -> int:
@@ -113,7 +138,7 @@ class NPointDistribution:
 
     @property
     def system(self) -> NPointSystem:
-        return NPointSystem(self.num_objects)
+        return NPointSystem(self.num_objects, self.dim)
 
     @staticmethod
     def blocker(i: int, n: int) -> int:
@@ -121,52 +146,65 @@ class NPointDistribution:
         return (i + n // 2) % n
 
     def nominal(self) -> tuple[np.ndarray, np.ndarray]:
-        """Target centres and start positions ``(N, 2)`` each, before the jitter."""
+        """Target centres and start positions ``(N, dim)`` each, before the jitter."""
         n = self.num_objects
-        angle = 2 * np.pi * np.arange(n) / n
-        targets = self.ring_radius * np.stack([np.cos(angle), np.sin(angle)], axis=-1)
+        if self.layout == "ring":
+            angle = 2 * np.pi * np.arange(n) / n
+            targets = self.ring_radius * np.stack([np.cos(angle), np.sin(angle)]
+                                                  + [np.zeros(n)] * (self.dim - 2), axis=-1)
+        else:
+            targets = self.ring_radius * sphere_directions(n)
         blocking = targets[[self.blocker(i, n) for i in range(n)]]
         away = blocking - targets
         starts = blocking + self.start_distance * away / np.linalg.norm(away, axis=-1, keepdims=True)
         return targets, starts
 
     def params(self, targets: np.ndarray) -> np.ndarray:
-        """Parameter vectors ``(k, 2N^2 + 4N)`` for target centres ``(k, N, 2)``."""
-        n = self.num_objects
+        """Parameter vectors ``(k, 2N^2 + 2 dim N)`` for target centres ``(k, N, dim)``."""
+        n, dim = self.num_objects, self.dim
+        m = maths(dim)
         targets = np.asarray(targets, dtype=np.float64)
-        if targets.ndim != 3 or targets.shape[1:] != (n, 2):
-            raise ValueError(f"targets must have shape (k, {n}, 2) for num_objects={n}, "
-                             f"got {targets.shape}")
-        p = np.empty((targets.shape[0], n_params(n)))
-        blocks = param_blocks(n)
-        p[:, blocks.targets] = targets.reshape(-1, 2 * n)
+        if targets.ndim != 3 or targets.shape[1:] != (n, dim):
+            raise ValueError(f"targets must have shape (k, {n}, {dim}) for num_objects={n}, "
+                             f"dim={dim}, got {targets.shape}")
+        p = np.empty((targets.shape[0], n_params(n, dim)))
+        blocks = param_blocks(n, dim)
+        p[:, blocks.targets] = targets.reshape(-1, dim * n)
         p[:, blocks.target_radii] = self.target_radius
         p[:, blocks.avoidance_radii] = self.avoidance_radius
         for i in range(n):
             for j in range(n):
                 if j != i:
-                    k = beta_index(n, i, j)
+                    k = m.beta_index(n, i, j)
                     p[:, k], p[:, k + 1] = self.beta_target[i], self.beta_object[i]
-            d = damping_index(n, i)
-            p[:, d:d + 2] = self.convergence[i]
+            d = m.damping_index(n, i)
+            p[:, d:d + dim] = self.convergence[i]
         return p
 
     def _candidates(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Parameters and states of candidates from uniforms ``u`` ``(k, 6N)`` in [0, 1)."""
-        n = self.num_objects
+        """Parameters and states of candidates from uniforms ``u`` ``(k, 3 dim N)`` in [0, 1).
+        In space the across-path jitter is a square across the path (both perpendiculars)."""
+        n, dim = self.num_objects, self.dim
         k = u.shape[0]
-        sym = 2.0 * u.reshape(k, 3, n, 2) - 1.0  # (k, field, object, component) in [-1, 1)
+        sym = 2.0 * u.reshape(k, 3, n, dim) - 1.0  # (k, field, object, component) in [-1, 1)
         targets0, starts0 = self.nominal()
         along = targets0 - starts0
-        along /= np.linalg.norm(along, axis=-1, keepdims=True)  # (N, 2) unit, start -> target
-        across = np.stack([-along[:, 1], along[:, 0]], axis=-1)
+        along /= np.linalg.norm(along, axis=-1, keepdims=True)  # (N, dim) unit, start -> target
+        if dim == 2:
+            across = (np.stack([-along[:, 1], along[:, 0]], axis=-1),)
+        else:  # two unit perpendiculars of the path
+            ref = np.where(np.abs(along[:, 2:]) < 0.9, [[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]])
+            first = np.cross(along, ref)
+            first /= np.linalg.norm(first, axis=-1, keepdims=True)
+            across = (first, np.cross(along, first))
         targets = targets0 + self.target_jitter * sym[:, 0]
-        pos = starts0 + self.start_jitter[0] * sym[:, 1, :, :1] * along \
-            + self.start_jitter[1] * sym[:, 1, :, 1:] * across
-        vel = self.velocity_jitter[0] * sym[:, 2, :, :1] * along \
-            + self.velocity_jitter[1] * sym[:, 2, :, 1:] * across
-        states = np.stack([pos[..., 0], vel[..., 0], pos[..., 1], vel[..., 1]], axis=-1)
-        return self.params(targets), states.reshape(k, 4 * n)
+        pos = starts0 + self.start_jitter[0] * sym[:, 1, :, :1] * along
+        vel = self.velocity_jitter[0] * sym[:, 2, :, :1] * along
+        for c, direction in enumerate(across, start=1):
+            pos = pos + self.start_jitter[1] * sym[:, 1, :, c:c + 1] * direction
+            vel = vel + self.velocity_jitter[1] * sym[:, 2, :, c:c + 1] * direction
+        states = np.stack([x for c in range(dim) for x in (pos[..., c], vel[..., c])], axis=-1)
+        return self.params(targets), states.reshape(k, 2 * dim * n)
 
     @property
     def safety_radius(self) -> float:
@@ -188,14 +226,14 @@ class NPointDistribution:
     def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """``n`` admissible samples: parameters ``(n, P)`` and initial states ``(n, 4N)``.
         Deterministic given ``rng``'s state; one batched draw per round, failed rows redrawn."""
-        width = 6 * self.num_objects
+        width = 3 * self.dim * self.num_objects
         return self._until_admissible(n, lambda todo: self._candidates(rng.random((todo.size, width))))
 
     def sample_each(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
         """One admissible sample per generator: row ``k`` equals ``sample(rngs[k], 1)`` (the
         same draws in the same order), admissibility checked for all rows at once (the vector
         env's resets)."""
-        width = 6 * self.num_objects
+        width = 3 * self.dim * self.num_objects
 
         def draw(todo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             u = np.empty((todo.size, width))
@@ -207,7 +245,8 @@ class NPointDistribution:
 
     def _until_admissible(self, n: int, draw) -> tuple[np.ndarray, np.ndarray]:
         return rejection_sample(
-            n, draw, self.admissible, (n_params(self.num_objects), 4 * self.num_objects),
+            n, draw, self.admissible, (n_params(self.num_objects, self.dim),
+                                       2 * self.dim * self.num_objects),
             self.max_tries,
             f"{self.name} (num_objects={self.num_objects}): no admissible sample in "
             f"max_tries={self.max_tries} rounds; widen the ring (lane, ring_radius_min) or shrink "
@@ -220,27 +259,43 @@ class NPointDistribution:
         n = self.num_objects
         system = self.system
         ok = np.all(system.barriers(states, params) > 0.0, axis=-1)  # validates the shapes
-        s = np.asarray(states, dtype=np.float64).reshape(-1, n, 4)
+        dim = self.dim
+        s = np.asarray(states, dtype=np.float64).reshape(-1, n, 2 * dim)
         p = np.asarray(params, dtype=np.float64)
-        blocks = param_blocks(n)
-        pos, targets = s[:, :, [0, 2]], p[:, blocks.targets].reshape(-1, n, 2)
+        blocks = param_blocks(n, dim)
+        pos, targets = s[:, :, 0::2], p[:, blocks.targets].reshape(-1, n, dim)
         rp = p[:, blocks.target_radii]
         pairs = [(i, j) for i in range(n) for j in range(n) if j > i]
+        if dim == 2:  # the planar sums as they always were (np.hypot)
+            def norm(v):
+                return np.hypot(*np.moveaxis(v, -1, 0))
+        else:
+            def norm(v):
+                return np.linalg.norm(v, axis=-1)
         for i, j in pairs:
-            ok &= np.hypot(*(pos[:, i] - pos[:, j]).T) > 2.0 * self.object_radius
-            ok &= np.hypot(*(targets[:, i] - targets[:, j]).T) > rp[:, i] + rp[:, j]
+            ok &= norm(pos[:, i] - pos[:, j]) > 2.0 * self.object_radius
+            ok &= norm(targets[:, i] - targets[:, j]) > rp[:, i] + rp[:, j]
         centroid = targets.mean(axis=1)
-        ok &= np.all(np.hypot(*np.moveaxis(pos - centroid[:, None], -1, 0)) < self.arena_radius,
-                     axis=-1)
+        ok &= np.all(norm(pos - centroid[:, None]) < self.arena_radius, axis=-1)
         for i in range(n):
             blocked = np.zeros_like(ok)
             for j in range(n):
                 if j != i:
-                    d = point_segment_distance(targets[:, j, 0], targets[:, j, 1], pos[:, i, 0],
-                                               pos[:, i, 1], targets[:, i, 0], targets[:, i, 1])
+                    if dim == 2:
+                        d = point_segment_distance(targets[:, j, 0], targets[:, j, 1], pos[:, i, 0],
+                                                   pos[:, i, 1], targets[:, i, 0], targets[:, i, 1])
+                    else:
+                        d = _segment_gap(targets[:, j], pos[:, i], targets[:, i])
                     blocked |= d < rp[:, j]
             ok &= blocked
         return ok
+
+
+def _segment_gap(q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from the points ``q`` to the segments ``[a, b]`` (rows ``(k, dim)``)."""
+    d = b - a
+    t = np.clip(np.sum((q - a) * d, axis=-1) / np.maximum(np.sum(d * d, axis=-1), 1e-300), 0, 1)
+    return np.linalg.norm(q - (a + t[:, None] * d), axis=-1)
 
 
 def _positive(data: Mapping, key: str) -> float:
@@ -260,16 +315,27 @@ def _jitter_pair(data: Mapping, key: str) -> tuple[float, float]:
     return out
 
 
+def scenario_dim(data: Mapping[str, Any], source: str) -> int:
+    """A distribution mapping's ``dim`` (2 when absent), or a ScenarioError naming the allowed
+    values."""
+    dim = data.get("dim", 2)
+    if isinstance(dim, bool) or not isinstance(dim, int) or dim not in DIMS:
+        raise ScenarioError(f"{source}: dim must be one of {', '.join(map(str, DIMS))}, got {dim!r}")
+    return dim
+
+
 def npoint_distribution_from_dict(num_objects, data: Mapping[str, Any],
                                   source: str = "npoint distribution") -> NPointDistribution:
     """Validate a complete mapping (the YAML's keys) for ``num_objects`` objects."""
     n = check_num_objects(num_objects)
     data = check_mapping(data, source)
-    check_known_keys(data, KEYS, source)
-    missing = sorted(KEYS - {"description"} - set(data))
+    check_known_keys(data, KEYS | OPTIONAL, source)
+    missing = sorted(KEYS - OPTIONAL - set(data))
     if missing:
         raise ScenarioError(f"{source}: missing key(s) {missing}")
-    per = {k: _per_object(data[k], n, w, k) for k, w in PER_OBJECT.items()}
+    dim = scenario_dim(data, source)
+    widths = dict(PER_OBJECT, convergence=dim)
+    per = {k: _per_object(data[k], n, w, k) for k, w in widths.items()}
     pos = {k: _positive(data, k) for k in POSITIVE}
     jitter = check_number(data["target_jitter"], "target_jitter")
     if jitter < 0:
@@ -278,7 +344,14 @@ def npoint_distribution_from_dict(num_objects, data: Mapping[str, Any],
     if isinstance(max_tries, bool) or not isinstance(max_tries, int) or max_tries < 1:
         raise ScenarioError(f"max_tries must be an integer >= 1, got {max_tries!r}")
     rp = float(per["target_radius"].max())
-    ring = max(pos["ring_radius_min"], (rp + pos["lane"] / 2) / math.sin(math.pi / n))
+    layout = data.get("layout", LAYOUTS[dim][0])
+    if layout not in LAYOUTS[dim]:
+        raise ScenarioError(f"{source}: layout must be one of {LAYOUTS[dim]} for dim={dim}, "
+                            f"got {layout!r}")
+    if layout == "ring":
+        ring = max(pos["ring_radius_min"], (rp + pos["lane"] / 2) / math.sin(math.pi / n))
+    else:  # neighbouring targets on the sphere at least `lane` apart, as on the ring
+        ring = max(pos["ring_radius_min"], (2 * rp + pos["lane"]) / _min_separation(sphere_directions(n)))
     return NPointDistribution(
         name=str(data["name"]), num_objects=n, **per, ring_radius=ring,
         start_distance=pos["start_distance"], arena_radius=ring + pos["arena_margin"],
@@ -288,23 +361,30 @@ def npoint_distribution_from_dict(num_objects, data: Mapping[str, Any],
         frame_skip=check_frame_skip(data["frame_skip"], step_count(pos["t_final"], pos["dt"])),
         control_bound=pos["control_bound"], object_radius=pos["object_radius"],
         success_tolerance=pos["success_tolerance"], success_speed=pos["success_speed"],
-        max_tries=max_tries, description=str(data.get("description", "")),
+        max_tries=max_tries, description=str(data.get("description", "")), dim=dim,
+        layout=layout,
     )
 
 
-def load_npoint_distribution(num_objects, overrides: Mapping[str, Any] | str | os.PathLike | None = None
-                             ) -> NPointDistribution:
-    """The packaged distribution (``configs/scenarios/npoint_random.yaml``) for ``num_objects``
-    (an integer in 2..8), with ``overrides`` (a mapping or a YAML path of some of its keys)
-    applied on top. Per-object fields take one value for all objects or a list of N."""
+def load_npoint_distribution(num_objects, overrides: Mapping[str, Any] | str | os.PathLike | None = None,
+                             dim: int = 2) -> NPointDistribution:
+    """The packaged distribution of ``dim`` dimensions (:func:`default_path`) for
+    ``num_objects`` (an integer in 2..8), with ``overrides`` (a mapping or a YAML path of some
+    of its keys) applied on top. Per-object fields take one value for all objects or a list of
+    N. Overrides of another dimension (their ``dim``) are a ScenarioError."""
     n = check_num_objects(num_objects)
-    data = dict(check_mapping(load_yaml(default_path(), "npoint distribution file"), str(default_path())))
-    source = str(default_path())
+    dim = check_dim(dim)
+    path = default_path(dim)
+    data = dict(check_mapping(load_yaml(path, "npoint distribution file"), str(path)))
+    source = str(path)
     if overrides is not None:
         if isinstance(overrides, (str, os.PathLike)):
             source = str(overrides)
             overrides = load_yaml(overrides, "npoint distribution file")
         overrides = check_mapping(overrides, source)
-        check_known_keys(overrides, KEYS, source)
+        check_known_keys(overrides, KEYS | OPTIONAL, source)
+        if "dim" in overrides and scenario_dim(overrides, source) != dim:
+            raise ScenarioError(f"{source}: the scenario is of dim={overrides['dim']}, but the env "
+                                f"has dim={dim} (allowed: the env's dim)")
         data.update(overrides)
     return npoint_distribution_from_dict(n, data, source)

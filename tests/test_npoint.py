@@ -216,7 +216,7 @@ def test_the_kernels_cache_keys_carry_the_maths_stamp():
     from findpath_env import integrate_npoint
     from findpath_env._numba import MATHS_STAMP
 
-    for kernel in (integrate_npoint._simulate, integrate_npoint._rollouts):
+    for kernel in [k for _, *pair in integrate_npoint._KERNELS.values() for k in pair]:
         assert kernel._cache.__class__.__name__ == "FunctionCache"
         cells = tuple(c.cell_contents for c in kernel.py_func.__closure__ or ())
         assert MATHS_STAMP.encode() in dumps(cells)
