@@ -88,22 +88,27 @@ from findpath_env.envs.task import RewardConfig
 from findpath_env.npoint_scenarios import NPointDistribution, load_npoint_distribution
 from findpath_env.scenario import ScenarioError
 from findpath_env.systems.point_masses import npoint
-from findpath_env.systems.point_masses.npoint import NPointSystem, check_num_objects
+from findpath_env.systems.point_masses.npoint import NPointSystem, check_dim, check_num_objects
 
 
-def npoint_distribution(num_objects: int, scenario: Any) -> NPointDistribution:
-    """The distribution of an env: ``"random"`` (packaged), overrides (a mapping or YAML path)
-    or a ready :class:`NPointDistribution` (for ``num_objects`` objects)."""
+def npoint_distribution(num_objects: int, scenario: Any, dim: int = 2) -> NPointDistribution:
+    """The distribution of an env: ``"random"`` (the packaged one of ``dim`` dimensions),
+    overrides (a mapping or YAML path) or a ready :class:`NPointDistribution` (for
+    ``num_objects`` objects in ``dim`` dimensions)."""
     n = check_num_objects(num_objects)
+    dim = check_dim(dim)
     if isinstance(scenario, NPointDistribution):
         if scenario.num_objects != n:
             raise ValueError(f"scenario is a distribution of {scenario.num_objects} objects, "
                              f"but num_objects={n}")
+        if scenario.dim != dim:
+            raise ValueError(f"scenario is a distribution of dim={scenario.dim}, but dim={dim} "
+                             f"(allowed: a distribution of the env's dim)")
         return scenario
     if isinstance(scenario, str) and scenario == "random":
-        return load_npoint_distribution(n)
+        return load_npoint_distribution(n, dim=dim)
     if isinstance(scenario, (Mapping, str, os.PathLike)):
-        return load_npoint_distribution(n, scenario)
+        return load_npoint_distribution(n, scenario, dim=dim)
     raise ValueError(f"scenario must be 'random', a mapping or YAML path of overrides of "
                      f"npoint_random.yaml, or an NPointDistribution, got {type(scenario).__name__}")
 
@@ -113,7 +118,7 @@ class FindPathNPointEnv(FindPathEnv):
     system_name = npoint.NAME
 
     def __init__(self, scenario: str | os.PathLike | Mapping | NPointDistribution = "random", *,
-                 num_objects: int = 4, frame_skip: int | None = None,
+                 num_objects: int = 4, dim: int = 2, frame_skip: int | None = None,
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
                  reward: RewardConfig | dict | None = None, render_mode: str | None = None,
@@ -121,15 +126,16 @@ class FindPathNPointEnv(FindPathEnv):
         if unknown:
             raise TypeError(f"unknown keyword argument(s) {sorted(unknown)} for "
                             f"{type(self).__name__}; allowed: "
-                            f"{sorted(CONSTRUCTOR_KWARGS + ('num_objects',))}")
+                            f"{sorted(CONSTRUCTOR_KWARGS + ('num_objects', 'dim'))}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
         self.render_mode = render_mode
         self.num_objects = n = check_num_objects(num_objects)
-        self.distribution = self.scenario = npoint_distribution(n, scenario)
+        self.dim = dim = check_dim(dim)
+        self.distribution = self.scenario = npoint_distribution(n, scenario, dim)
         self.random_scenario = self.distribution
-        self.system = NPointSystem(n)
+        self.system = NPointSystem(n, dim)
         d = self.distribution
         self.default_success = (d.success_tolerance, d.success_speed)
         self.config = task_config(
@@ -138,9 +144,9 @@ class FindPathNPointEnv(FindPathEnv):
             success_speed=success_speed, reward=reward, defaults=self.default_success,
             frame_skip=d.frame_skip if frame_skip is None else frame_skip)
         self._base_params = d.base_params
-        self._setup(npoint.KERNEL_MATHS, n_objects=n, n_params=npoint.n_params(n),
-                    n_obs=n * npoint.view_size(n), base_params=d.base_params,
-                    control_bound=np.full(2 * n, d.control_bound),
+        self._setup(self.system.kernel_maths, n_objects=n, n_params=npoint.n_params(n, dim),
+                    n_obs=n * npoint.view_size(n, dim), base_params=d.base_params,
+                    control_bound=np.full(dim * n, d.control_bound),
                     observation_limit=npoint.SPEC.observation_limit,
                     object_names=tuple(f"object_{k}" for k in range(n)))
 
@@ -152,28 +158,31 @@ class FindPathNPointEnv(FindPathEnv):
 
     # ------------------------------------------------------------------ episodes
     def draw_episodes(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
-        """Parameters ``(k, P)`` and initial states ``(k, 4N)``, one draw per generator."""
+        """Parameters ``(k, P)`` and initial states ``(k, 2 dim N)``, one draw per generator."""
         return self.distribution.sample_each(rngs)
 
     def checked_state(self, params: np.ndarray, state, where: str) -> np.ndarray:
-        """``state`` as ``(4N,)`` float64 for an episode with ``params``, or a ``ScenarioError``
+        """``state`` as ``(2 dim N,)`` float64 for an episode with ``params``, or a ``ScenarioError``
         (a ``ValueError``) naming the first failed condition: the shape, finiteness, the Liapunov
         domain (every ``T_ij, O_ij > 0``) or the real geometry (``collision``, ``target``)."""
-        n = self.num_objects
+        n, dim = self.num_objects, self.dim
+        size = 2 * dim * n
+        layout = ", ".join(f"{c}, {c}'" for c in npoint.AXES[:dim])
+        where_n = f"num_objects={n}" + (f", dim={dim}" if dim != 2 else "")
         try:
             s = np.asarray(state, dtype=np.float64)
         except (TypeError, ValueError):
-            raise ScenarioError(f"{where} must be {4 * n} numbers (x, x', y, y' per object), "
+            raise ScenarioError(f"{where} must be {size} numbers ({layout} per object), "
                                 f"got {state!r}") from None
-        if s.shape != (4 * n,):
-            raise ScenarioError(f"{where} must have {4 * n} components for num_objects={n} "
-                                f"(x, x', y, y' per object), got shape {s.shape}")
+        if s.shape != (size,):
+            raise ScenarioError(f"{where} must have {size} components for {where_n} "
+                                f"({layout} per object), got shape {s.shape}")
         if not np.all(np.isfinite(s)):
             raise ScenarioError(f"{where} must be finite, got {s.tolist()}")
         for name, v in zip(self.system.barrier_names, self.system.barriers(s, params).tolist()):
             if not v > 0:
                 raise ScenarioError(f"{where} is outside the domain: {name} = {v:.6g}, must be > 0")
-        margins = npoint.clearances_into(s, s, params, self.distribution.object_radius, np.inf,
+        margins = self.system.maths.clearances_into(s, s, params, self.distribution.object_radius, np.inf,
                                          np.empty(len(self._task.clearance_names)))
         for name, v in zip(self._task.clearance_names, margins):
             if not v > 0:

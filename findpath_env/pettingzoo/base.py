@@ -165,7 +165,10 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         #: default is the centralised env's episode: ``n_steps`` RK4 steps in decisions
         self.max_cycles = (-(-config.max_steps // config.frame_skip) if max_cycles is None
                            else max_cycles)
-        n_agents = self.centralised.action_space.shape[0] // 2
+        #: each agent's controls: the centralised controls per object (2 in the plane, 3 in space)
+        self.agent_controls = m = (self.centralised.action_space.shape[0]
+                                   // len(self.centralised.object_names))
+        n_agents = self.centralised.action_space.shape[0] // m
         self.possible_agents = [f"{self.agent_prefix}_{k}" for k in range(n_agents)]
         self.agents: list[str] = []
         box = self.centralised.observation_space
@@ -175,7 +178,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
             a: spaces.Box(box.low if order is None else box.low[order],
                           box.high if order is None else box.high[order], dtype=np.float32)
             for a, (order, _) in zip(self.possible_agents, self._views)}
-        self.action_spaces = {a: spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.action_spaces = {a: spaces.Box(-1.0, 1.0, shape=(m,), dtype=np.float32)
                               for a in self.possible_agents}
         self.state_space = box
         r = config.reward
@@ -190,7 +193,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         # actions there, and step() advances the env without validating them a second time
         self._action = self.centralised.action_buffer
         self._index = {a: k for k, a in enumerate(self.possible_agents)}
-        self._column = {a: 2 * k for k, a in enumerate(self.possible_agents)}  # in the 4 controls
+        self._column = {a: m * k for k, a in enumerate(self.possible_agents)}  # in the controls
         self._experts = [AgentExpert(self, a) for a in self.possible_agents]
         self._reset_episode()
 
@@ -331,27 +334,30 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
         if len(actions) != len(live):
             self._raise_for_keys(actions)
         buf = self._action
+        m = self.agent_controls
         for agent in live:
             a = actions.get(agent, _MISSING)
             if a is _MISSING:
                 self._raise_for_keys(actions)
             i = self._column[agent]
-            try:  # unpacking checks the shape (2,), the buffer the type: no NumPy call needed
+            try:  # a flat list of m numbers, the buffer checks the type: no NumPy call needed
                 if type(a) is not np.ndarray:
                     a = np.asarray(a)
-                x, y = a.tolist()
-                buf[i] = x
-                buf[i + 1] = y
+                values = a.tolist()
+                if type(values) is not list or len(values) != m:
+                    raise ValueError
+                for j, v in enumerate(values):
+                    buf[i + j] = v
             except (TypeError, ValueError):
                 shape = a.shape if isinstance(a, np.ndarray) else "?"
-                raise ValueError(f"action of {agent!r} must be 2 numbers, shape (2,), got shape "
-                                 f"{shape}: {a!r}") from None
-            if not (math.isfinite(x) and math.isfinite(y)):
-                raise ValueError(f"action of {agent!r} must be finite, got {[x, y]}")
+                raise ValueError(f"action of {agent!r} must be {m} numbers, shape ({m},), got "
+                                 f"shape {shape}: {a!r}") from None
+            if not all(math.isfinite(v) for v in values):
+                raise ValueError(f"action of {agent!r} must be finite, got {values}")
         if self._hold_arrived:
             for k, has_arrived in enumerate(self._arrived):
                 if has_arrived:  # in agents or not, an arrived agent is held
-                    buf[2 * k:2 * k + 2] = self._hold_action(k)
+                    buf[m * k:m * k + m] = self._hold_action(k)
 
     def _raise_for_keys(self, actions: Mapping[str, Any]) -> None:
         """The ``ValueError`` for an action dict whose keys are not the live agents."""
@@ -365,7 +371,7 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
     def _hold_action(self, k: int) -> np.ndarray:
         """The action of agent ``k`` after it has arrived and terminated (``arrived_agents``)."""
         if self.arrived_agents == "zero":
-            return np.zeros(2)
+            return np.zeros(self.agent_controls)
         return self._experts[k].from_centralised(self._central_obs)
 
 

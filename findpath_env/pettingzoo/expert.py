@@ -58,7 +58,7 @@ class AgentExpert:
         self.action_space = inner.action_space(agent)
 
     def actions(self, observations) -> np.ndarray:
-        """Normalised actions ``(..., 2)`` float32 for this agent's observations ``(..., n_obs)``."""
+        """Normalised actions ``(..., m)`` float32 (``m`` the agent's controls) for this agent's observations ``(..., n_obs)``."""
         obs = np.asarray(observations)
         n_obs = self.observation_space.shape[0]
         if obs.shape[-1:] != (n_obs,) or obs.ndim > 2:
@@ -66,7 +66,7 @@ class AgentExpert:
                              f"(N, {n_obs}), got {obs.shape}")
         if spec(self.system_name).variable_objects:  # its own view determines the scene
             if self.expert_in_the_loop:
-                return np.zeros(obs.shape[:-1] + (2,), dtype=np.float32)
+                return np.zeros(obs.shape[:-1] + self.action_space.shape, dtype=np.float32)
             return agent_expert_actions(obs, self.index, self.base_params, self.control_bound)
         # the agent's view only permutes entries and flips signs: it is its own inverse
         return self.from_centralised(agent_observation(self.system_name, obs, self.index))
@@ -74,9 +74,10 @@ class AgentExpert:
     def from_centralised(self, central_obs: np.ndarray) -> np.ndarray:
         """This agent's normalised actions ``(..., 2)`` from centralised observations."""
         if self.expert_in_the_loop:
-            return np.zeros(np.shape(central_obs)[:-1] + (2,), dtype=np.float32)
+            return np.zeros(np.shape(central_obs)[:-1] + self.action_space.shape, dtype=np.float32)
+        m = self.action_space.shape[0]
         u = expert_actions(self.system_name, central_obs, self.base_params, self.control_bound)
-        return u[..., 2 * self.index:2 * self.index + 2]
+        return u[..., m * self.index:m * self.index + m]
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """SB3's signature: ``(action, None)``."""

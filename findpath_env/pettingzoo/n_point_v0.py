@@ -41,4 +41,4 @@ __all__ = ["NPointParallelEnv", "env", "parallel_env", "raw_env"]
 
 NPointParallelEnv, raw_env, env, parallel_env = define_module(
     "n_point_v0", FindPathNPointEnv, "object", __name__, __doc__,
-    centralised_kwargs=("num_objects",))
+    centralised_kwargs=("num_objects", "dim"))
