@@ -12,6 +12,15 @@ RK4 stage and clipped to the control bound, as ``expert`` in ``benchmarks/expert
 success, violation, trap (an object slower than 0.05 for 3 time units outside its target
 disk), timeout. Writes ``results/expert_npoint.json``, ``.md`` and ``.png``, each with its
 command, commit and machine. Rates carry 95 % percentile-bootstrap CIs over episodes.
+
+The plane against space (docs/npoint3d.md)::
+
+    python benchmarks/expert_npoint.py --episodes 1000 --seed 5000000 --dims 2 3 3-ring
+
+runs the same for every listed variant (``2``: the plane, ``npoint_random.yaml``; ``3``: space,
+``npoint3_random.yaml``, targets on a sphere; ``3-ring``: space with the plane's ring of targets
+in ``z = 0``, the same scenarios as the plane but for the out-of-plane jitter) and writes them
+side by side to ``results/expert_dimension.json``, ``.md`` and ``.png``.
 """
 
 from __future__ import annotations
@@ -42,6 +51,13 @@ from findpath_env.systems.point_masses.npoint import MAX_OBJECTS, MIN_OBJECTS  #
 
 #: the checkout's file (what the wheel packages), not an editable install's other checkout
 CONFIG = REPO / "configs" / "scenarios" / "npoint_random.yaml"
+#: ``--dims`` variants: (config, overrides, label)
+VARIANTS = {
+    "2": (CONFIG, {}, "plane (ring)"),
+    "3": (REPO / "configs" / "scenarios" / "npoint3_random.yaml", {}, "space (sphere)"),
+    "3-ring": (REPO / "configs" / "scenarios" / "npoint3_random.yaml", {"layout": "ring"},
+               "space (ring in z = 0)"),
+}
 
 
 def run(dist: NPointDistribution, episodes: int, seed: int, chunk: int, bar: tqdm) -> np.ndarray:
@@ -55,7 +71,8 @@ def run(dist: NPointDistribution, episodes: int, seed: int, chunk: int, bar: tqd
             dist.num_objects, states[rows], params[rows], h=dist.dt, n_steps=dist.n_steps,
             frame_skip=dist.frame_skip, bound=dist.control_bound, radius=dist.object_radius,
             arena_radius=dist.arena_radius, success_tolerance=dist.success_tolerance,
-            success_speed=dist.success_speed, trap_speed=trap.speed, trap_duration=trap.duration))
+            success_speed=dist.success_speed, trap_speed=trap.speed, trap_duration=trap.duration,
+            dim=dist.dim))
         bar.update(rows.stop - rows.start)
     return np.concatenate(out)
 
@@ -63,7 +80,8 @@ def run(dist: NPointDistribution, episodes: int, seed: int, chunk: int, bar: tqd
 def summarize(n: int, dist: NPointDistribution, out: np.ndarray, seed: int, seconds: float) -> dict:
     rng = np.random.default_rng(seed)
     outcome = out[:, O_OUTCOME].astype(int)
-    row = {"num_objects": n, "episodes": len(out), "ring_radius": dist.ring_radius,
+    row = {"num_objects": n, "dim": dist.dim, "layout": dist.layout, "episodes": len(out),
+           "ring_radius": dist.ring_radius,
            "arena_radius": dist.arena_radius, "seconds": round(seconds, 2)}
     for code, name in enumerate(OUTCOMES):
         hit = (outcome == code).astype(float)
@@ -138,6 +156,71 @@ def write(rows: list[dict], dist: NPointDistribution, args, prov: dict) -> list[
     return lines
 
 
+def write_dimensions(table: dict[str, list[dict]], args, prov: dict) -> list[str]:
+    """``results/expert_dimension.{json,md,png}``: the variants (``--dims``) side by side."""
+    stem = args.out / "expert_dimension"
+    trap = TRAP_THRESHOLDS["point"]
+    atomic_write(stem.with_suffix(".json"), json.dumps(
+        {"provenance": prov, "variants": {k: {"label": VARIANTS[k][2], "rows": rows}
+                                          for k, rows in table.items()}}, indent=1))
+    labels = [VARIANTS[k][2] for k in table]
+    lines = [
+        "# The expert in the plane and in space", "",
+        f"{args.episodes} closed-loop episodes per N and variant, seeds `{args.seed} + N`. "
+        "Variants: " + "; ".join(f"**{VARIANTS[k][2]}** (`{k}`)" for k in table) + ". "
+        "The plane is `configs/scenarios/npoint_random.yaml` (targets on a ring, every straight "
+        "path blocked by the target opposite); space (sphere) is `configs/scenarios/"
+        "npoint3_random.yaml` (the same radii, beta, damping, bound, start distance, jitters, "
+        "decision interval and arena margin, targets on a Fibonacci sphere whose neighbours are "
+        "`lane` apart as on the ring, every straight path blocked); space (ring) is that file "
+        "with `layout: ring`: the plane's ring of targets in z = 0 and its scenarios, with the "
+        "jitters also out of the plane (targets in a cube, starts and velocities across the path "
+        "in a square). The law is recomputed in every RK4 stage and clipped to the bound, as "
+        "`results/expert_npoint.md`; trap = an object slower than "
+        f"{trap.speed:g} for {trap.duration:g} time units outside its target (docs/npoint3d.md). "
+        "Rates with 95 % percentile-bootstrap CIs over episodes.", ""]
+    for outcome in OUTCOMES:
+        lines += [f"**{outcome}**", "", "| N | " + " | ".join(labels) + " |",
+                  "|---|" + "---|" * len(labels)]
+        for i, n in enumerate(r["num_objects"] for r in next(iter(table.values()))):
+            cells = []
+            for rows in table.values():
+                r = rows[i]
+                lo, hi = r[f"{outcome}_rate_ci"]
+                cells.append(f"{r[f'{outcome}_rate']:.3f} [{lo:.3f}, {hi:.3f}]")
+            lines.append(f"| {n} | " + " | ".join(cells) + " |")
+        lines.append("")
+    lines += ["Target ring or sphere radius R per N (variants in the order above): " + "; ".join(
+        f"N = {r['num_objects']}: " + " / ".join(f"{rows[i]['ring_radius']:.1f}" for rows in table.values())
+        for i, r in enumerate(next(iter(table.values())))) + ".", "", prov["markdown"]]
+    atomic_write(stem.with_suffix(".md"), "\n".join(lines) + "\n")
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(OUTCOMES), figsize=(13, 3.6), sharey=True)
+    for ax, outcome in zip(axes, OUTCOMES):
+        for (key, rows), marker in zip(table.items(), "osv^"):
+            x = [r["num_objects"] for r in rows]
+            y = np.array([r[f"{outcome}_rate"] for r in rows])
+            ci = np.array([r[f"{outcome}_rate_ci"] for r in rows])
+            ax.errorbar(x, y, yerr=[y - ci[:, 0], ci[:, 1] - y], marker=marker, capsize=3,
+                        label=VARIANTS[key][2])
+        ax.set_title(outcome)
+        ax.set_xlabel("number of objects N")
+        ax.set_ylim(-0.03, 1.03)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(f"rate over {args.episodes} episodes (95 % CI)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Liapunov expert, closed loop: the plane against space")
+    stamp_provenance(fig, prov, width=200)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    atomic_write_with(stem.with_suffix(".png"), lambda tmp: fig.savefig(tmp, format="png", dpi=110))
+    plt.close(fig)
+    return lines
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--episodes", type=int, default=1000)
@@ -148,12 +231,32 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--threads", type=int, default=1, help="numba threads (the machine is shared)")
     ap.add_argument("--config", type=Path, default=CONFIG)
     ap.add_argument("--out", type=Path, default=REPO / "results")
+    ap.add_argument("--dims", nargs="+", choices=sorted(VARIANTS), default=None,
+                    help="variants side by side (results/expert_dimension.*): 2 = the plane, "
+                         "3 = space (sphere), 3-ring = space with the plane's ring")
     args = ap.parse_args(argv)
     if args.episodes < 1 or args.chunk < 1:
         ap.error("--episodes and --chunk must be >= 1")
     import numba
 
     numba.set_num_threads(max(1, min(args.threads, numba.config.NUMBA_NUM_THREADS)))
+    command = " ".join(["python", "benchmarks/expert_npoint.py", *(sys.argv[1:] if argv is None else argv)])
+    if args.dims:
+        table = {}
+        with tqdm(total=args.episodes * len(args.num_objects) * len(args.dims), desc="expert vs N, dim",
+                  unit="ep") as bar:
+            for key in args.dims:
+                path, overrides, _ = VARIANTS[key]
+                raw = {**load_yaml(path, "npoint distribution file"), **overrides}
+                table[key] = []
+                for n in args.num_objects:
+                    dist = npoint_distribution_from_dict(n, raw, str(path))
+                    bar.set_postfix(variant=key, N=n)
+                    start = time.perf_counter()
+                    out = run(dist, args.episodes, args.seed + n, args.chunk, bar)
+                    table[key].append(summarize(n, dist, out, args.seed + n, time.perf_counter() - start))
+        print("\n".join(write_dimensions(table, args, provenance(command))))
+        return
     raw = load_yaml(args.config, "npoint distribution file")
     try:
         dists = {n: npoint_distribution_from_dict(n, raw, str(args.config)) for n in args.num_objects}
@@ -166,7 +269,7 @@ def main(argv: list[str] | None = None) -> None:
             start = time.perf_counter()
             out = run(dist, args.episodes, args.seed + n, args.chunk, bar)
             rows.append(summarize(n, dist, out, args.seed + n, time.perf_counter() - start))
-    prov = provenance(" ".join(["python", "benchmarks/expert_npoint.py", *(sys.argv[1:] if argv is None else argv)]))
+    prov = provenance(command)
     print("\n".join(write(rows, dist, args, prov)))
 
 
