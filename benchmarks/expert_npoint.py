@@ -15,12 +15,14 @@ command, commit and machine. Rates carry 95 % percentile-bootstrap CIs over epis
 
 The plane against space (docs/npoint3d.md)::
 
-    python benchmarks/expert_npoint.py --episodes 1000 --seed 5000000 --dims 2 3 3-ring
+    python benchmarks/expert_npoint.py --episodes 1000 --seed 5000000 --dims 2 3 3-ring \
+        --lift 0 1e-9 1e-6 1e-3
 
 runs the same for every listed variant (``2``: the plane, ``npoint_random.yaml``; ``3``: space,
 ``npoint3_random.yaml``, targets on a sphere; ``3-ring``: space with the plane's ring of targets
 in ``z = 0``, the same scenarios as the plane but for the out-of-plane jitter) and writes them
-side by side to ``results/expert_dimension.json``, ``.md`` and ``.png``.
+side by side to ``results/expert_dimension.json``, ``.md`` and ``.png``; ``--lift`` adds the
+plane's own scenarios lifted out of the plane by small ``z`` offsets (:func:`run_lifted`).
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ from findpath_env.integrate_npoint import (  # noqa: E402
 from findpath_env.npoint_scenarios import NPointDistribution, npoint_distribution_from_dict  # noqa: E402
 from findpath_env.records import atomic_write, atomic_write_with, provenance  # noqa: E402
 from findpath_env.render import stamp_provenance  # noqa: E402
+from findpath_env.systems.point_masses.npoint import planar_in_space  # noqa: E402
 from findpath_env.scenario import load_yaml  # noqa: E402
 from findpath_env.systems.point_masses.npoint import MAX_OBJECTS, MIN_OBJECTS  # noqa: E402
 
@@ -156,13 +159,38 @@ def write(rows: list[dict], dist: NPointDistribution, args, prov: dict) -> list[
     return lines
 
 
-def write_dimensions(table: dict[str, list[dict]], args, prov: dict) -> list[str]:
+def run_lifted(dist: NPointDistribution, episodes: int, seed: int, offset: float, chunk: int,
+               bar: tqdm) -> np.ndarray:
+    """The plane's own scenarios (``dist``, seed ``seed``: the ``2`` variant's episodes) run in
+    space, each object lifted out of the plane by a uniform ``z`` in ``[-offset, offset]``
+    (:func:`~findpath_env.systems.point_masses.npoint.planar_in_space`; offset 0 is the planar
+    run to the last bit)."""
+    params, states = dist.sample(np.random.default_rng(seed), episodes)
+    s3, p3 = planar_in_space(states, params)
+    s3[:, 4::6] += offset * np.random.default_rng(seed + 1).uniform(-1.0, 1.0, (episodes, dist.num_objects))
+    trap = TRAP_THRESHOLDS["point"]
+    out = []
+    for start in range(0, episodes, chunk):
+        rows = slice(start, min(start + chunk, episodes))
+        out.append(rollouts(
+            dist.num_objects, s3[rows], p3[rows], h=dist.dt, n_steps=dist.n_steps,
+            frame_skip=dist.frame_skip, bound=dist.control_bound, radius=dist.object_radius,
+            arena_radius=dist.arena_radius, success_tolerance=dist.success_tolerance,
+            success_speed=dist.success_speed, trap_speed=trap.speed, trap_duration=trap.duration,
+            dim=3))
+        bar.update(rows.stop - rows.start)
+    return np.concatenate(out)
+
+
+def write_dimensions(table: dict[str, list[dict]], args, prov: dict,
+                     lifted: list[dict] = ()) -> list[str]:
     """``results/expert_dimension.{json,md,png}``: the variants (``--dims``) side by side."""
     stem = args.out / "expert_dimension"
     trap = TRAP_THRESHOLDS["point"]
     atomic_write(stem.with_suffix(".json"), json.dumps(
         {"provenance": prov, "variants": {k: {"label": VARIANTS[k][2], "rows": rows}
-                                          for k, rows in table.items()}}, indent=1))
+                                          for k, rows in table.items()},
+         "lifted": list(lifted)}, indent=1))
     labels = [VARIANTS[k][2] for k in table]
     lines = [
         "# The expert in the plane and in space", "",
@@ -190,7 +218,25 @@ def write_dimensions(table: dict[str, list[dict]], args, prov: dict) -> list[str
                 cells.append(f"{r[f'{outcome}_rate']:.3f} [{lo:.3f}, {hi:.3f}]")
             lines.append(f"| {n} | " + " | ".join(cells) + " |")
         lines.append("")
-    lines += ["Target ring or sphere radius R per N (variants in the order above): " + "; ".join(
+    lines += ["**time to target** (mean over successes)", "", "| N | " + " | ".join(labels) + " |",
+              "|---|" + "---|" * len(labels)]
+    for i, n in enumerate(r["num_objects"] for r in next(iter(table.values()))):
+        cells = ["-" if rows[i]["time_to_target"] is None else f"{rows[i]['time_to_target']:.1f}"
+                 for rows in table.values()]
+        lines.append(f"| {n} | " + " | ".join(cells) + " |")
+    if lifted:
+        lines += ["", "**Lifted out of the plane.** The plane's own scenarios (the `2` column's "
+                  "episodes, same seeds) run in space with every object's start lifted by a "
+                  "uniform z in [-offset, offset] (velocities, targets and the rest unchanged; "
+                  "offset 0 is the planar run to the last bit, docs/npoint3d.md):", "",
+                  "| N | z offset | success [95 % CI] | trap [95 % CI] | timeout | violation |",
+                  "|---|---|---|---|---|---|"]
+        for r in lifted:
+            lines.append(f"| {r['num_objects']} | {r['z_offset']:g} | {r['success_rate']:.3f} "
+                         f"[{r['success_rate_ci'][0]:.3f}, {r['success_rate_ci'][1]:.3f}] | "
+                         f"{r['trap_rate']:.3f} [{r['trap_rate_ci'][0]:.3f}, {r['trap_rate_ci'][1]:.3f}] | "
+                         f"{r['timeout_rate']:.3f} | {r['violation_rate']:.3f} |")
+    lines += ["", "Target ring or sphere radius R per N (variants in the order above): " + "; ".join(
         f"N = {r['num_objects']}: " + " / ".join(f"{rows[i]['ring_radius']:.1f}" for rows in table.values())
         for i, r in enumerate(next(iter(table.values())))) + ".", "", prov["markdown"]]
     atomic_write(stem.with_suffix(".md"), "\n".join(lines) + "\n")
@@ -234,6 +280,10 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--dims", nargs="+", choices=sorted(VARIANTS), default=None,
                     help="variants side by side (results/expert_dimension.*): 2 = the plane, "
                          "3 = space (sphere), 3-ring = space with the plane's ring")
+    ap.add_argument("--lift", type=float, nargs="*", default=[], metavar="OFFSET",
+                    help="with --dims: also the plane's scenarios lifted out of the plane by "
+                         "uniform z offsets of these sizes (at --lift-objects)")
+    ap.add_argument("--lift-objects", type=int, nargs="+", default=[4, 6, 8])
     args = ap.parse_args(argv)
     if args.episodes < 1 or args.chunk < 1:
         ap.error("--episodes and --chunk must be >= 1")
@@ -255,7 +305,19 @@ def main(argv: list[str] | None = None) -> None:
                     start = time.perf_counter()
                     out = run(dist, args.episodes, args.seed + n, args.chunk, bar)
                     table[key].append(summarize(n, dist, out, args.seed + n, time.perf_counter() - start))
-        print("\n".join(write_dimensions(table, args, provenance(command))))
+        lifted = []
+        if args.lift:
+            raw = load_yaml(CONFIG, "npoint distribution file")
+            with tqdm(total=args.episodes * len(args.lift) * len(args.lift_objects), desc="lifted",
+                      unit="ep") as bar:
+                for n in args.lift_objects:
+                    dist = npoint_distribution_from_dict(n, raw, str(CONFIG))
+                    for offset in args.lift:
+                        start = time.perf_counter()
+                        out = run_lifted(dist, args.episodes, args.seed + n, offset, args.chunk, bar)
+                        row = summarize(n, dist, out, args.seed + n, time.perf_counter() - start)
+                        lifted.append({**row, "dim": 3, "z_offset": offset})
+        print("\n".join(write_dimensions(table, args, provenance(command), lifted)))
         return
     raw = load_yaml(args.config, "npoint distribution file")
     try:

@@ -36,7 +36,7 @@ from matplotlib.patches import Circle
 
 from findpath_env.records import footer
 from findpath_env.systems import System, get_system, spec
-from findpath_env.systems.point_masses.npoint import param_blocks
+from findpath_env.systems.point_masses.npoint import dims_of, param_blocks
 
 #: colour of object / robot 1 and 2
 COLOURS = ("tab:blue", "tab:orange")
@@ -216,6 +216,8 @@ def draw_npoint_scene(ax: Axes, params: np.ndarray, states: np.ndarray, aspect: 
     ``(2N^2 + 4N,)``. The view holds the targets and the paths."""
     s = np.asarray(states, dtype=np.float64)
     p = np.asarray(params, dtype=np.float64)
+    if dims_of(p)[1] == 3:
+        return draw_npoint_scene_3d(ax, p, s)
     n = s.shape[-1] // 4
     xy = np.stack([s[:, 0::4], s[:, 2::4]], axis=-1)  # (T, N, 2)
     blocks = param_blocks(n)
@@ -240,20 +242,76 @@ def draw_npoint_scene(ax: Axes, params: np.ndarray, states: np.ndarray, aspect: 
     ax.set_aspect("equal")
 
 
+def _sphere(centre: np.ndarray, radius: float, resolution: int = 14):
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, resolution), np.linspace(0, np.pi, resolution // 2 + 1))
+    return (centre[0] + radius * np.cos(u) * np.sin(v), centre[1] + radius * np.sin(u) * np.sin(v),
+            centre[2] + radius * np.cos(v))
+
+
+def draw_npoint_scene_3d(ax, params: np.ndarray, states: np.ndarray, labels: bool = True) -> None:
+    """N point masses in space on 3-D axes (``projection="3d"``): each target a translucent
+    sphere (``+`` its centre), each object at the last state with its avoidance sphere
+    (wireframe) and its path, object ``k`` in :func:`colour` ``(k)``; ``states`` ``(T, 6N)``.
+    ``labels``: "target k" / "object k" next to them. Equal scales on the three axes."""
+    s = np.asarray(states, dtype=np.float64)
+    p = np.asarray(params, dtype=np.float64)
+    n = s.shape[-1] // 6
+    xyz = np.stack([s[:, 0::6], s[:, 2::6], s[:, 4::6]], axis=-1)  # (T, N, 3)
+    blocks = param_blocks(n, 3)
+    targets = p[blocks.targets].reshape(n, 3)
+    rp, rap = p[blocks.target_radii], p[blocks.avoidance_radii]
+    for k in range(n):
+        ax.plot_surface(*_sphere(targets[k], rp[k]), color=colour(k), alpha=0.15, linewidth=0)
+        ax.scatter(*targets[k], marker="+", color=colour(k), s=40)
+        ax.plot_wireframe(*_sphere(xyz[-1, k], rap[k], 10), color=colour(k), lw=0.4, alpha=0.35)
+        if len(s) > 1:
+            ax.plot(xyz[:, k, 0], xyz[:, k, 1], xyz[:, k, 2], color=colour(k), lw=1.2)
+        ax.scatter(*xyz[-1, k], color=colour(k), s=18, edgecolors="k", linewidths=0.5)
+        if labels:
+            ax.text(*(targets[k] + rp[k]), f"target {k + 1}", color=colour(k), fontsize=7)
+            ax.text(*xyz[-1, k], f" object {k + 1}", color=colour(k), fontsize=7)
+    finite = xyz.reshape(-1, 3)[np.all(np.isfinite(xyz.reshape(-1, 3)), axis=1)]
+    lo = np.minimum((targets - rp[:, None]).min(0), finite.min(0) if len(finite) else np.inf)
+    hi = np.maximum((targets + rp[:, None]).max(0), finite.max(0) if len(finite) else -np.inf)
+    centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo).max() * 1.05
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+
+
+def npoint_paths_figure(params: np.ndarray, states: np.ndarray, title: str,
+                        size: tuple[float, float] = (6.5, 6.0)) -> Figure:
+    """A titled figure of N point masses' paths: 3-D axes in space
+    (:func:`draw_npoint_scene_3d`), plain axes in the plane (:func:`draw_npoint_scene`)."""
+    fig = Figure(figsize=size)
+    FigureCanvasAgg(fig)
+    space = dims_of(params)[1] == 3
+    ax = fig.add_subplot(projection="3d" if space else None)
+    draw_npoint_scene(ax, params, states)
+    ax.set_title(title, fontsize=9)
+    return fig
+
+
 # ---------------------------------------------------------------------------- env frames
 _FRAME_DPI = 100
-_FIGURES: dict[tuple[int, int], tuple[Figure, FigureCanvasAgg, Axes]] = {}
+_FIGURES: dict[tuple[int, int, str | None], tuple[Figure, FigureCanvasAgg, Axes]] = {}
 
 
-def _frame_figure(size: tuple[int, int]) -> tuple[Figure, FigureCanvasAgg, Axes]:
-    """The cached figure, canvas and (frameless, full-size) axes for a ``(W, H)`` pixel size."""
-    key = (int(size[0]), int(size[1]))
+def _frame_figure(size: tuple[int, int], projection: str | None = None
+                  ) -> tuple[Figure, FigureCanvasAgg, Axes]:
+    """The cached figure, canvas and (frameless, full-size) axes for a ``(W, H)`` pixel size
+    (``projection="3d"``: 3-D axes)."""
+    key = (int(size[0]), int(size[1]), projection)
     if key[0] <= 0 or key[1] <= 0:
         raise ValueError(f"size must be two positive pixel counts (W, H), got {size!r}")
     if key not in _FIGURES:
         fig = Figure(figsize=(key[0] / _FRAME_DPI, key[1] / _FRAME_DPI), dpi=_FRAME_DPI)
         canvas = FigureCanvasAgg(fig)
-        ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+        ax = fig.add_axes((0.0, 0.0, 1.0, 1.0), projection=projection)
         _FIGURES[key] = (fig, canvas, ax)
     return _FIGURES[key]
 
@@ -272,9 +330,11 @@ def render_frame(system_name: str, params: np.ndarray, trail: np.ndarray,
     s = trail.reshape(len(trail), -1) if npoint and trail.ndim > 1 else trail.reshape(-1, 8)
     if len(s) == 0:
         raise ValueError("trail must hold at least one state, got shape (0, 8)")
-    fig, canvas, ax = _frame_figure(size)
+    space = npoint and dims_of(params)[1] == 3
+    fig, canvas, ax = _frame_figure(size, "3d" if space else None)
     ax.clear()
-    ax.set_axis_off()
+    if not space:
+        ax.set_axis_off()
     if npoint:
         draw_npoint_scene(ax, params, s, aspect=size[0] / size[1])
     else:

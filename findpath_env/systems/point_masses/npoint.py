@@ -645,9 +645,14 @@ class NPointSystem:
         return self._apply(self.maths.target_distance_into, self.num_objects, states, params)
 
     def observation(self, states, params, limit: float = SPEC_OBSERVATION_LIMIT) -> np.ndarray:
-        """The N views (:func:`observe_views`), ``(..., N dim (3N - 1))``."""
-        return self._apply(lambda s, p, out: self.maths.observe_views(s, p, limit, out),
-                           self.num_objects * view_size(self.num_objects, self.dim), states, params)
+        """The N views (:func:`observe_views`), ``(..., N dim (3N - 1))``, one state at a time
+        (the views clip with ``min``/``max`` of numbers, as the compiled kernels do)."""
+        s, p, lead = self._broadcast(states, params)
+        s, p = s.reshape(len(s), -1), p.reshape(len(p), -1)
+        out = np.empty((int(np.prod(lead, dtype=int)), self.num_objects * view_size(self.num_objects, self.dim)))
+        for r in range(len(out)):
+            self.maths.observe_views(s[:, r].tolist(), p[:, r].tolist(), float(limit), out[r])
+        return out.reshape(lead + out.shape[-1:])
 
 
 # --------------------------------------------------------------------------- the expert
@@ -732,6 +737,32 @@ def agent_expert_actions(view: np.ndarray, agent: int, base_params: np.ndarray,
 def _objects_of(params: np.ndarray) -> int:
     """N from a parameter vector's length ``2N^2 + 2 dim N``."""
     return dims_of(params)[0]
+
+
+def planar_in_space(states, params, z_damping: float = 5.0) -> tuple[np.ndarray, np.ndarray]:
+    """Planar states ``(..., 4N)`` and parameters ``(..., 2N^2 + 4N)`` as their 3-D
+    counterparts ``(..., 6N)`` and ``(..., 2N^2 + 6N)``: every ``z``, ``z'`` and target ``z``
+    0, the third damping component ``z_damping``. The 3-D law keeps such a state in the plane
+    and reproduces the planar trajectory to the last bit (docs/npoint3d.md#the-plane-inside-space)."""
+    s2 = np.asarray(states, dtype=np.float64)
+    p2 = np.asarray(params, dtype=np.float64)
+    n, dim = dims_of(p2)
+    if dim != 2 or s2.shape[-1] != 4 * n:
+        raise ValueError(f"planar_in_space needs planar states (..., {4 * n}) and parameters, "
+                         f"got {s2.shape} and {p2.shape}")
+    lead_s, lead_p = s2.shape[:-1], p2.shape[:-1]
+    s3 = np.zeros(lead_s + (n, 6))
+    s3[..., :4] = s2.reshape(lead_s + (n, 4))
+    b2, b3 = param_blocks(n, 2), param_blocks(n, 3)
+    p3 = np.zeros(lead_p + (n_params(n, 3),))
+    p3[..., b3.targets] = np.concatenate(
+        [p2[..., b2.targets].reshape(lead_p + (n, 2)), np.zeros(lead_p + (n, 1))], -1).reshape(lead_p + (3 * n,))
+    for block in ("target_radii", "avoidance_radii", "betas"):
+        p3[..., getattr(b3, block)] = p2[..., getattr(b2, block)]
+    p3[..., b3.damping] = np.concatenate(
+        [p2[..., b2.damping].reshape(lead_p + (n, 2)), np.full(lead_p + (n, 1), float(z_damping))],
+        -1).reshape(lead_p + (3 * n,))
+    return s3.reshape(lead_s + (6 * n,)), p3
 
 
 #: the N-point family: its layouts depend on ``num_objects`` (the functions above), so the
