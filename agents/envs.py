@@ -35,7 +35,7 @@ def check_scenario(env_id: str, scenario: str | None, env_kwargs: dict | None = 
     """A ``ValueError`` naming the problem if ``scenario`` (None: ``"random"``) is not a valid
     scenario of ``env_id``'s system: checked up front, before a run writes anything.
     ``FindPathNPoint-v0``'s scenarios are N-point distributions, checked for the ``num_objects``
-    of ``env_kwargs`` (else the env's default)."""
+    and ``dim`` of ``env_kwargs`` (else the env's defaults)."""
     import inspect
 
     from gymnasium.envs.registration import load_env_creator
@@ -48,8 +48,10 @@ def check_scenario(env_id: str, scenario: str | None, env_kwargs: dict | None = 
     if system and spec(system).variable_objects:
         from findpath_env.envs.npoint import npoint_distribution
 
-        default = inspect.signature(env_class).parameters["num_objects"].default
-        npoint_distribution((env_kwargs or {}).get("num_objects", default), scenario or "random")
+        params = inspect.signature(env_class).parameters
+        kwargs = env_kwargs or {}
+        npoint_distribution(kwargs.get("num_objects", params["num_objects"].default),
+                            scenario or "random", kwargs.get("dim", params["dim"].default))
     elif system:
         resolve_scenario(scenario or "random", system)
 

@@ -98,6 +98,12 @@ class RunConfig:
     def __reduce__(self):  # a read-only view does not pickle: rebuild from the plain form
         return (type(self).from_dict, (self.to_dict(),))
 
+    @property
+    def env_kwargs(self) -> dict[str, Any]:
+        """The env options of the run (``findpath train --env-kwargs``, recorded in the block's
+        ``env_kwargs``, hence in ``config.yml`` and the model's ``findpath.json``)."""
+        return dict(self.hyperparams.get("env_kwargs") or {})
+
     def replace(self, **changes: Any) -> RunConfig:
         """A copy with ``changes`` applied (validated again)."""
         return dataclasses.replace(self, **changes)

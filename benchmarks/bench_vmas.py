@@ -14,16 +14,19 @@ In one process, on CPU with torch and numba at one thread each:
 * the same rate counted in RK4 steps (``frame_skip`` RK4 steps per env step, fewer when an
   episode ends inside a step: the mean ``substeps`` under random actions is measured), next to
   what one VMAS step does (``dt``, physics substeps, lidar rays);
+* the same env in space (``dim=3``, N = 8, 4096 envs) in the same alternating rounds;
 * FindPathNPoint-v0's cost per env step for N = 2..8 (4096 envs), alternating rounds, each N's
   cost relative to N = 2 as the median of per-round ratios.
 
-Writes ``results/bench_vmas.json`` and ``results/bench_vmas.md`` with command, commit, machine.
+Writes ``results/bench_vmas.json`` and ``results/bench_vmas.md`` with command, commit, machine
+and the load average at the start and the end of the run.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -114,15 +117,20 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     vmas, torch = import_vmas()
     numba.set_num_threads(1)
+    load_start = os.getloadavg()
     fp_steps, vmas_steps, scan_steps, rounds = (10, 3, 5, 2) if args.quick else (100, 20, 40, 7)
 
     head = {"FindPathNPoint-v0 N=8": VectorTimer(ENV_ID, NUM_ENVS, fp_steps, num_objects=8,
                                                     frame_skip=FRAME_SKIP),
+            "FindPathNPoint-v0 N=8 dim=3": VectorTimer(ENV_ID, NUM_ENVS, fp_steps, num_objects=8,
+                                                          dim=3, frame_skip=FRAME_SKIP),
             "VMAS navigation n_agents=8": VmasTimer(vmas, "navigation", NUM_ENVS, vmas_steps,
                                                     n_agents=8)}
     rates = alternate_rounds(head, rounds, "FindPathNPoint vs VMAS rounds")
     fp, vm = np.array(rates["FindPathNPoint-v0 N=8"]), np.array(rates["VMAS navigation n_agents=8"])
     ratios = fp / vm
+    fp3 = np.array(rates["FindPathNPoint-v0 N=8 dim=3"])
+    ratios3, cost3 = fp3 / vm, fp / fp3
     count_steps = 20 if args.quick else 100
     sub = random_action_substeps(8, count_steps)
     vmas_step = head["VMAS navigation n_agents=8"].describe()
@@ -150,6 +158,10 @@ def main(argv: list[str] | None = None) -> int:
         "findpath_steps_per_s": float(np.median(fp)), "vmas_steps_per_s": float(np.median(vm)),
         "rounds_steps_per_s": rates, "round_ratios": ratios.tolist(),
         "ratio_median": float(np.median(ratios)),
+        "space_steps_per_s": float(np.median(fp3)), "space_round_ratios": ratios3.tolist(),
+        "space_ratio_median": float(np.median(ratios3)),
+        "space_cost_relative_to_plane": float(np.median(cost3)),
+        "load_average": {"start": list(load_start), "end": list(os.getloadavg())},
         "findpath_step": {**sub, "dt": 0.03, "rk4_steps_per_s":
                           float(np.median(fp)) * sub["mean_substeps"]},
         "vmas_step": vmas_step,
@@ -165,8 +177,16 @@ def main(argv: list[str] | None = None) -> int:
              "the fair comparison.", "",
              f"| env | env-steps / s, median of {rounds} rounds | min - max |", "|---|---|---|"]
     lines += [f"| {k} | {np.median(v):.4g} | {min(v):.4g} - {max(v):.4g} |" for k, v in rates.items()]
+    load = record["load_average"]
     lines += ["", f"**FindPathNPoint-v0 / VMAS: {record['ratio_median']:.2f}x** (median of the "
-              "per-round ratios " + ", ".join(f"{r:.2f}" for r in ratios) + "; issue 15 asks >= 3x).",
+              "per-round ratios " + ", ".join(f"{r:.2f}" for r in ratios) + ").",
+              "", f"**In space (dim=3, N = 8) / VMAS: {record['space_ratio_median']:.2f}x** "
+              "(per-round ratios " + ", ".join(f"{r:.2f}" for r in ratios3) + "); a step in space "
+              f"costs {record['space_cost_relative_to_plane']:.2f}x one in the plane (median of the "
+              "per-round ratios; the same N, envs and frame_skip, 6N state and 3N controls, the "
+              f"observation {8 * 3 * 23} numbers instead of {8 * 2 * 23}).",
+              "", "Load average (1, 5, 15 min) at the start: " + ", ".join(f"{x:.2f}" for x in load["start"])
+              + "; at the end: " + ", ".join(f"{x:.2f}" for x in load["end"]) + " (2 cores).",
               "", "What one step is:", "",
               f"* FindPathNPoint-v0: one decision of `frame_skip` = {sub['frame_skip']} RK4 steps "
               f"(dt 0.03; 4 stages of the N-body dynamics each, plus the expert's gradient in "

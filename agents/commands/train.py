@@ -33,6 +33,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--n-envs", type=int, default=None, help="overrides n_envs")
     parser.add_argument("--out", default=None, help="output directory (default runs/<algo>_<env>_<seed>)")
     parser.add_argument("--hyperparams", nargs="+", metavar="K=V", help="override hyperparameters")
+    parser.add_argument("--env-kwargs", nargs="+", metavar="K=V", default=None,
+                        help="env options, values read as YAML (FindPathNPoint-v0: num_objects=4 "
+                             "dim=3); recorded in config.yml and the model, over the block's env_kwargs")
     parser.add_argument("--conf-file", default=None, help="hyperparameter YAML (default configs/hyperparams/<algo>.yml)")
     parser.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations")
     parser.add_argument("--eval-episodes", type=int, default=20)

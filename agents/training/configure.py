@@ -17,7 +17,7 @@ from agents.model_io import algo_class
 from agents.run_config import RunConfig
 from agents.sbx_state import SBX_ALGOS
 from agents.training.hyperparams import check_values, parse_overrides, resolve_config
-from agents.user_input import UserError, at_least
+from agents.user_input import UserError, at_least, parse_key_values
 from findpath_env.records import atomic_path
 from findpath_env.scenario import load_yaml
 
@@ -32,6 +32,9 @@ def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = No
     check_env_id(args.env)
     block = resolve_config(args.algo, args.env, args.residual, args.conf_file,
                            parse_overrides(args.hyperparams) if overrides is None else overrides)
+    cli_env = parse_key_values(getattr(args, "env_kwargs", None), "--env-kwargs")
+    if cli_env:  # --env-kwargs over the hyperparameter block's env_kwargs
+        block = {**block, "env_kwargs": {**(block.get("env_kwargs") or {}), **cli_env}}
     check_values(block)
     check_scenario(args.env, args.scenario, block.get("env_kwargs"))
     for flag, value in (("--eval-freq", args.eval_freq), ("--eval-episodes", args.eval_episodes)):
