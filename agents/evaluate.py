@@ -209,8 +209,8 @@ def _load_policy_member(file: str, device: str, trust_pickle: bool):
 
 # ---------------------------------------------------------------------- the loop
 def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Parameters ``(R, P)``, the ``K`` object / gripper positions ``(R, 2K)`` (object ``k`` at
-    ``2k, 2k + 1``), the distances to the targets ``(R, K)`` and the control applied in the last
+    """Parameters ``(R, P)``, the ``K`` object / gripper positions ``(R, dim K)`` (object ``k`` at
+    ``dim k .. dim k + dim - 1``; dim 3 for point masses in space), the distances to the targets ``(R, K)`` and the control applied in the last
     step ``(R, A)`` in action units, of the vector env's ``R`` rows. The distances and the control
     are the task output's ``distance`` and ``control`` columns (every env's ``output_columns``)."""
     from findpath_env.envs.vector import template_env
@@ -221,8 +221,8 @@ def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     template = template_env(venv)
     c = template.output_columns
     if spec(template.system_name).variable_objects:
-        k = template.num_objects
-        positions = state.reshape(len(state), k, 4)[:, :, [0, 2]].reshape(len(state), 2 * k)
+        k = template.num_objects  # each object's block is (x, x', y, y'[, z, z'])
+        positions = state.reshape(len(state), k, -1)[:, :, 0::2].reshape(len(state), -1)
     else:
         positions = u.system.gripper(state, params)
     out = u.task_output
@@ -249,8 +249,9 @@ def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, s
     options = None if initial_states is None else {"state": initial_states}
     obs, info = venv.reset(seed=seed, options=options)
     names = tuple(k for k in info["clearance"] if not k.startswith("_"))
-    acc = EpisodeAccumulator(n, names, TRAP_THRESHOLDS[template.system_name], objects)
     params, pos, dist, _ = _view(venv)
+    acc = EpisodeAccumulator(n, names, TRAP_THRESHOLDS[template.system_name], objects,
+                             dim=pos.shape[1] // objects)
     acc.begin(np.ones(n, dtype=bool), pos, dist)
     finished = np.zeros(n, dtype=np.int64)
     prev_time = np.zeros(n)

@@ -11,8 +11,8 @@ Per step the accumulator takes, for ``N`` rows (sub-environments):
 ``active``          ``(N,)``     rows that carry a real transition (False: autoreset, or a row
                                  past its episode quota)
 ``dt``              ``(N,)``     simulated time this step covered
-``positions``       ``(N, 2K)``  the ``K`` objects / grippers after the step, object ``k`` at
-                                 ``2k, 2k + 1`` (two objects: ``(P0, P1, Q0, Q1)``)
+``positions``       ``(N, dim K)`` the ``K`` objects / grippers after the step (``dim`` 2, or 3 in space), object ``k`` at
+                                 ``dim k .. dim k + dim - 1`` (two objects: ``(P0, P1, Q0, Q1)``)
 ``target_distance`` ``(N, K)``   each object's distance to its own target centre
 ``target_radius``   ``(N, K)``   each target's radius ``rp`` ("away from the target" = outside)
 ``control``         ``(N, A)``   applied control in action units (physical control / bound)
@@ -117,13 +117,14 @@ class EpisodeAccumulator:
     """Streaming per-row running sums over a vector env; see the module docstring for inputs."""
 
     def __init__(self, n_rows: int, clearance_names: Sequence[str], trap: TrapThresholds,
-                 num_objects: int = 2):
+                 num_objects: int = 2, dim: int = 2):
         self.n = int(n_rows)
+        self.dim = int(dim)  # position components per object (3 for point masses in space)
         self.names = tuple(clearance_names)
         self.trap = trap
         self.num_objects = objects = int(num_objects)
         k = len(self.names)
-        self._prev = np.zeros((self.n, 2 * objects))
+        self._prev = np.zeros((self.n, self.dim * objects))
         self._straight = np.zeros((self.n, objects))
         self._path = np.zeros((self.n, objects))
         self._stall = np.zeros((self.n, objects))
@@ -136,7 +137,7 @@ class EpisodeAccumulator:
         self._done: list[dict[str, np.ndarray]] = []
 
     def begin(self, rows: np.ndarray, positions: np.ndarray, target_distance: np.ndarray) -> None:
-        """Start episodes on the boolean ``rows`` ``(N,)`` at ``positions`` ``(N, 2K)``."""
+        """Start episodes on the boolean ``rows`` ``(N,)`` at ``positions`` ``(N, dim K)``."""
         rows = np.asarray(rows, dtype=bool)
         self._prev[rows] = positions[rows]
         self._straight[rows] = target_distance[rows]
@@ -153,7 +154,10 @@ class EpisodeAccumulator:
         dt = np.broadcast_to(np.asarray(dt, dtype=np.float64), (self.n,))[rows]
         pos = positions[rows]
         prev = self._prev[rows]
-        step = np.hypot(pos[:, 0::2] - prev[:, 0::2], pos[:, 1::2] - prev[:, 1::2])  # (n, K)
+        d = self.dim
+        step = np.hypot(pos[:, 0::d] - prev[:, 0::d], pos[:, 1::d] - prev[:, 1::d])  # (n, K)
+        for c in range(2, d):  # space: |(x, y, z)| = hypot(hypot(x, y), z)
+            step = np.hypot(step, pos[:, c::d] - prev[:, c::d])
         self._path[rows] += step
         speed = step / np.where(dt > 0, dt, np.inf)[:, None]
         stalled = (speed < self.trap.speed) & (target_distance[rows] > target_radius[rows])

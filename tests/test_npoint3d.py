@@ -216,3 +216,29 @@ def test_render_in_space_draws_a_frame_that_changes_with_the_state():
     frame = env.render()
     assert frame.shape == first.shape and frame.dtype == np.uint8 and frame.shape[-1] == 3
     assert np.any(frame != first)
+
+
+def test_train_records_env_kwargs_and_eval_of_the_model_rebuilds_the_3d_env(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from agents.cli import main
+    from agents.model_io import read_meta
+    from conftest import PPO_SMOKE, one_line_error
+
+    out = tmp_path / "run"
+    assert main(["train", "--algo", "ppo", "--env", "FindPathNPoint-v0", "--env-kwargs",
+                 "num_objects=2", "dim=3", "-n", "64", "--n-envs", "2", "--eval-freq", "64",
+                 "--eval-episodes", "1", "--out", str(out), "--no-progress-bar",
+                 "--hyperparams", *PPO_SMOKE]) == 0
+    config = yaml.safe_load((out / "config.yml").read_text())
+    assert config["hyperparams"]["env_kwargs"] == {"num_objects": 2, "dim": 3}
+    assert read_meta(out / "final_model.zip")["env_options"] == {"num_objects": 2, "dim": 3}
+    capsys.readouterr()
+    assert main(["eval", "--policy", str(out / "final_model.zip"), "--episodes", "2",
+                 "--no-progress-bar", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["episodes"] == 2
+    one_line_error(capsys, ["train", "--algo", "ppo", "--env", "FindPathNPoint-v0",
+                            "--env-kwargs", "dim=4", "--out", str(tmp_path / "bad")],
+                   "dim must be one of 2, 3")
