@@ -242,3 +242,43 @@ def test_train_records_env_kwargs_and_eval_of_the_model_rebuilds_the_3d_env(tmp_
     one_line_error(capsys, ["train", "--algo", "ppo", "--env", "FindPathNPoint-v0",
                             "--env-kwargs", "dim=4", "--out", str(tmp_path / "bad")],
                    "dim must be one of 2, 3")
+
+
+def test_benchmark_local_runs_in_space_with_env_kwargs_and_refuses_other_ones(tmp_path, capsys):
+    import json
+
+    import yaml
+
+    from agents.cli import main
+
+    runs, out = tmp_path / "runs", tmp_path / "results"
+    base = ["benchmark", "--local", "--algos", "residual-ppo", "--envs", "FindPathNPoint-v0",
+            "--timesteps", "64", "--eval-freq", "64", "--callback-episodes", "1",
+            "--save-freq", "64", "--eval-episodes", "4", "--seeds", "1", "--no-progress-bar",
+            "--out", str(out), "--runs-dir", str(runs)]
+    assert main([*base, "--env-kwargs", "num_objects=2", "dim=3"]) == 0
+    run = runs / "residual-ppo" / "FindPathNPoint-v0" / "random" / "seed0"
+    config = yaml.safe_load((run / "config.yml").read_text())
+    assert config["hyperparams"]["env_kwargs"]["dim"] == 3
+    report = json.loads((out / "benchmark.json").read_text())
+    assert report["budget"]["env_kwargs"] == {"num_objects": 2, "dim": 3}
+    expert = next(r for r in report["rows"] if r["policy"] == "expert")
+    assert expert["success_rate"] == 1.0  # in space the expert has no trap on this tier
+    capsys.readouterr()
+    assert main([*base, "--env-kwargs", "num_objects=2"]) == 2
+    err = capsys.readouterr().err
+    assert "env_kwargs" in err and err.count("\n") == 1
+
+
+def test_tune_settings_carry_env_kwargs_into_every_trial_block():
+    import argparse
+
+    from agents.commands import tune
+
+    parser = argparse.ArgumentParser()
+    tune.add_arguments(parser)
+    args = parser.parse_args(["--algo", "ppo", "--env", "FindPathNPoint-v0", "--trials", "2",
+                              "--budget", "64", "--env-kwargs", "num_objects=2", "dim=3"])
+    settings = tune.build_settings(args)
+    assert settings["overrides"]["env_kwargs"] == {"num_objects": 2, "dim": 3}
+    assert settings["n_actions"] == 6

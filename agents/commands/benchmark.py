@@ -73,7 +73,7 @@ from agents.sweeps.ray_session import (
 )
 from agents.sweeps.sweep_dir import claim_sweep_dir
 from agents.training.hyperparams import check_values, resolve_config
-from agents.user_input import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least, output_dir, parse_key_values
 from findpath_env.records import atomic_write, provenance
 
 
@@ -90,6 +90,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"comma list of {', '.join(POLICIES)} (default: all but the sbx-* "
                              "ones, which need the 'sbx' extra)")
     parser.add_argument("--envs", default=",".join(ENVS), help="comma list of env ids")
+    parser.add_argument("--env-kwargs", nargs="+", metavar="K=V", default=None,
+                        help="env options of every run, values read as YAML (FindPathNPoint-v0: "
+                             "num_objects=4 dim=3); recorded in each run's config.yml and model")
     parser.add_argument("--tiers", default=DEFAULT_TIER,
                         help="comma list of scenarios each env is trained and evaluated on "
                              f"(default {DEFAULT_TIER})")
@@ -125,13 +128,14 @@ def check_arguments(args: argparse.Namespace) -> None:
     """Every flag checked before anything is started or written (lists parsed in place)."""
     args.algos = _split(args.algos, POLICIES, "policy")
     args.envs = [e.strip() for e in args.envs.split(",") if e.strip()]
+    args.env_kwargs = parse_key_values(getattr(args, "env_kwargs", None), "--env-kwargs")
     args.tiers = [resolve_tier(t.strip()) for t in args.tiers.split(",") if t.strip()]
     if not args.envs or not args.tiers:
         raise UserError("--envs and --tiers need at least one entry each")
     for env in args.envs:
         check_env_id(env)
         for tier in args.tiers:
-            check_scenario(env, tier)
+            check_scenario(env, tier, args.env_kwargs)
     for flag, value, minimum in (("--seeds", args.seeds, 1), ("--eval-episodes", args.eval_episodes, 1),
                                  ("--timesteps", args.timesteps, 0), ("--eval-freq", args.eval_freq, 1),
                                  ("--callback-episodes", args.callback_episodes, 1),
@@ -169,7 +173,7 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"--report-only: {len(missing)} run(s) not finished (no final_model.zip): "
                             f"{', '.join(missing[:4])}{' ...' if len(missing) > 4 else ''}")
         for r in runs_list:
-            check_hyperparameters(r, r.dir(runs), args.conf_file)
+            check_hyperparameters(r, r.dir(runs), args.conf_file, args.env_kwargs)
         output_dir(out / "models")
         trials: list[dict[str, Any]] = []
     elif args.local:
@@ -188,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
     budget = {"timesteps": args.timesteps, "seeds": args.seeds, "tiers": args.tiers,
               "eval_episodes": args.eval_episodes, "heldout_seed": HELDOUT_SEED,
               "trials": len(trials), "wall_time_s": time.perf_counter() - start,
-              "conf_file": conf_file_label(args.conf_file)}
+              "conf_file": conf_file_label(args.conf_file), "env_kwargs": args.env_kwargs}
     pngs = plot_curves(curves, out, args.envs, args.tiers, header)
     atomic_write(out / "benchmark.json", json.dumps(
         {"provenance": header, "budget": budget, "rows": rows,

@@ -45,7 +45,7 @@ from agents.sweeps.tuning.results import best_record, write_outputs
 from agents.sweeps.tuning.space import sample
 from agents.sweeps.tuning.trial import METRIC
 from agents.training.hyperparams import check_values, parse_overrides, resolve_config
-from agents.user_input import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least, output_dir, parse_key_values
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -59,6 +59,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--eval-episodes", type=int, default=8, help="episodes per evaluation")
     parser.add_argument("--seed", type=int, default=0, help="training seed of every trial and TPE's seed")
     parser.add_argument("--hyperparams", nargs="+", metavar="K=V", help="fixed hyperparameters (not searched)")
+    parser.add_argument("--env-kwargs", nargs="+", metavar="K=V", default=None,
+                        help="env options, values read as YAML (FindPathNPoint-v0: num_objects=4 "
+                             "dim=3); every trial's block and the best <algo>.yml record them")
     parser.add_argument("--conf-file", default=None,
                         help="base hyperparameter YAML (default configs/hyperparams/<algo>.yml)")
     parser.add_argument("--jobs", type=int, default=None, help="at most this many trials at once (Ray)")
@@ -89,12 +92,16 @@ def build_settings(args: argparse.Namespace) -> dict[str, Any]:
         raise UserError(f"rl_zoo3 has no search space for {args.algo!r}")
     check_env_id(args.env)
     args.tier = resolve_tier(args.tier)
-    check_scenario(args.env, args.tier)
     conf_file = str(Path(args.conf_file).resolve()) if args.conf_file else None
     overrides = parse_overrides(args.hyperparams)
     base = resolve_config(args.algo, args.env, False, conf_file, {})
+    env_kwargs = {**(base.get("env_kwargs") or {}), **(overrides.get("env_kwargs") or {}),
+                  **parse_key_values(getattr(args, "env_kwargs", None), "--env-kwargs")}
+    if env_kwargs:  # fixed, in every trial's block (as findpath train --env-kwargs)
+        overrides = {**overrides, "env_kwargs": env_kwargs}
+    check_scenario(args.env, args.tier, env_kwargs)
     check_values({**base, **overrides})
-    venv = make_vector(args.env, 1, scenario=args.tier)
+    venv = make_vector(args.env, 1, scenario=args.tier, **env_kwargs)
     n_actions = int(venv.single_action_space.shape[0])
     venv.close()
     return {"algo": args.algo, "env": args.env, "tier": args.tier, "seed": int(args.seed),

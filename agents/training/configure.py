@@ -32,7 +32,8 @@ def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = No
     check_env_id(args.env)
     block = resolve_config(args.algo, args.env, args.residual, args.conf_file,
                            parse_overrides(args.hyperparams) if overrides is None else overrides)
-    cli_env = parse_key_values(getattr(args, "env_kwargs", None), "--env-kwargs")
+    raw_env = getattr(args, "env_kwargs", None)  # K=V strings (the command line) or a mapping
+    cli_env = dict(raw_env) if isinstance(raw_env, dict) else parse_key_values(raw_env, "--env-kwargs")
     if cli_env:  # --env-kwargs over the hyperparameter block's env_kwargs
         block = {**block, "env_kwargs": {**(block.get("env_kwargs") or {}), **cli_env}}
     check_values(block)

@@ -17,6 +17,14 @@ episodes from N = 4 on, and then earns no more than idling (docs/npoint.md#the-d
 With ``num_objects=2``, ``frame_skip=10`` and the same scenario, state and actions the two envs
 give the same trajectory, rewards and info bit for bit.
 
+## In space
+
+``dim=3`` (default 2) puts the objects in space (docs/npoint3d.md): states ``(x, x', y, y', z, z')``
+per object, spherical targets and avoidance regions, a ball arena, scenarios from
+``configs/scenarios/npoint3_random.yaml`` (targets on a sphere, every straight path blocked).
+Everything below holds with ``dim`` numbers per vector: actions ``(3N,)``, views of
+``3 (3N - 1)`` numbers (each 2-vector of the table a 3-vector), states of ``6N``.
+
 ## Action space
 
 ``Box(-1, 1, (2N,), float32)``: object ``k``'s normalised accelerations at ``2k, 2k + 1``,
@@ -68,9 +76,9 @@ validated: inside the Liapunov domain and clear on real geometry.
 
 ## Arguments
 
-``gymnasium.make("FindPathNPoint-v0", num_objects=4, scenario="random", frame_skip=None,
+``gymnasium.make("FindPathNPoint-v0", num_objects=4, dim=2, scenario="random", frame_skip=None,
 expert_in_the_loop=False, residual_scale=1.0, success_tolerance=None, success_speed=None,
-reward=None, render_mode=None)``; ``num_objects`` is an integer in 2..8; ``scenario`` is
+reward=None, render_mode=None)``; ``num_objects`` is an integer in 2..8, ``dim`` 2 or 3; ``scenario`` is
 ``"random"`` (the packaged distribution), a mapping or YAML path of overrides of its keys, or an
 :class:`~findpath_env.npoint_scenarios.NPointDistribution`. ``make_vec`` (same keywords and
 ``num_envs``) builds the native vector env.

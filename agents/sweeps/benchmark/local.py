@@ -27,7 +27,8 @@ def run_locally(runs_list: list[Run], runs: Path, args: argparse.Namespace) -> l
     one_thread()
     spec = {"timesteps": args.timesteps, "eval_freq": args.eval_freq,
             "callback_episodes": args.callback_episodes, "save_freq": args.save_freq,
-            "conf_file": args.conf_file, "eval_episodes": args.eval_episodes}
+            "conf_file": args.conf_file, "eval_episodes": args.eval_episodes,
+            "env_kwargs": getattr(args, "env_kwargs", None) or {}}
     for run in runs_list:  # every setting checked before the first (long) run starts
         if (run.dir(runs) / "final_model.zip").exists():
             check_settings(run, run.dir(runs), spec)

@@ -27,7 +27,8 @@ def sweep_spec(args: argparse.Namespace) -> dict[str, Any]:
     return {"policies": args.algos, "envs": args.envs, "tiers": args.tiers, "seeds": args.seeds,
             "timesteps": args.timesteps, "eval_freq": args.eval_freq,
             "callback_episodes": args.callback_episodes, "save_freq": args.save_freq,
-            "conf_file": args.conf_file}
+            "conf_file": args.conf_file,
+            **({"env_kwargs": args.env_kwargs} if getattr(args, "env_kwargs", None) else {})}
 
 
 def run_sweep(args: argparse.Namespace, runs: Path, restorable: bool) -> list[Any]:
@@ -38,7 +39,8 @@ def run_sweep(args: argparse.Namespace, runs: Path, restorable: bool) -> list[An
     trainable = tune.with_resources(benchmark_trial, {"cpu": 1})
     settings = {"timesteps": args.timesteps, "eval_freq": args.eval_freq,
                 "callback_episodes": args.callback_episodes, "save_freq": args.save_freq,
-                "conf_file": args.conf_file, "eval_episodes": args.eval_episodes}
+                "conf_file": args.conf_file, "eval_episodes": args.eval_episodes,
+                "env_kwargs": getattr(args, "env_kwargs", None) or {}}
 
     def make_tuner():
         space = {"policy": tune.grid_search(args.algos), "env": tune.grid_search(args.envs),

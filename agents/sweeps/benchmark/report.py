@@ -61,16 +61,19 @@ def report_rows(runs_list: list[Run], runs: Path, out: Path, args) -> tuple[list
         for tier in args.tiers:
             for expert in ("expert", "expert-zoh"):
                 summary, _ = evaluated(runs / expert / env / tier_slug(tier), expert, env, tier,
-                                       args.eval_episodes, HELDOUT_SEED)
+                                       args.eval_episodes, HELDOUT_SEED,
+                                       getattr(args, "env_kwargs", None))
                 rows.append(_row(expert, env, tier, summary, [], {"model": None}))
             for policy in args.algos:
                 group = [r for r in runs_list if (r.policy, r.env, r.tier) == (policy, env, tier)]
-                rows.append(_policy_row(group, runs, out, args.eval_episodes))
+                rows.append(_policy_row(group, runs, out, args.eval_episodes,
+                                        getattr(args, "env_kwargs", None)))
                 curves[(policy, env, tier)] = learning_curve([r.dir(runs) for r in group])
     return rows, curves
 
 
-def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int) -> dict:
+def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int,
+                env_kwargs: dict | None = None) -> dict:
     """The row of one policy on one env and tier: held-out metrics pooled over its seeds."""
     first = group[0]
     dirs = [r.dir(runs) for r in group]
@@ -80,8 +83,8 @@ def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int) -> dict:
         raise UserError(f"the runs of {first.policy} on {first.env} ({first.tier}) were trained "
                         f"differently: {dirs[0]} with {protocols[0]}, {odd} with "
                         f"{protocols[dirs.index(odd)]}; a row pools one protocol")
-    heldout = [evaluated(d, str(model_file(d)), first.env, first.tier, episodes, HELDOUT_SEED)
-               for d in dirs]
+    heldout = [evaluated(d, str(model_file(d)), first.env, first.tier, episodes, HELDOUT_SEED,
+                         env_kwargs) for d in dirs]
     pooled = summarize(EpisodeTable.concatenate([t for _, t in heldout]), seed=0)
     best = _best_dir(dirs)
     best_summary = heldout[dirs.index(best)][0]

@@ -38,10 +38,18 @@ def check_settings(run: Run, run_dir: Path, spec: dict[str, Any]) -> None:
         raise UserError(f"{run_dir} was trained with {', '.join(f'{k} {a}' for k, (a, _) in other.items())}"
                         f", not {', '.join(f'{k} {b}' for k, (_, b) in other.items())}: use its "
                         "settings or another --runs-dir")
-    check_hyperparameters(run, run_dir, spec["conf_file"])
+    check_hyperparameters(run, run_dir, spec["conf_file"], spec.get("env_kwargs"))
 
 
-def check_hyperparameters(run: Run, run_dir: Path, conf_file: str | None) -> None:
+def with_env_kwargs(block: dict[str, Any], env_kwargs: dict[str, Any] | None) -> dict[str, Any]:
+    """``block`` with ``--env-kwargs`` over its ``env_kwargs`` (as ``findpath train`` records them)."""
+    if not env_kwargs:
+        return block
+    return {**block, "env_kwargs": {**(block.get("env_kwargs") or {}), **env_kwargs}}
+
+
+def check_hyperparameters(run: Run, run_dir: Path, conf_file: str | None,
+                          env_kwargs: dict[str, Any] | None = None) -> None:
     """A :class:`UserError` if the run in ``run_dir`` was trained with other hyperparameters than
     ``conf_file`` (None: the packaged YAML) gives it, the step budget aside (``check_settings``
     checks that): a report names the file its rows were trained with. BC, DAgger and BC + PPO
@@ -49,7 +57,7 @@ def check_hyperparameters(run: Run, run_dir: Path, conf_file: str | None) -> Non
     if run.imitation:
         return
     trained = dict(read_yaml(run_dir / "config.yml").get("hyperparams") or {})
-    wanted = resolve_config(run.algo, run.env, run.residual, conf_file, {})
+    wanted = with_env_kwargs(resolve_config(run.algo, run.env, run.residual, conf_file, {}), env_kwargs)
     other = sorted(k for k in set(trained) | set(wanted)
                    if k != "n_timesteps" and trained.get(k) != wanted.get(k))
     if other:

@@ -54,13 +54,13 @@ def run_trial(spec: dict[str, Any], run_dir: Path,
                 timesteps=spec["timesteps"] or None, residual=run.residual,
                 conf_file=spec["conf_file"], eval_freq=spec["eval_freq"],
                 eval_episodes=spec["callback_episodes"], save_freq=spec["save_freq"],
-                no_progress_bar=True)).replace(
+                env_kwargs=dict(spec.get("env_kwargs") or {}), no_progress_bar=True)).replace(
                 command=f"findpath benchmark trial {run.policy} {run.env} {run.tier} seed {run.seed}")
             write_config(config, run_dir)
         train(config, run_dir, resume=resume, progress_bar=False, on_checkpoint=on_checkpoint,
               on_evaluation=on_evaluation)
     summary, _ = evaluated(run_dir, str(model_file(run_dir)), run.env, run.tier,
-                           spec["eval_episodes"], HELDOUT_SEED)
+                           spec["eval_episodes"], HELDOUT_SEED, spec.get("env_kwargs"))
     return summary
 
 
