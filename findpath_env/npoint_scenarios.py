@@ -50,11 +50,13 @@ OPTIONAL = {"description", "dim", "layout"}
 LAYOUTS = {2: ("ring",), 3: ("sphere", "ring")}
 
 
+#: the packaged distribution of each dimension (``configs/scenarios/``)
+FILES = {2: "npoint_random.yaml", 3: "npoint3_random.yaml"}
+
+
 def default_path(dim: int = 2) -> Path:
-    """The packaged distribution of ``dim`` dimensions: ``npoint_random.yaml`` (the plane) or
-    ``npoint3_random.yaml`` (space)."""
-    return config_dir() / "scenarios" / ("npoint_random.yaml" if check_dim(dim) == 2
-                                         else f"npoint{dim}_random.yaml")
+    """The packaged distribution of ``dim`` dimensions: :data:`FILES`."""
+    return config_dir() / "scenarios" / FILES[check_dim(dim)]
 
 
 def sphere_directions(n: int) -> np.ndarray:

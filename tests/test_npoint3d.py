@@ -282,3 +282,18 @@ def test_tune_settings_carry_env_kwargs_into_every_trial_block():
     settings = tune.build_settings(args)
     assert settings["overrides"]["env_kwargs"] == {"num_objects": 2, "dim": 3}
     assert settings["n_actions"] == 6
+
+
+def test_paths_figure_in_space_has_3d_axes_spheres_and_labels():
+    from findpath_env.render import npoint_paths_figure
+
+    d = load_npoint_distribution(3, dim=3)
+    params, states = d.sample(np.random.default_rng(0), 1)
+    traj = simulate(3, states[0], params[0], d.dt, 200, d.control_bound, dim=3)
+    fig = npoint_paths_figure(params[0], traj, "three objects in space")
+    ax = fig.axes[0]
+    assert ax.name == "3d" and ax.get_title() == "three objects in space"
+    texts = {t.get_text().strip() for t in ax.texts}
+    assert {"target 1", "target 3", "object 1", "object 3"} <= texts
+    assert len(ax.collections) >= 6  # a target sphere and an avoidance sphere per object
+    assert [ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()] == ["x", "y", "z"]

@@ -20,7 +20,7 @@ CHECKOUT_FILE = Path(__file__).resolve().parents[1] / "configs" / "scenarios" / 
 def checkout_defaults(monkeypatch):
     """The checkout's YAML, not the installed package's (an editable install may point at
     another checkout; the wheel packages this very file)."""
-    monkeypatch.setattr(nps, "default_path", lambda: CHECKOUT_FILE)
+    monkeypatch.setattr(nps, "default_path", lambda dim=2: CHECKOUT_FILE.with_name(nps.FILES[dim]))
 
 
 def _segment_point_distance(a, b, c):
