@@ -60,6 +60,7 @@ nav:
   - Systems and maths:
       - The two models: models.md
       - N point masses: npoint.md
+      - N point masses in space: npoint3d.md
       - Corrections and interpretation: corrections.md
       - What the reproduction finds: findings.md
       - Guarantees and limits: guarantees.md
