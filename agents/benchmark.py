@@ -510,10 +510,23 @@ def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int) -> dict:
         "model": str(model), "model_seed": group[dirs.index(best)].seed,
         "model_metrics": {m: best_summary[m] for m in MODEL_METRICS},
         "timesteps": cfg.get("n_timesteps"), "n_envs": cfg.get("n_envs"),
+        "updates_per_transition": _run_updates(first, cfg),
         "callback": {"eval_freq": protocols[0]["eval_freq"],
                      "eval_episodes": protocols[0]["eval_episodes"]},
         "train_wall_time_s": wall,
     })
+
+
+def _run_updates(run: Run, cfg: dict) -> float | None:
+    """Gradient steps per transition of a trained run (its ``config.yml``), None for BC and
+    DAgger (no env steps) and for a config without hyperparameters."""
+    from agents.train import updates_per_transition
+
+    if not run.steps_sized or not cfg.get("hyperparams"):
+        return None
+    # bc-ppo's config.yml is its PPO run's (algo: ppo)
+    return updates_per_transition(cfg.get("algo", run.algo), cfg["hyperparams"],
+                                  int(cfg.get("n_envs") or 1))
 
 
 def _read_yaml(path: Path) -> dict:
@@ -547,6 +560,16 @@ def conf_file_label(conf_file: str | None) -> str | None:
         return path.as_posix()
 
 
+def _updates(value: float | None) -> str:
+    """Gradient steps per transition as a report cell: ``1``, ``1/8``, ``0.0195``; ``–`` if none."""
+    if value is None:
+        return "–"
+    inverse = 1.0 / value if value > 0 else 0.0
+    if value < 1 and abs(inverse - round(inverse)) < 1e-9:
+        return f"1/{round(inverse)}"
+    return f"{value:.3g}"
+
+
 def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs: list[str]) -> None:
     from findpath_env.records import atomic_write
 
@@ -562,8 +585,9 @@ def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs
              + (f" Hyperparameters: `{budget['conf_file']}` for every trained row, not the "
                 "packaged `configs/hyperparams/<algo>.yml`." if budget.get("conf_file") else ""), "",
              "| policy | env | tier | success | collision | violation (any) | trap | timeout | time to target "
-             "| path ratio | min clearance | dL/dt>0 share | per-seed success | steps | train s/run |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| path ratio | min clearance | dL/dt>0 share | per-seed success | steps "
+             "| updates/transition | train s/run |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         seeds = ", ".join(f"{s:.2f}" for s in r.get("success_rate_per_seed", []))
         wall = [w for w in r.get("train_wall_time_s", []) if w is not None]
@@ -578,6 +602,7 @@ def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs
             f"{_fmt(r['min_clearance'], r['min_clearance_ci'], 3)} | "
             f"{_fmt(r['liapunov_increase_share'], r['liapunov_increase_share_ci'], 2)} | "
             f"{seeds or '–'} | {r.get('timesteps') or '–'} | "
+            f"{_updates(r.get('updates_per_transition'))} | "
             f"{(sum(wall) / len(wall)) if wall else 0:.0f} |")
     lines += ["", "Learning curves (EvalCallback on its own seeds, mean over seeds, 95 % CI):", ""]
     lines += [f"![{p}]({p})" for p in pngs]

@@ -48,6 +48,7 @@ import argparse
 import ast
 import inspect
 import json
+import math
 import shlex
 import shutil
 import sys
@@ -259,6 +260,34 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
     if "train_freq" in kwargs and isinstance(kwargs["train_freq"], list):
         kwargs["train_freq"] = tuple(kwargs["train_freq"])
     return kwargs
+
+
+def updates_per_transition(algo: str, block: Mapping[str, Any], n_envs: int) -> float | None:
+    """Gradient steps per collected transition of ``algo`` under the hyperparameter ``block``
+    (SB3's defaults for keys it lacks): PPO and A2C ``n_epochs * ceil(n_steps n_envs / batch) /
+    (n_steps n_envs)`` (A2C: one step per rollout), off-policy ``gradient_steps / (train_freq
+    n_envs)`` (``gradient_steps = -1``: one per transition). None when it is not a fixed number
+    (``train_freq`` counted in episodes)."""
+    cls = algo_class(algo)
+    defaults = {k: p.default for k, p in inspect.signature(cls.__init__).parameters.items()
+                if p.default is not inspect.Parameter.empty}
+
+    def get(key):
+        return block.get(key, defaults.get(key))
+
+    if "n_epochs" in defaults or algo == "a2c":
+        rollout = int(get("n_steps")) * n_envs
+        if algo == "a2c":
+            return 1.0 / rollout
+        minibatches = math.ceil(rollout / int(get("batch_size")))
+        return int(get("n_epochs")) * minibatches / rollout
+    freq = get("train_freq")
+    if isinstance(freq, (list, tuple)):
+        if str(freq[1]) != "step":
+            return None
+        freq = freq[0]
+    steps = int(get("gradient_steps"))
+    return 1.0 if steps < 0 else steps / (int(freq) * n_envs)
 
 
 # ---------------------------------------------------------------------- environments

@@ -196,3 +196,19 @@ def test_best_model_is_saved_at_the_most_successful_evaluation(tmp_path, monkeyp
     assert callback.best_key == (0.8, 7.0)
     callback._on_step()  # an equal evaluation is not a new best
     assert saved == [1, 2, 3]
+
+
+def test_updates_per_transition_counts_gradient_steps_per_collected_transition():
+    from agents.train import updates_per_transition
+
+    # PPO: 10 epochs of ceil(2048 / 512) = 4 minibatches per 32 x 64 decisions
+    ppo = {"n_steps": 64, "batch_size": 512, "n_epochs": 10}
+    assert updates_per_transition("ppo", ppo, 32) == 10 * 4 / 2048
+    assert updates_per_transition("ppo", {**ppo, "batch_size": 500}, 32) == 10 * 5 / 2048
+    # off-policy: gradient steps per (train_freq x n_envs) transitions; -1 is one per transition
+    assert updates_per_transition("sac", {"train_freq": 8, "gradient_steps": 4}, 4) == 4 / 32
+    assert updates_per_transition("td3", {"train_freq": 1, "gradient_steps": 1}, 1) == 1
+    assert updates_per_transition("sac", {"train_freq": 4, "gradient_steps": -1}, 2) == 1
+    assert updates_per_transition("sac", {"train_freq": [2, "step"], "gradient_steps": 1}, 1) == 0.5
+    assert updates_per_transition("sac", {"train_freq": [1, "episode"]}, 1) is None
+    assert updates_per_transition("sac", {}, 1) == 1  # SB3's defaults: train_freq 1, gradient_steps 1

@@ -1,0 +1,71 @@
+"""benchmarks/time_to_success.py at smoke size: reports with provenance, runs in the benchmark's
+layout with the settings they name, finished runs kept on a rerun, PAUSE honoured."""
+
+import importlib.util
+import json
+from pathlib import Path
+
+import yaml
+
+SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "time_to_success.py"
+spec = importlib.util.spec_from_file_location("time_to_success", SCRIPT)
+tts = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(tts)
+
+
+def test_crossing_is_the_first_evaluation_at_the_threshold():
+    curve = [{"timesteps": t, "success_rate": s} for t, s in
+             [(10, 0.0), (20, 0.94), (30, 0.95), (40, 0.5), (50, 1.0)]]
+    assert tts.crossing(curve, 0.95)["timesteps"] == 30
+    assert tts.crossing(curve, 0.90)["timesteps"] == 20
+    assert tts.crossing(curve[:2], 0.95) is None
+
+
+def test_median_counts_a_seed_that_never_got_there_as_slowest():
+    assert tts._median([10.0, None, 30.0]) == 30.0
+    assert tts._median([10.0, None, None]) is None
+    assert tts._median([40.0, 10.0, 20.0]) == 20.0
+
+
+def test_per_algo_values():
+    assert tts.per_algo("20000", ["ppo", "sac"], "--eval-freq") == {"ppo": 20000, "sac": 20000}
+    assert tts.per_algo("100,sac=5", ["ppo", "sac"], "--eval-freq") == {"ppo": 100, "sac": 5}
+    assert tts.per_algo("", ["ppo"], "--timesteps") == {"ppo": None}
+
+
+def test_smoke_run_reports_and_resumes(tmp_path, monkeypatch):
+    monkeypatch.setattr("sys.argv", ["time_to_success.py"])
+    runs, out = tmp_path / "runs", tmp_path / "out" / "tts"
+    args = ["--algos", "ppo", "--envs", "FindPath2Point-v0", "--seeds", "2", "--timesteps", "256",
+            "--eval-freq", "128", "--callback-episodes", "2", "--eval-episodes", "2",
+            "--save-freq", "128", "--runs-dir", str(runs), "--out", str(out), "--no-progress-bar",
+            "--hyperparams", "ppo.n_envs=2", "ppo.n_steps=64", "ppo.batch_size=64",
+            "ppo.n_epochs=1"]
+    (runs).mkdir()
+    (runs / tts.PAUSE_NAME).write_text("")
+    assert tts.main(args) == 0
+    assert not out.with_suffix(".json").exists()  # paused before the first run
+    (runs / tts.PAUSE_NAME).unlink()
+    assert tts.main(args) == 0
+    report = json.loads(out.with_suffix(".json").read_text())
+    assert report["provenance"]["machine"] and report["settings"]["runs_done"] == 2
+    (row,) = report["rows"]
+    assert row["seeds"] == [0, 1] and row["budget"] == 256 and row["n_envs"] == 2
+    assert row["updates_per_transition"] == 1 / 64  # 1 epoch x 2 minibatches of 64 per 128
+    label = row["label"]
+    assert label.startswith("ppo+")  # the packaged file with the overrides, written beside the runs
+    derived = yaml.safe_load((runs / f"{label}.yml").read_text())
+    for seed in (0, 1):
+        run_dir = runs / label / "ppo" / "FindPath2Point-v0" / "random" / f"seed{seed}"
+        trained = yaml.safe_load((run_dir / "config.yml").read_text())["hyperparams"]
+        assert trained == derived["FindPath2Point-v0"]
+        record = json.loads((run_dir / tts.RECORD_NAME).read_text())
+        assert [p["timesteps"] for p in record["curve"]] == [128, 256]
+        assert all(0 <= p["wall_s_without_evaluations"] <= p["wall_s"] for p in record["curve"])
+        assert record["heldout_episodes"] == 2
+    md = out.with_suffix(".md").read_text()
+    assert "Command: `python benchmarks/time_to_success.py" in md and "| ppo | FindPath2Point-v0 |" in md
+    assert out.with_suffix(".png").stat().st_size > 0
+    stamp = (run_dir / tts.RECORD_NAME).stat().st_mtime_ns
+    assert tts.main(args) == 0  # finished runs are kept, not run again
+    assert (run_dir / tts.RECORD_NAME).stat().st_mtime_ns == stamp
