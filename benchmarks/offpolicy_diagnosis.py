@@ -6,7 +6,7 @@ simple reference policies earn under the same reward.
         --episodes 100 --out results/offpolicy_zoo/diagnosis
 
 Each ``RUN_DIR`` is a finished ``findpath train`` / ``findpath benchmark`` run of SAC or TD3
-(``final_model.zip``, ``config.yml``, ``tb/``). For each run, on ``--episodes`` episodes from the
+(``final_model.zip``, ``config.yml``, ``tb/``), or a model zip (then without the training log). For each run, on ``--episodes`` episodes from the
 benchmark's held-out reset seed (one per sub-env of the native vector env, the run's own env
 options):
 
@@ -21,7 +21,7 @@ options):
 * **the training episodes** (TensorBoard ``rollout/success_rate`` and ``rollout/ep_rew_mean``,
   which SB3 logs over its last 100 training episodes): whether a success ever entered the replay
   buffer;
-* **reference policies** under the same reward and episodes: zero action (hover), uniform random
+* **reference policies** under the same reward and episodes: zero action (coast), uniform random
   actions (the exploration before ``learning_starts``) and the held expert, with their returns and
   discounted returns.
 
@@ -154,7 +154,8 @@ def diagnose(run_dir: Path, episodes: int, seed: int) -> dict[str, Any]:
     from agents.expert import LiapunovExpert
     from agents.model_io import load_model, normalize_obs
 
-    model, meta = load_model(run_dir / "final_model.zip")
+    model_file = run_dir if run_dir.suffix == ".zip" else run_dir / "final_model.zip"
+    model, meta = load_model(model_file)
     stats = meta.get("obs_normalization")
     gamma = float(model.gamma)
     options = dict(meta.get("env_options") or {})
@@ -187,11 +188,12 @@ def diagnose(run_dir: Path, episodes: int, seed: int) -> dict[str, Any]:
             "q_start_expert_action_mean": float(q_values(s0, expert.actions(s0)).mean()),
             "q_start_zero_action_mean": float(q_values(s0, np.zeros_like(ep["actions"][0])).mean()),
         },
-        "training": {k: {kk: v[kk] for kk in ("max", "last")} | {"points": len(v["values"])}
-                     for k, v in training_log(run_dir).items()},
+        "training": {} if run_dir.suffix == ".zip" else {
+            k: {kk: v[kk] for kk in ("max", "last")} | {"points": len(v["values"])}
+            for k, v in training_log(run_dir).items()},
     }
     rng = np.random.default_rng(0)
-    refs = {"zero action (hover)": lambda o: np.zeros((len(o), 4), dtype=np.float32),
+    refs = {"zero action (coast)": lambda o: np.zeros((len(o), 4), dtype=np.float32),
             "uniform random": lambda o: rng.uniform(-1, 1, (len(o), 4)).astype(np.float32),
             "expert (held)": lambda o: expert.actions(o)}
     result["references"] = {}

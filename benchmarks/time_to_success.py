@@ -56,8 +56,8 @@ PAUSE_NAME = "PAUSE"
 
 # ---------------------------------------------------------------------- arguments
 def per_algo(value: str, algos: list[str], flag: str, cast=int) -> dict[str, Any]:
-    """``"20000"`` (every algorithm) or ``"ppo=20000,sac=5000"`` as ``{algo: value}`` (None for
-    algorithms it does not name)."""
+    """``"20000"`` (every key) or ``"ppo=20000,sac=5000"`` as ``{key: value}`` over ``algos``
+    (policies or env ids; None for keys it does not name), the unnamed value under ``None``."""
     from agents.user_input import UserError
 
     default, named = None, {}
@@ -70,11 +70,20 @@ def per_algo(value: str, algos: list[str], flag: str, cast=int) -> dict[str, Any
         if not sep:
             default = parsed
         elif key.strip() not in algos:
-            raise UserError(f"{flag}: {key.strip()!r} is not one of --algos {algos}")
+            raise UserError(f"{flag}: {key.strip()!r} is not one of {algos}")
         else:
             named[key.strip()] = parsed
-    out = {a: named.get(a, default) for a in algos}
+    out = {a: named.get(a) for a in algos}
+    out[None] = default
     return out
+
+
+def _pick(values: dict[str, Any], policy: str, env: str):
+    """A per-key setting of one run: its policy's, else its env's, else the unnamed one."""
+    for key in (policy, env, None):
+        if values.get(key) is not None:
+            return values[key]
+    return None
 
 
 def resolved_conf_file(algo: str, conf_file: str | None, overrides: dict[str, Any],
@@ -145,11 +154,13 @@ def run_one(run, run_dir: Path, spec: dict[str, Any], bar_position: int,
                disable=not progress, dynamic_ncols=True)
     load_start = os.getloadavg()
     start = time.perf_counter()
+    cpu_start = time.process_time()
 
     def on_evaluation(timesteps: int, success_rate: float, mean_reward: float) -> None:
         now = time.perf_counter() - start
         curve.append({"timesteps": int(timesteps), "wall_s": now,
                       "wall_s_without_evaluations": now - eval_seconds[0],
+                      "cpu_s": time.process_time() - cpu_start,
                       "success_rate": success_rate, "mean_reward": mean_reward})
         bar.update(int(timesteps) - bar.n)
         bar.set_postfix_str(f"success {success_rate:.2f}")
@@ -168,6 +179,7 @@ def run_one(run, run_dir: Path, spec: dict[str, Any], bar_position: int,
               "label": spec["label"], "conf_file": spec["conf_file_label"],
               "budget": spec["budget"], "curve": curve,
               "train_wall_s": train_wall, "trial_wall_s": total,
+              "trial_cpu_s": time.process_time() - cpu_start,
               "evaluation_wall_s": eval_seconds[0],
               "load_average_start": load_start, "load_average_end": os.getloadavg(),
               "heldout_success_rate": summary["success_rate"],
@@ -183,8 +195,8 @@ def run_one(run, run_dir: Path, spec: dict[str, Any], bar_position: int,
 # ---------------------------------------------------------------------- report
 def _median(values: list[float | None]) -> float | None:
     """Median over seeds, counting a seed that never got there as infinitely slow (None when
-    half or more never did)."""
-    if not values:
+    half or more never did, or when nothing was recorded)."""
+    if not values or all(v is None for v in values):
         return None
     finite = sorted(math.inf if v is None else v for v in values)
     m = float(np.median(finite))
@@ -216,8 +228,9 @@ def summarize_row(records: list[dict[str, Any]], n_seeds: int) -> dict[str, Any]
         key = f"to_{round(t * 100)}"
         hits = [r[key] for r in records]
         for field, name in (("timesteps", "decisions"), ("wall_s", "wall_s"),
-                            ("wall_s_without_evaluations", "wall_s_without_evaluations")):
-            per_seed = [None if h is None else h[field] for h in hits]
+                            ("wall_s_without_evaluations", "wall_s_without_evaluations"),
+                            ("cpu_s", "cpu_s")):
+            per_seed = [None if h is None else h.get(field) for h in hits]
             row[f"{name}_{key}_per_seed"] = per_seed
             row[f"median_{name}_{key}"] = _median(per_seed)
         row[f"seeds_reaching_{round(t * 100)}"] = sum(h is not None for h in hits)
@@ -242,16 +255,17 @@ def write_report(rows: list[dict], records: list[dict], out: Path, header: dict,
         f"({settings['callback_episodes']} episodes on the run's own evaluation seeds) at or above "
         "90 % / 95 % success; \"wall\" runs from the start of the trial (env and model "
         "construction included) to the end of that evaluation, \"w/o eval\" leaves out the time "
-        "inside the EvalCallback's evaluations. Medians over the seeds run, a seed that never got "
+        "inside the EvalCallback's evaluations, \"CPU\" is the process's CPU time to then (what the "
+        "wall time would be on an otherwise idle core). Medians over the seeds run, a seed that never got "
         "there counted as slowest (\"–\": half or more never did). Updates per transition: "
         "gradient steps per collected transition (PPO: epochs / minibatch size; off-policy: "
         "gradient steps / (train_freq x n_envs)). Runs interleaved seed by seed in one process "
         "(one torch and one numba thread).", "",
         "| policy | env | hyperparameters | budget | n_envs | updates / transition | seeds | "
         "decisions to 90 % | wall to 90 % (s) | decisions to 95 % | wall to 95 % (s) | "
-        "w/o eval to 95 % (s) | seeds at 95 % | held-out success per seed | train wall per seed (s) "
+        "w/o eval to 95 % (s) | CPU to 95 % (s) | seeds at 95 % | held-out success per seed | train wall per seed (s) "
         "| transitions / s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         partial = "" if len(r["seeds"]) >= r["seeds_planned"] else \
             f" (**{len(r['seeds'])} of {r['seeds_planned']}**)"
@@ -262,19 +276,22 @@ def write_report(rows: list[dict], records: list[dict], out: Path, header: dict,
             f"{_cell(r['median_decisions_to_90'], ',.0f')} | {_cell(r['median_wall_s_to_90'], '.0f')} | "
             f"{_cell(r['median_decisions_to_95'], ',.0f')} | {_cell(r['median_wall_s_to_95'], '.0f')} | "
             f"{_cell(r['median_wall_s_without_evaluations_to_95'], '.0f')} | "
+            f"{_cell(r['median_cpu_s_to_95'], '.0f')} | "
             f"{r['seeds_reaching_95']}/{len(r['seeds'])} | "
             f"{' / '.join(f'{100 * s:.1f}' for s in r['heldout_success_rate_per_seed'])} | "
             f"{' / '.join(f'{s:.0f}' for s in r['train_wall_s_per_seed'])} | "
             f"{np.median(r['transitions_per_s_per_seed']):,.0f} |")
     lines += ["", "Per seed (decisions and wall seconds to 95 %; load average at start / end):", "",
               "| policy | env | hyperparameters | seed | decisions to 95 % | wall to 95 % (s) | "
-              "held-out success | load average |", "|---|---|---|---|---|---|---|---|"]
+              "CPU to 95 % (s) | held-out success | load average |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for rec in records:
         hit = rec["to_95"]
         lines.append(
             f"| {rec['policy']} | {rec['env']} | `{rec['conf_file'] or 'packaged'}` | {rec['seed']} | "
             f"{_cell(None if hit is None else hit['timesteps'], ',')} | "
             f"{_cell(None if hit is None else hit['wall_s'], '.0f')} | "
+            f"{_cell(None if hit is None else hit.get('cpu_s'), '.0f')} | "
             f"{100 * rec['heldout_success_rate']:.1f} % | "
             f"{rec['load_average_start'][0]:.1f} / {rec['load_average_end'][0]:.1f} |")
     lines += ["", f"![success against wall time]({out.with_suffix('.png').name})", ""]
@@ -327,10 +344,12 @@ def main(argv: list[str] | None = None) -> int:
                         help="overrides of an algorithm's blocks (probing; see the module docstring)")
     parser.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1")
     parser.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
-    parser.add_argument("--timesteps", default="", help="budget: N or ALGO=N,... (default the YAML's)")
-    parser.add_argument("--eval-freq", default="10000", help="EvalCallback period: N or ALGO=N,...")
+    parser.add_argument("--timesteps", default="",
+                        help="budget: N or KEY=N,... with KEY a policy or an env id (default the YAML's)")
+    parser.add_argument("--eval-freq", default="10000",
+                        help="EvalCallback period: N or KEY=N,... (KEY a policy or an env id)")
     parser.add_argument("--callback-episodes", type=int, default=50, help="EvalCallback episodes")
-    parser.add_argument("--save-freq", default="100000", help="checkpoint period: N or ALGO=N,...")
+    parser.add_argument("--save-freq", default="100000", help="checkpoint period: N or KEY=N,...")
     parser.add_argument("--eval-episodes", type=int, default=500, help="held-out episodes per model")
     parser.add_argument("--runs-dir", default="runs/time_to_success")
     parser.add_argument("--out", default="results/time_to_success",
@@ -362,9 +381,10 @@ def main(argv: list[str] | None = None) -> int:
             if not sep or algo not in algos:
                 raise UserError(f"--hyperparams {key!r} must be ALGO.KEY with ALGO in --algos {algos}")
             overrides[algo][name] = value
-        timesteps = per_algo(args.timesteps, algos, "--timesteps")
-        eval_freq = per_algo(args.eval_freq, algos, "--eval-freq")
-        save_freq = per_algo(args.save_freq, algos, "--save-freq")
+        keys = algos + [e for e in envs if e not in algos]
+        timesteps = per_algo(args.timesteps, keys, "--timesteps")
+        eval_freq = per_algo(args.eval_freq, keys, "--eval-freq")
+        save_freq = per_algo(args.save_freq, keys, "--save-freq")
         runs = output_dir(Path(args.runs_dir), "--runs-dir")
         out = Path(args.out)
         output_dir(out.parent, "--out")
@@ -381,9 +401,10 @@ def main(argv: list[str] | None = None) -> int:
                 conf_file, label = resolved_conf_file(algo, given, overrides[policy], runs)
                 run = Run(policy, env, args.tier, seed)
                 spec = {"policy": policy, "env": env, "tier": args.tier, "seed": seed,
-                        "timesteps": timesteps[policy] or 0, "eval_freq": eval_freq[policy],
+                        "timesteps": _pick(timesteps, policy, env) or 0,
+                        "eval_freq": _pick(eval_freq, policy, env),
                         "callback_episodes": args.callback_episodes,
-                        "save_freq": save_freq[policy], "conf_file": conf_file,
+                        "save_freq": _pick(save_freq, policy, env), "conf_file": conf_file,
                         "eval_episodes": args.eval_episodes, "label": label,
                         "conf_file_label": conf_file_label(conf_file)}
                 spec["budget"] = budget(run, spec)

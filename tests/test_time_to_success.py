@@ -28,9 +28,12 @@ def test_median_counts_a_seed_that_never_got_there_as_slowest():
 
 
 def test_per_algo_values():
-    assert tts.per_algo("20000", ["ppo", "sac"], "--eval-freq") == {"ppo": 20000, "sac": 20000}
-    assert tts.per_algo("100,sac=5", ["ppo", "sac"], "--eval-freq") == {"ppo": 100, "sac": 5}
-    assert tts.per_algo("", ["ppo"], "--timesteps") == {"ppo": None}
+    keys = ["ppo", "sac", "FindPath2Arm-v0"]
+    values = tts.per_algo("100,sac=5,FindPath2Arm-v0=7", keys, "--eval-freq")
+    assert tts._pick(values, "ppo", "FindPath2Point-v0") == 100
+    assert tts._pick(values, "ppo", "FindPath2Arm-v0") == 7      # the env's over the default
+    assert tts._pick(values, "sac", "FindPath2Arm-v0") == 5      # the policy's over the env's
+    assert tts._pick(tts.per_algo("", keys, "--timesteps"), "ppo", "FindPath2Arm-v0") is None
 
 
 def test_smoke_run_reports_and_resumes(tmp_path, monkeypatch):
@@ -62,6 +65,7 @@ def test_smoke_run_reports_and_resumes(tmp_path, monkeypatch):
         record = json.loads((run_dir / tts.RECORD_NAME).read_text())
         assert [p["timesteps"] for p in record["curve"]] == [128, 256]
         assert all(0 <= p["wall_s_without_evaluations"] <= p["wall_s"] for p in record["curve"])
+        assert all(p["cpu_s"] > 0 for p in record["curve"])
         assert record["heldout_episodes"] == 2
     md = out.with_suffix(".md").read_text()
     assert "Command: `python benchmarks/time_to_success.py" in md and "| ppo | FindPath2Point-v0 |" in md
