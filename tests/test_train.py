@@ -212,3 +212,10 @@ def test_updates_per_transition_counts_gradient_steps_per_collected_transition()
     assert updates_per_transition("sac", {"train_freq": [2, "step"], "gradient_steps": 1}, 1) == 0.5
     assert updates_per_transition("sac", {"train_freq": [1, "episode"]}, 1) is None
     assert updates_per_transition("sac", {}, 1) == 1  # SB3's defaults: train_freq 1, gradient_steps 1
+
+
+def test_benchmark_report_writes_updates_per_transition_as_a_fraction_when_it_is_one():
+    from agents.benchmark import _updates
+
+    assert _updates(4 / 32) == "1/8" and _updates(1.0) == "1" and _updates(None) == "–"
+    assert _updates(10 * 4 / 2048) == "0.0195"
