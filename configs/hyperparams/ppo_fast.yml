@@ -3,14 +3,15 @@
 # sub-envs of the native vector env with 64-step rollouts (the same 2048 decisions per update)
 # and 10 epochs of 512-sample minibatches, so the same number of gradient steps per decision
 # (10 x 4 per 2048 = 5 x 8 per 2048, 0.0195 per decision) in fewer, larger steps and a quarter of
-# the policy calls per decision while collecting. Measured on the points, one seed each (800k
-# decisions): 8 sub-envs x 256 steps / 5 epochs of 256 (ppo.yml) ~6.2k decisions/s; 32 x 64 /
-# 5 epochs of 512 13.6k/s but half the gradient steps, and it left the hover plateau later
-# (95 % at 700k); 64 x 64 / 2048-sample minibatches 21k/s, never left it by 800k; this file 95 %
-# at 560k. The step size 1e-3, an initial exploration std of 0.6 (log-std -0.5) did not leave the
-# plateau earlier. Everything else as ppo.yml. ppo.yml keeps the settings its committed rows and
-# models were trained with (`findpath benchmark --report-only` compares a run's config.yml with
-# the file; bc.yml and the residual blocks build on ppo.yml): use this file with
+# the policy calls per decision while collecting. Probes on one point seed (800k decisions):
+# 32 x 64 with 5 epochs of 512 (half the gradient steps) left the hover plateau later (95 % at
+# 700k); 64 x 64 with 2048-sample minibatches never left it by 800k, nor did a step size of 1e-3
+# or an initial exploration std of 0.6. Five seeds (results/time_to_success.md): the points 95 %
+# at 340-760k decisions in 55-144 CPU s (ppo.yml, seeds 0-2: 480-780k in 97-163 CPU s), held-out
+# 99.6-100 %; the arms 84.8-93.0 % held-out; seed 4 stayed on the plateau on both tiers.
+# Everything else as ppo.yml. ppo.yml keeps the settings its committed rows and models were
+# trained with (`findpath benchmark --report-only` compares a run's config.yml with the file;
+# bc.yml and the residual blocks build on ppo.yml): use this file with
 # `findpath train --algo ppo --conf-file configs/hyperparams/ppo_fast.yml`.
 FindPath2Point-v0: &point
   n_timesteps: 800000
