@@ -79,5 +79,6 @@ nav:
       - What we tried on the arm hard tier: research/arm-hard-tier.md
       - Four objects: research/four-objects.md
       - Residual SAC and TD3 without a cost: research/residual-cost.md
+      - Time to a good policy: research/time-to-a-good-policy.md
   - Adding a system: adding-a-system.md
   - API reference: reference/api.md

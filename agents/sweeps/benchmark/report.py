@@ -17,6 +17,7 @@ from agents.metrics import EpisodeTable, summarize
 from agents.sweeps.benchmark.curves import learning_curve
 from agents.sweeps.benchmark.heldout import HELDOUT_SEED, MODEL_METRICS, evaluated
 from agents.sweeps.benchmark.runs import Run, model_file, protocol, read_yaml, suffix, tier_slug
+from agents.training.sb3_kwargs import updates_per_transition
 from agents.training.selection import best_evaluation
 from agents.user_input import UserError
 from findpath_env.records import atomic_path
@@ -72,6 +73,16 @@ def report_rows(runs_list: list[Run], runs: Path, out: Path, args) -> tuple[list
     return rows, curves
 
 
+def run_updates(run: Run, cfg: dict) -> float | None:
+    """Gradient steps per transition of a trained run (its ``config.yml``), None for BC and
+    DAgger (no env steps) and for a config without hyperparameters."""
+    if not run.steps_sized or not cfg.get("hyperparams"):
+        return None
+    # bc-ppo's config.yml is its PPO run's (algo: ppo)
+    return updates_per_transition(cfg.get("algo", run.algo), cfg["hyperparams"],
+                                  int(cfg.get("n_envs") or 1))
+
+
 def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int,
                 env_kwargs: dict | None = None) -> dict:
     """The row of one policy on one env and tier: held-out metrics pooled over its seeds."""
@@ -99,6 +110,7 @@ def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int,
         "model": str(model), "model_seed": group[dirs.index(best)].seed,
         "model_metrics": {m: best_summary[m] for m in MODEL_METRICS},
         "timesteps": cfg.get("n_timesteps"), "n_envs": cfg.get("n_envs"),
+        "updates_per_transition": run_updates(first, cfg),
         "callback": {"eval_freq": protocols[0]["eval_freq"],
                      "eval_episodes": protocols[0]["eval_episodes"]},
         "train_wall_time_s": wall,

@@ -22,6 +22,16 @@ def _types(row: dict) -> str:
     return f" ({', '.join(f'{k} {v:.2f}' for k, v in types)})" if types else ""
 
 
+def updates_cell(value: float | None) -> str:
+    """Gradient steps per transition as a report cell: ``1``, ``1/8``, ``0.0195``; ``–`` if none."""
+    if value is None:
+        return "–"
+    inverse = 1.0 / value if value > 0 else 0.0
+    if value < 1 and abs(inverse - round(inverse)) < 1e-9:
+        return f"1/{round(inverse)}"
+    return f"{value:.3g}"
+
+
 def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs: list[str]) -> None:
     lines = ["# RL baselines against the Liapunov expert", "", header["markdown"], "",
              f"Budget: {budget['timesteps']} env steps per run (0: the YAML's n_timesteps), "
@@ -35,8 +45,9 @@ def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs
              + (f" Hyperparameters: `{budget['conf_file']}` for every trained row, not the "
                 "packaged `configs/hyperparams/<algo>.yml`." if budget.get("conf_file") else ""), "",
              "| policy | env | tier | success | collision | violation (any) | trap | timeout | time to target "
-             "| path ratio | min clearance | dL/dt>0 share | per-seed success | steps | train s/run |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| path ratio | min clearance | dL/dt>0 share | per-seed success | steps "
+             "| updates/transition | train s/run |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         seeds = ", ".join(f"{s:.2f}" for s in r.get("success_rate_per_seed", []))
         wall = [w for w in r.get("train_wall_time_s", []) if w is not None]
@@ -51,6 +62,7 @@ def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs
             f"{_fmt(r['min_clearance'], r['min_clearance_ci'], 3)} | "
             f"{_fmt(r['liapunov_increase_share'], r['liapunov_increase_share_ci'], 2)} | "
             f"{seeds or '–'} | {r.get('timesteps') or '–'} | "
+            f"{updates_cell(r.get('updates_per_transition'))} | "
             f"{(sum(wall) / len(wall)) if wall else 0:.0f} |")
     lines += ["", "Learning curves (EvalCallback on its own seeds, mean over seeds, 95 % CI):", ""]
     lines += [f"![{p}]({p})" for p in pngs]

@@ -1,0 +1,33 @@
+# PPO from scratch, sized for wall time on a 2-core CPU with one torch thread
+# (`python benchmarks/time_to_success.py`, results/time_to_success.md). Against ppo.yml: 32
+# sub-envs of the native vector env with 64-step rollouts (the same 2048 decisions per update)
+# and 10 epochs of 512-sample minibatches, so the same number of gradient steps per decision
+# (10 x 4 per 2048 = 5 x 8 per 2048, 0.0195 per decision) in fewer, larger steps and a quarter of
+# the policy calls per decision while collecting. Probes on one point seed (800k decisions):
+# 32 x 64 with 5 epochs of 512 (half the gradient steps) left the hover plateau later (95 % at
+# 700k); 64 x 64 with 2048-sample minibatches never left it by 800k, nor did a step size of 1e-3
+# or an initial exploration std of 0.6. Five seeds (results/time_to_success.md): the points 95 %
+# at 340-760k decisions in 55-144 CPU s (ppo.yml, seeds 0-2: 480-780k in 97-163 CPU s), held-out
+# 99.6-100 %; the arms 84.8-93.0 % held-out; seed 4 stayed on the plateau on both tiers.
+# Everything else as ppo.yml. ppo.yml keeps the settings its committed rows and models were
+# trained with (`findpath benchmark --report-only` compares a run's config.yml with the file;
+# bc.yml and the residual blocks build on ppo.yml): use this file with
+# `findpath train --algo ppo --conf-file configs/hyperparams/ppo_fast.yml`.
+FindPath2Point-v0: &point
+  n_timesteps: 800000
+  policy: MlpPolicy
+  n_envs: 32
+  n_steps: 64
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.01
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0)"
+FindPath2Arm-v0:
+  <<: *point
+  n_timesteps: 1500000
+  gamma: 0.995
