@@ -21,8 +21,9 @@ episode ends the decision there (``info["substeps"]``).
 
 ``Box(-1, 1, (4,), float32)``: the normalised accelerations ``(u1, u2, v1, v2) / B`` with
 ``B = scenario.control_bound``: 150 on every paper example, where the expert peaks at 100, so it
-is never clipped there; 15 on the random distributions (the held, clipped expert keeps its success
-rate at bounds down to about 3, ``results/expert_bound_*``; 15 leaves room for a learned policy). Actions outside ``[-1, 1]`` are clipped to it; so the applied control
+is never clipped there; 15 on the random tiers (the held, clipped expert keeps its success within
+one point down to 3, ``results/expert_bound_*``, but PPO from scratch learnt nothing at 3 and
+reached 100 % at 15: the measurements in ``configs/scenarios/point_random.yaml``). Actions outside ``[-1, 1]`` are clipped to it; so the applied control
 never exceeds ``B``. With ``expert_in_the_loop=True`` the action is a *residual*: the control
 applied in every RK4 stage is ``clip(expert(s) + residual_scale * B * a, -B, B)``; a zero action
 reproduces the paper's closed loop exactly.
