@@ -52,8 +52,11 @@ def require_sweep(command: str, optuna: bool = False) -> None:
 
 
 def limit_threads() -> None:
-    """One thread for torch, numba and OpenMP in this process (a trial's worker)."""
-    os.environ.update(TRIAL_ENV)
+    """One thread for torch, numba and OpenMP in this process (a trial's worker, or the
+    command's own process for an in-process search). numba's count is set by call
+    (``one_thread``), not by ``NUMBA_NUM_THREADS``: numba refuses a changed variable at its next
+    compilation once its thread pool runs, which in-process trials would trigger."""
+    os.environ.update({k: v for k, v in TRIAL_ENV.items() if k != "NUMBA_NUM_THREADS"})
     one_thread()
 
 
