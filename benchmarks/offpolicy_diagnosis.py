@@ -6,7 +6,9 @@ simple reference policies earn under the same reward.
         --episodes 100 --out results/offpolicy_zoo/diagnosis
 
 Each ``RUN_DIR`` is a finished ``findpath train`` / ``findpath benchmark`` run of SAC or TD3
-(``final_model.zip``, ``config.yml``, ``tb/``), or a model zip (then without the training log). For each run, on ``--episodes`` episodes from the
+(``final_model.zip``, ``config.yml``, ``tb/``), a checkpoint of an unfinished run
+(``RUN_DIR/checkpoints/model_<steps>.zip``, with the run's training log) or any model zip
+(without one). For each run, on ``--episodes`` episodes from the
 benchmark's held-out reset seed (one per sub-env of the native vector env, the run's own env
 options):
 
@@ -18,6 +20,8 @@ options):
   against the discounted return actually collected from ``s_t`` (the run's ``gamma``), at the
   first decision and over all decisions of the first 30 (so that truncation at the episode's end,
   past which the critic bootstraps, is far); and ``Q(s_0, a)`` of the expert's first action;
+* **the replay buffer** of a checkpoint: how its episodes ended (success bonus or violation,
+  truncation);
 * **the training episodes** (TensorBoard ``rollout/success_rate`` and ``rollout/ep_rew_mean``,
   which SB3 logs over its last 100 training episodes): whether a success ever entered the replay
   buffer;
@@ -147,6 +151,23 @@ def training_log(run_dir: Path) -> dict[str, Any]:
     return out
 
 
+def replay_buffer_episodes(checkpoint: Path) -> dict[str, Any] | None:
+    """How the episodes in a checkpoint's replay buffer (``replay_buffer_<steps>.npz`` beside
+    ``checkpoint``) ended: terminations with a positive last reward (the success bonus) or not
+    (violations), and truncations (SB3's ``timeouts``)."""
+    files = sorted(checkpoint.parent.glob("replay_buffer_*.npz"))
+    if not files:
+        return None
+    with np.load(files[-1]) as data:
+        n = len(data["rewards"]) if bool(data["full"]) else int(data["pos"])
+        r, done, timeout = (data[k][:n].ravel() for k in ("rewards", "dones", "timeouts"))
+    end = (done > 0) & ~(timeout > 0)
+    return {"file": files[-1].name, "transitions": int(n), "truncations": int((timeout > 0).sum()),
+            "terminations_positive": int((end & (r > 0)).sum()),
+            "terminations_negative": int((end & (r <= 0)).sum()),
+            "max_reward": float(r.max())}
+
+
 def diagnose(run_dir: Path, episodes: int, seed: int) -> dict[str, Any]:
     import torch as th
 
@@ -155,6 +176,10 @@ def diagnose(run_dir: Path, episodes: int, seed: int) -> dict[str, Any]:
     from agents.model_io import load_model, normalize_obs
 
     model_file = run_dir if run_dir.suffix == ".zip" else run_dir / "final_model.zip"
+    # a run's own model, or a checkpoint of an unfinished run (``RUN/checkpoints/model_N.zip``):
+    # the training log is the run's; a model zip elsewhere has none
+    log_dir = run_dir if run_dir.suffix != ".zip" else (
+        run_dir.parent.parent if run_dir.parent.name == "checkpoints" else None)
     model, meta = load_model(model_file)
     stats = meta.get("obs_normalization")
     gamma = float(model.gamma)
@@ -188,14 +213,17 @@ def diagnose(run_dir: Path, episodes: int, seed: int) -> dict[str, Any]:
             "q_start_expert_action_mean": float(q_values(s0, expert.actions(s0)).mean()),
             "q_start_zero_action_mean": float(q_values(s0, np.zeros_like(ep["actions"][0])).mean()),
         },
-        "training": {} if run_dir.suffix == ".zip" else {
-            k: {kk: v[kk] for kk in ("max", "last")} | {"points": len(v["values"])}
-            for k, v in training_log(run_dir).items()},
+        "training": {} if log_dir is None else {
+            k: {kk: v[kk] for kk in ("max", "last")} | {"points": len(v["values"]),
+                                                       "steps": v["steps"], "values": v["values"]}
+            for k, v in training_log(log_dir).items()},
     }
     rng = np.random.default_rng(0)
     refs = {"zero action (coast)": lambda o: np.zeros((len(o), 4), dtype=np.float32),
             "uniform random": lambda o: rng.uniform(-1, 1, (len(o), 4)).astype(np.float32),
             "expert (held)": lambda o: expert.actions(o)}
+    if run_dir.suffix == ".zip" and run_dir.parent.name == "checkpoints":
+        result["replay_buffer"] = replay_buffer_episodes(run_dir)
     result["references"] = {}
     for name, act in refs.items():
         ref = rollout(venv, act, seed)
@@ -231,6 +259,27 @@ def markdown(results: list[dict], header: dict) -> str:
             f"{o1['displacement_median']:.1f} / {o2['displacement_median']:.1f} | "
             f"{o1['end_distance_to_target_median']:.1f} / {o2['end_distance_to_target_median']:.1f} | "
             f"{o1['braking_share']:.2f} / {o2['braking_share']:.2f} | {p['mean_abs_action']:.2f} |")
+    for r in results:
+        rb = r.get("replay_buffer")
+        if rb:
+            lines.append(f"\n{r['algo']} seed {r['seed']}'s replay buffer ({rb['file']}): "
+                         f"{rb['transitions']} transitions; episodes ended by a termination with the "
+                         f"success bonus {rb['terminations_positive']}, by a violation "
+                         f"{rb['terminations_negative']}, by truncation {rb['truncations']}; largest "
+                         f"reward {rb['max_reward']:.2f}.")
+        tr = r["training"].get("rollout/ep_len_mean")
+        if tr:
+            pairs = list(zip(tr["steps"], tr["values"], r["training"]["rollout/ep_rew_mean"]["values"]))
+            picks = pairs[:: max(1, len(pairs) // 8)] + [pairs[-1]]
+            lines.append(f"\n{r['algo']} seed {r['seed']}'s training episodes (SB3's last-100 means, "
+                         "transitions: length / return): " + ", ".join(
+                             f"{s // 1000}k: {l:.0f} / {w:.1f}" for s, l, w in picks))
+        ent = r["training"].get("train/ent_coef")
+        if ent:
+            picks = list(zip(ent["steps"], ent["values"]))
+            picks = picks[:: max(1, len(picks) // 8)] + [picks[-1]]
+            lines.append(f"\n{r['algo']} seed {r['seed']}'s entropy coefficient: " + ", ".join(
+                f"{s // 1000}k: {v:.2f}" for s, v in picks))
     lines += ["", "Reference policies on the same episodes and reward (first run's env options):", "",
               "| policy | success | violations (types) | truncated | return | discounted return | "
               "decisions | moved (obj 1 / 2) | end dist to target |", "|---|---|---|---|---|---|---|---|---|"]

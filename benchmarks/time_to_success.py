@@ -237,6 +237,13 @@ def summarize_row(records: list[dict[str, Any]], n_seeds: int) -> dict[str, Any]
     return row
 
 
+def _task(r: dict) -> str:
+    """The env, with its tier when it is not the default one."""
+    from agents.benchmark import DEFAULT_TIER, tier_slug
+
+    return r["env"] if r["tier"] == DEFAULT_TIER else f"{r['env']} ({tier_slug(r['tier'])})"
+
+
 def _cell(v, fmt: str) -> str:
     return "–" if v is None else format(v, fmt)
 
@@ -271,7 +278,7 @@ def write_report(rows: list[dict], records: list[dict], out: Path, header: dict,
             f" (**{len(r['seeds'])} of {r['seeds_planned']}**)"
         upt = r["updates_per_transition"]
         lines.append(
-            f"| {r['policy']} | {r['env']} | `{r['conf_file'] or 'packaged'}` | {r['budget']} | "
+            f"| {r['policy']} | {_task(r)} | `{r['conf_file'] or 'packaged'}` | {r['budget']} | "
             f"{r['n_envs']} | {_cell(upt, '.3g')} | {len(r['seeds'])}{partial} | "
             f"{_cell(r['median_decisions_to_90'], ',.0f')} | {_cell(r['median_wall_s_to_90'], '.0f')} | "
             f"{_cell(r['median_decisions_to_95'], ',.0f')} | {_cell(r['median_wall_s_to_95'], '.0f')} | "
@@ -288,7 +295,7 @@ def write_report(rows: list[dict], records: list[dict], out: Path, header: dict,
     for rec in records:
         hit = rec["to_95"]
         lines.append(
-            f"| {rec['policy']} | {rec['env']} | `{rec['conf_file'] or 'packaged'}` | {rec['seed']} | "
+            f"| {rec['policy']} | {_task(rec)} | `{rec['conf_file'] or 'packaged'}` | {rec['seed']} | "
             f"{_cell(None if hit is None else hit['timesteps'], ',')} | "
             f"{_cell(None if hit is None else hit['wall_s'], '.0f')} | "
             f"{_cell(None if hit is None else hit.get('cpu_s'), '.0f')} | "

@@ -2,9 +2,11 @@
 # tasks (SB3's defaults, as zoo's Pendulum-v1 and LunarLanderContinuous blocks): [256, 256]
 # networks, one gradient step of 256 samples per transition (one env, train_freq 1,
 # gradient_steps 1), learning rate 3e-4, tau 0.005, automatic entropy coefficient, 5000 uniform
-# random steps first. Observations normalised (VecNormalize), rewards not (off-policy). Measured
-# ~100 transitions/s with one torch thread on a 2-core CPU (one core free): 50k transitions
-# ~8 min per run, 50k gradient steps of 256 samples (PPO reaches 95 % on the points with ~12k).
+# random steps first. Observations normalised (VecNormalize), rewards not (off-policy). ~100
+# transitions/s with one torch thread on a 2-core CPU beside one other job (its progress bar over
+# its first 5k learning transitions); about 21 ms of CPU per transition on the loaded machine
+# (results/offpolicy_zoo/README.md). 50k transitions are 50k gradient steps of 256 samples
+# (PPO reached 95 % on the points after 7-15k of 512).
 # `findpath benchmark --conf-file configs/hyperparams/sac_zoo.yml --algos sac ...` (README, RL
 # baselines); the packaged sac.yml keeps the cheaper [64, 64] / 1-in-8 setting of earlier rows.
 FindPath2Point-v0: &point
