@@ -240,7 +240,7 @@ def summarize_row(records: list[dict[str, Any]], n_seeds: int) -> dict[str, Any]
 
 def _task(r: dict) -> str:
     """The env, with its tier when it is not the default one."""
-    from agents.benchmark import DEFAULT_TIER, tier_slug
+    from agents.sweeps.benchmark.runs import DEFAULT_TIER, tier_slug
 
     return r["env"] if r["tier"] == DEFAULT_TIER else f"{r['env']} ({tier_slug(r['tier'])})"
 
