@@ -64,3 +64,18 @@ def poisoned_data(data: bytes, marker, extra_key: str | None = None) -> bytes:
     if extra_key:
         table[extra_key] = {":type:": "<class 'object'>", ":serialized:": payload}
     return json.dumps(table).encode()
+
+
+def admissible_states(system, params, k: int, rng, margin: float = 1.0):
+    """``k`` random states of an N-point array interface (plane or space: positions and
+    velocities interleaved per component) with every barrier above ``margin``."""
+    import numpy as np
+
+    width = len(system.state_names)
+    out = np.empty((0, width))
+    while len(out) < k:
+        s = rng.uniform(-40.0, 40.0, (20 * k, width))
+        s[:, 1::2] = rng.normal(0.0, 2.0, (20 * k, width // 2))  # velocities
+        ok = np.all(system.barriers(s, params) > margin, axis=-1)
+        out = np.concatenate([out, s[ok]])
+    return out[:k]

@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import admissible_states
+
 from findpath_env import integrate
 from findpath_env.integrate import get_stepper
 from findpath_env.integrate_npoint import rk4_closed_loop, rollouts, simulate
@@ -37,24 +39,12 @@ def _random_params(n: int, rng: np.random.Generator) -> np.ndarray:
     return p
 
 
-def _admissible_states(system: NPointSystem, params, k: int, rng, margin: float = 1.0) -> np.ndarray:
-    """``k`` random states ``(k, 4N)`` with every barrier above ``margin``."""
-    n = system.num_objects
-    out = np.empty((0, 4 * n))
-    while len(out) < k:
-        s = rng.uniform(-40.0, 40.0, (20 * k, 4 * n))
-        s[:, 1::2] = rng.normal(0.0, 2.0, (20 * k, 2 * n))  # velocities
-        ok = np.all(system.barriers(s, params) > margin, axis=-1)
-        out = np.concatenate([out, s[ok]])
-    return out[:k]
-
-
 @pytest.mark.parametrize("n", NS)
 def test_gradient_matches_central_differences(n):
     rng = np.random.default_rng(n)
     system = NPointSystem(n)
     params = _random_params(n, rng)
-    states = _admissible_states(system, params, 30, rng)
+    states = admissible_states(system, params, 30, rng)
     grad = system.gradient(states, params)
     scale = np.maximum(np.linalg.norm(grad, axis=-1), 1.0)
     for j in range(4 * n):
@@ -74,7 +64,7 @@ def test_liapunov_decreases_along_closed_loop_at_minus_damping(n):
     rng = np.random.default_rng(100 + n)
     system = NPointSystem(n)
     params = _random_params(n, rng)
-    start = _admissible_states(system, params, 1, rng, margin=5.0)[0]
+    start = admissible_states(system, params, 1, rng, margin=5.0)[0]
     traj = simulate(n, start, params, h=0.005, n_steps=400)
     assert np.all(np.isfinite(traj))
     controls = system.expert_control(traj, params)
@@ -97,7 +87,7 @@ def test_two_objects_equal_the_two_point_system_bit_for_bit():
     params = np.tile(scenario.params, (500, 1))
     params[:, :4] += rng.uniform(-3.0, 3.0, (500, 4))  # random targets, same radii
     params[:, 8:] *= rng.uniform(0.5, 2.0, (500, 8))   # random beta and damping
-    states = np.concatenate([_admissible_states(system, params[k], 1, rng) for k in range(500)])
+    states = np.concatenate([admissible_states(system, params[k], 1, rng) for k in range(500)])
     for name in ("liapunov", "gradient", "expert_control", "barriers", "margins", "target_distance"):
         np.testing.assert_array_equal(getattr(system, name)(states, params),
                                       getattr(POINT, name)(states, params), err_msg=name)
@@ -119,7 +109,7 @@ def test_compiled_rk4_equals_the_numpy_run_of_the_same_source(n):
     rng = np.random.default_rng(n)
     system = NPointSystem(n)
     params = _random_params(n, rng)
-    states = _admissible_states(system, params, 50, rng)
+    states = admissible_states(system, params, 50, rng)
     lo, hi = np.full(2 * n, -15.0), np.full(2 * n, 15.0)
     compiled = np.stack([simulate(n, s, params, 0.03, 1, bound=15.0)[1] for s in states])
     s = states.T  # components first: the NumPy form of the same functions

@@ -8,6 +8,8 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+
+from conftest import admissible_states
 from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import api_test, parallel_api_test
 
@@ -39,23 +41,12 @@ def _random_params(n: int, rng: np.random.Generator) -> np.ndarray:
     return p
 
 
-def _admissible_states(system: NPointSystem, params, k: int, rng, margin: float = 1.0) -> np.ndarray:
-    n = system.num_objects
-    out = np.empty((0, 6 * n))
-    while len(out) < k:
-        s = rng.uniform(-40.0, 40.0, (20 * k, 6 * n))
-        s[:, 1::2] = rng.normal(0.0, 2.0, (20 * k, 3 * n))  # velocities
-        ok = np.all(system.barriers(s, params) > margin, axis=-1)
-        out = np.concatenate([out, s[ok]])
-    return out[:k]
-
-
 @pytest.mark.parametrize("n", NS)
 def test_gradient_matches_central_differences_in_space(n):
     rng = np.random.default_rng(n)
     system = NPointSystem(n, dim=3)
     params = _random_params(n, rng)
-    states = _admissible_states(system, params, 20, rng)
+    states = admissible_states(system, params, 20, rng)
     grad = system.gradient(states, params)
     scale = np.maximum(np.linalg.norm(grad, axis=-1), 1.0)
     for j in range(6 * n):
@@ -74,7 +65,7 @@ def test_liapunov_rate_is_minus_the_damped_kinetic_terms_in_space(n):
     rng = np.random.default_rng(100 + n)
     system = NPointSystem(n, dim=3)
     params = _random_params(n, rng)
-    start = _admissible_states(system, params, 1, rng, margin=5.0)[0]
+    start = admissible_states(system, params, 1, rng, margin=5.0)[0]
     traj = simulate(n, start, params, h=0.005, n_steps=400, dim=3)
     assert np.all(np.isfinite(traj))
     controls = system.expert_control(traj, params)
