@@ -79,3 +79,20 @@ def admissible_states(system, params, k: int, rng, margin: float = 1.0):
         ok = np.all(system.barriers(s, params) > margin, axis=-1)
         out = np.concatenate([out, s[ok]])
     return out[:k]
+
+
+def finite_difference_gradient(system, states, params):
+    """dL/ds of an array interface by the five-point central difference, ``(k, S)``: step
+    ``1e-5 * max(1, |s_j|)`` per component."""
+    import numpy as np
+
+    out = np.empty(states.shape)
+    for j in range(states.shape[1]):
+        h = 1e-5 * np.maximum(1.0, np.abs(states[:, j]))
+        shifted = []
+        for k in (2, 1, -1, -2):
+            s = states.copy()
+            s[:, j] += k * h
+            shifted.append(system.liapunov(s, params))
+        out[:, j] = (-shifted[0] + 8 * shifted[1] - 8 * shifted[2] + shifted[3]) / (12 * h)
+    return out

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import admissible_states
+from conftest import admissible_states, finite_difference_gradient
 
 from findpath_env import integrate
 from findpath_env.integrate import get_stepper
@@ -47,16 +47,8 @@ def test_gradient_matches_central_differences(n):
     states = admissible_states(system, params, 30, rng)
     grad = system.gradient(states, params)
     scale = np.maximum(np.linalg.norm(grad, axis=-1), 1.0)
-    for j in range(4 * n):
-        h = 1e-5 * np.maximum(1.0, np.abs(states[:, j]))
-        shifted = []
-        for k in (2, 1, -1, -2):
-            s = states.copy()
-            s[:, j] += k * h
-            shifted.append(system.liapunov(s, params))
-        fd = (-shifted[0] + 8 * shifted[1] - 8 * shifted[2] + shifted[3]) / (12 * h)
-        rel = np.abs(fd - grad[:, j]) / scale
-        assert rel.max() < 1e-6, (j, rel.max())
+    rel = np.abs(finite_difference_gradient(system, states, params) - grad) / scale[:, None]
+    assert rel.max() < 1e-6, (np.unravel_index(rel.argmax(), rel.shape), rel.max())
 
 
 @pytest.mark.parametrize("n", NS)
