@@ -66,16 +66,23 @@ VARIANTS = {
 def run(dist: NPointDistribution, episodes: int, seed: int, chunk: int, bar: tqdm) -> np.ndarray:
     """Outcome rows ``(episodes, N_OUT)`` of ``episodes`` closed-loop episodes."""
     params, states = dist.sample(np.random.default_rng(seed), episodes)
+    return run_rows(dist, states, params, dist.dim, chunk, bar)
+
+
+def run_rows(dist: NPointDistribution, states: np.ndarray, params: np.ndarray, dim: int,
+             chunk: int, bar: tqdm) -> np.ndarray:
+    """Outcome rows of closed-loop episodes from ``states`` / ``params`` under ``dist``'s
+    settings, ``chunk`` episodes per compiled call (the bar advances per chunk)."""
     trap = TRAP_THRESHOLDS["point"]
     out = []
-    for start in range(0, episodes, chunk):
-        rows = slice(start, min(start + chunk, episodes))
+    for start in range(0, len(states), chunk):
+        rows = slice(start, min(start + chunk, len(states)))
         out.append(rollouts(
             dist.num_objects, states[rows], params[rows], h=dist.dt, n_steps=dist.n_steps,
             frame_skip=dist.frame_skip, bound=dist.control_bound, radius=dist.object_radius,
             arena_radius=dist.arena_radius, success_tolerance=dist.success_tolerance,
             success_speed=dist.success_speed, trap_speed=trap.speed, trap_duration=trap.duration,
-            dim=dist.dim))
+            dim=dim))
         bar.update(rows.stop - rows.start)
     return np.concatenate(out)
 
@@ -168,18 +175,7 @@ def run_lifted(dist: NPointDistribution, episodes: int, seed: int, offset: float
     params, states = dist.sample(np.random.default_rng(seed), episodes)
     s3, p3 = planar_in_space(states, params)
     s3[:, 4::6] += offset * np.random.default_rng(seed + 1).uniform(-1.0, 1.0, (episodes, dist.num_objects))
-    trap = TRAP_THRESHOLDS["point"]
-    out = []
-    for start in range(0, episodes, chunk):
-        rows = slice(start, min(start + chunk, episodes))
-        out.append(rollouts(
-            dist.num_objects, s3[rows], p3[rows], h=dist.dt, n_steps=dist.n_steps,
-            frame_skip=dist.frame_skip, bound=dist.control_bound, radius=dist.object_radius,
-            arena_radius=dist.arena_radius, success_tolerance=dist.success_tolerance,
-            success_speed=dist.success_speed, trap_speed=trap.speed, trap_duration=trap.duration,
-            dim=3))
-        bar.update(rows.stop - rows.start)
-    return np.concatenate(out)
+    return run_rows(dist, s3, p3, 3, chunk, bar)
 
 
 def write_dimensions(table: dict[str, list[dict]], args, prov: dict,
