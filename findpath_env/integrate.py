@@ -30,7 +30,7 @@ from numba import njit, prange
 from numba.extending import register_jitable
 
 from findpath_env._numba import MATHS_STAMP
-from findpath_env.systems import SPECS, System, get_system
+from findpath_env.systems import System, get_system
 from findpath_env.systems.base import KernelMaths, jitable_as
 
 #: rows of the stages' scratch ``work``: the expert's scratch, the control, k1..k4, the stage state
@@ -324,5 +324,5 @@ def get_stepper(system: System | str) -> Stepper:
     return _STEPPERS[name]
 
 
-__all__ = ["SPECS", "Stepper", "WORK_ROWS", "build", "clip_into", "get_stepper", "jitable_as",
+__all__ = ["Stepper", "WORK_ROWS", "build", "clip_into", "get_stepper", "jitable_as",
            "kernels", "rk4_step_numpy"]
