@@ -12,6 +12,9 @@
 * **Hyperparameter variants.** Rows of a benchmark trained with its own ``--conf-file`` (the
   ``conf_file`` of its ``budget``) are another policy than the packaged one of the same name:
   they are labelled ``<policy>@<file stem>`` (``residual-ppo@ppo_steered``).
+* **Scored on another tier.** A row of a run trained on one tier and scored on another
+  (``findpath benchmark --score-tiers``; its ``trained_on``) is labelled
+  ``<policy>[<training tier>]`` (``residual-ppo[random-mix]``) on the scored tier's task.
 * **Two scores.** ``success``: the success rate itself (1 = every held-out episode solved, so the
   optimality gap is the shortfall from perfect). ``expert-normalised``: success divided by the
   closed-loop expert's success on the same task and the same held-out episodes, so 1 is the
@@ -147,14 +150,15 @@ def read_benchmark(doc: Any, source: str, into: Inputs | None = None) -> Inputs:
                             f"entry of 'seeds' ({seeds!r})")
         values = [_rate(v, f"{where}: 'success_rate_per_seed'") for v in per_seed]
         trained = policy
-        policy += variant
+        trained_on = row.get("trained_on")  # scored on another tier than its own: another policy
+        policy += variant + (f"[{trained_on}]" if trained_on else "")
         if (policy, task) in seen:
             raise UserError(f"{where}: {policy} on {task} is also in {seen[(policy, task)]}; "
                             "aggregate each run once")
         seen[(policy, task)] = source
         inputs.runs.append(PolicyRuns(policy, env, tier, tuple(int(s) for s in seeds),
                                       tuple(values), source))
-        curve = (doc.get("learning_curves") or {}).get(f"{trained}/{env}/{tier}")
+        curve = (doc.get("learning_curves") or {}).get(f"{trained}/{env}/{trained_on or tier}")
         if curve is not None:
             inputs.curves[f"{policy}/{task}"] = {**curve, "source": source}
     return inputs

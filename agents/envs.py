@@ -34,26 +34,14 @@ def check_env_id(env_id: str) -> None:
 def check_scenario(env_id: str, scenario: str | None, env_kwargs: dict | None = None) -> None:
     """A ``ValueError`` naming the problem if ``scenario`` (None: ``"random"``) is not a valid
     scenario of ``env_id``'s system: checked up front, before a run writes anything.
-    ``FindPathNPoint-v0``'s scenarios are N-point distributions, checked for the ``num_objects``
-    and ``dim`` of ``env_kwargs`` (else the env's defaults)."""
-    import inspect
-
+    The env class checks it (``check_scenario``: ``FindPathNPoint-v0``'s scenarios are N-point
+    distributions for the ``num_objects`` and ``dim`` of ``env_kwargs``)."""
     from gymnasium.envs.registration import load_env_creator
 
-    from findpath_env.random_scenarios import resolve_scenario
-    from findpath_env.systems import spec
-
     env_class = load_env_creator(gym.spec(env_id).entry_point)
-    system = getattr(env_class, "system_name", None)
-    if system and spec(system).variable_objects:
-        from findpath_env.envs.npoint import npoint_distribution
-
-        params = inspect.signature(env_class).parameters
-        kwargs = env_kwargs or {}
-        npoint_distribution(kwargs.get("num_objects", params["num_objects"].default),
-                            scenario or "random", kwargs.get("dim", params["dim"].default))
-    elif system:
-        resolve_scenario(scenario or "random", system)
+    check = getattr(env_class, "check_scenario", None)
+    if check is not None:
+        check(scenario or "random", env_kwargs)
 
 
 def make_vector(env_id: str, num_envs: int, **env_kwargs) -> gym.vector.VectorEnv:

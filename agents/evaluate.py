@@ -177,6 +177,17 @@ def load_policy(policy: str, env_id: str, scenario: str | None, device: str = "c
 
     def make(venv):
         spaces = (venv.single_observation_space, venv.single_action_space)
+        if meta.get("shared_policy"):  # one policy per object, at the env's N
+            from agents.safe_load import load_sb3_zip
+            from agents.model_io import algo_class
+            from agents.shared_policy import row_space, shared_act
+            from findpath_env.envs.vector import template_env
+
+            t = template_env(venv)
+            model = load_sb3_zip(file, algo_class(meta["algo"]), row_space(t.dim),
+                                 spaces[1].__class__(-1.0, 1.0, (t.dim,), dtype=np.float32),
+                                 device=device, trust_pickle=trust_pickle)
+            return shared_act(model, t.num_objects, t.dim)
         if meta["algo"] == POLICY_ALGO:
             model = _load_policy_member(file, device, trust_pickle)
         else:
@@ -214,19 +225,12 @@ def _view(venv) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     step ``(R, A)`` in action units, of the vector env's ``R`` rows. The distances and the control
     are the task output's ``distance`` and ``control`` columns (every env's ``output_columns``)."""
     from findpath_env.envs.vector import template_env
-    from findpath_env.systems import spec
 
     u = venv.unwrapped
     params, state = u.params, u.state
-    template = template_env(venv)
-    c = template.output_columns
-    if spec(template.system_name).variable_objects:
-        k = template.num_objects  # each object's block is (x, x', y, y'[, z, z'])
-        positions = state.reshape(len(state), k, -1)[:, :, 0::2].reshape(len(state), -1)
-    else:
-        positions = u.system.gripper(state, params)
+    c = template_env(venv).output_columns
     out = u.task_output
-    return params, positions, out[:, c.distance], out[:, c.control]
+    return params, u.system.positions(state, params), out[:, c.distance], out[:, c.control]
 
 
 def run_episodes(venv, act: Callable[[np.ndarray], np.ndarray], episodes: int, seed: int | None,

@@ -2,7 +2,7 @@
 
 :class:`LiapunovExpert` reads the observation of ``FindPath2Point-v0`` / ``FindPath2Arm-v0`` (single,
 vector or SB3 VecEnv), recovers the paper-ordered state and the episode's targets from it
-(:func:`findpath_env.envs.task.expert_actions`; the fixed parameters come from the env), and
+(the env's ``system.expert_actions``; the fixed parameters come from the env), and
 returns the control law (3)-(6) / (8)-(11) of :mod:`findpath_env.systems` as the normalised
 action ``clip(u / control_bound, -1, 1)``.
 
@@ -28,7 +28,6 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.vec_env import VecEnv
 
 from findpath_env.envs.base import FindPathEnv
-from findpath_env.envs.task import expert_actions
 from findpath_env.envs.vector import template_env
 
 
@@ -56,6 +55,7 @@ class LiapunovExpert(BasePolicy):
             raise ValueError(f"LiapunovExpert {exc}") from None
         super().__init__(inner.observation_space, inner.action_space)
         self.system_name = inner.system_name
+        self.system = inner.system  # its maths on arrays: the law on decoded observations
         self.expert_in_the_loop = bool(inner.expert_in_the_loop)
         self.base_params = np.array(inner.base_params, dtype=np.float64)
         self.control_bound = np.array(inner.control_bound, dtype=np.float64)
@@ -65,7 +65,7 @@ class LiapunovExpert(BasePolicy):
         obs = np.asarray(observations, dtype=np.float64)
         if self.expert_in_the_loop:
             return np.zeros(obs.shape[:-1] + self.action_space.shape, dtype=np.float32)
-        return expert_actions(self.system_name, obs, self.base_params, self.control_bound)
+        return self.system.expert_actions(obs, self.base_params, self.control_bound)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """SB3's signature: ``(action, None)``; ``observation`` is ``(n_obs,)`` or ``(N, n_obs)``,

@@ -157,9 +157,11 @@ VECNORM_SETTINGS = ("norm_obs", "norm_reward", "clip_obs", "clip_reward", "gamma
 
 
 def save_vecnormalize(vecnormalize, path: str | os.PathLike) -> None:
-    """``VecNormalize`` statistics and settings as a plain ``.npz`` (no pickle)."""
+    """``VecNormalize`` statistics and settings as a plain ``.npz`` (no pickle); a statistic it
+    does not keep (``obs_rms`` with ``norm_obs=False``) is left out."""
     arrays = {f"{name}_{field}": np.asarray(getattr(getattr(vecnormalize, name), field))
-              for name in ("obs_rms", "ret_rms") for field in ("mean", "var", "count")}
+              for name in ("obs_rms", "ret_rms") if hasattr(vecnormalize, name)
+              for field in ("mean", "var", "count")}
     arrays["returns"] = np.asarray(vecnormalize.returns)
     for key in VECNORM_SETTINGS:
         arrays[key] = np.asarray(getattr(vecnormalize, key))
@@ -176,6 +178,8 @@ def load_vecnormalize(path: str | os.PathLike, venv):
         settings = {k: data[k].item() for k in VECNORM_SETTINGS}
         vecnormalize = VecNormalize(venv, training=True, **settings)
         for name in ("obs_rms", "ret_rms"):
+            if f"{name}_mean" not in data:  # not kept (norm_obs=False)
+                continue
             rms = getattr(vecnormalize, name)
             rms.mean, rms.var = data[f"{name}_mean"].copy(), data[f"{name}_var"].copy()
             rms.count = data[f"{name}_count"].item()

@@ -54,6 +54,7 @@ CLASS_MODULES = (
     "stable_baselines3.td3.policies", "stable_baselines3.common.buffers",
     "stable_baselines3.common.torch_layers", "torch.nn.modules.activation", "torch.optim",
     "sbx.sac.policies", "sbx.td3.policies", "sbx.crossq.policies", "sbx.ppo.policies",
+    "agents.shared_policy",
 )
 #: serialized settings that only matter while training and are rebuilt by SB3 when absent
 #: (``_setup_learn`` / ``_setup_model`` recreate them from None)

@@ -15,12 +15,25 @@ YAML layout (``configs/scenarios/point_random.yaml`` is a complete, commented ex
     base: example1                 # paper example name or path of a scenario YAML
     t_final: 40.0                  # optional override of the base's final time
     control_bound: [4 numbers]     # optional override of the base's action scaling
-    frame_skip: 10                 # optional override of the base's decision interval
+    frame_skip: 5                  # optional override of the base's decision interval
     parameters: {rap1: 16.0}       # optional overrides of the base's fixed parameters
     sample:
       parameters: {p1: {low: [..], high: [..]}, p2: {...}}   # only target centres
       initial_state: {low: [8 numbers], high: [8 numbers]}
     max_tries: 1000                # redraw rounds before a ScenarioError
+
+A *mixture* draws each episode from one of several tiers of one system (``mixture:`` instead of
+``base``/``sample``; ``configs/scenarios/point_random-mix.yaml``)::
+
+    name: point_random-mix
+    system: point
+    mixture:
+      - {tier: random, weight: 1}          # a packaged tier or a distribution YAML path
+      - {tier: random-hard, weight: 1}
+
+Its components must be one MDP: the same final time, RK4 step, control bound, decision interval,
+arrival tolerance and safety geometry (a :class:`ScenarioError` names the first field that
+differs), so one policy acts on all of them and is scored on each (:class:`MixtureScenario`).
 
 Only the target centres can be sampled, because the environments' observation carries them and
 nothing else: with anything else random the task would not be Markov for an agent (nor could the
@@ -48,6 +61,9 @@ from findpath_env.systems import SYSTEMS, get_system
 SAMPLED_FIELDS = {"p1": ("p1c1", "p1c2"), "p2": ("p2c1", "p2c2")}
 TOP_LEVEL = {"name", "system", "base", "description", "t_final", "control_bound", "frame_skip",
              "parameters", "sample", "max_tries"}
+MIXTURE_TOP_LEVEL = {"name", "system", "description", "mixture"}
+#: what the components of a mixture must share (one MDP): the base scenario's fields
+MDP_FIELDS = ("t_final", "dt", "control_bound", "frame_skip", "arrival_tolerance", "safety")
 
 
 
@@ -128,6 +144,129 @@ class RandomScenario:
         ok = np.empty(states.shape[0], dtype=np.bool_)
         _ADMISSIBLE[self.system](states, params, self.base.safety_radius, ok)
         return ok
+
+
+@dataclass(frozen=True)
+class MixtureScenario:
+    """Episodes drawn from one of several :class:`RandomScenario` s of one system (build it with
+    :func:`load_random_scenario` from a ``mixture:`` YAML): one uniform picks the component by
+    ``weights``, then the component draws as it would alone. The components are one MDP (the
+    same :data:`MDP_FIELDS`), so :attr:`base` is the first one's base for everything but the
+    fixed parameters, which may differ between components (:attr:`hidden_parameters`)."""
+
+    name: str
+    components: tuple[RandomScenario, ...]
+    weights: np.ndarray          # (K,), summing to 1
+    description: str = ""
+
+    @property
+    def system(self) -> str:
+        return self.components[0].system
+
+    @property
+    def base(self) -> Scenario:
+        return self.components[0].base
+
+    @property
+    def hidden_parameters(self) -> tuple[str, ...]:
+        """Fixed (not sampled) parameters whose value differs between components: the
+        observation does not carry them, so an expert that decodes observations with one
+        parameter vector cannot act on this distribution (the env's own expert, which reads the
+        episode's parameters, can)."""
+        names = get_system(self.system).param_names
+        fixed = [np.where(c.param_low == c.param_high, c.param_low, np.nan) for c in self.components]
+        return tuple(n for i, n in enumerate(names)
+                     if not any(np.isnan(f[i]) for f in fixed)
+                     and any(f[i] != fixed[0][i] for f in fixed[1:]))
+
+    def _pick(self, u: np.ndarray) -> np.ndarray:
+        """Component index of each uniform in ``u``."""
+        return np.minimum(np.searchsorted(np.cumsum(self.weights), u, side="right"),
+                          len(self.components) - 1)
+
+    def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """``n`` samples ``(n, P)``, ``(n, 8)``: ``n`` component picks, then each component's
+        rows drawn by :meth:`RandomScenario.sample` in component order."""
+        which = self._pick(rng.random(n))
+        params = np.empty((n, self.components[0].param_low.size))
+        states = np.empty((n, 8))
+        for k, component in enumerate(self.components):
+            rows = np.flatnonzero(which == k)
+            if rows.size:
+                params[rows], states[rows] = component.sample(rng, rows.size)
+        return params, states
+
+    def sample_each(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
+        """One sample per generator; row ``k`` equals ``sample(rngs[k], 1)``."""
+        which = self._pick(np.array([rng.random() for rng in rngs]))
+        params = np.empty((len(rngs), self.components[0].param_low.size))
+        states = np.empty((len(rngs), 8))
+        for k, component in enumerate(self.components):
+            rows = np.flatnonzero(which == k)
+            if rows.size:
+                params[rows], states[rows] = component.sample_each([rngs[j] for j in rows])
+        return params, states
+
+    def admissible(self, states: np.ndarray, params: np.ndarray) -> np.ndarray:
+        """As :meth:`RandomScenario.admissible` (the components share the safety geometry)."""
+        return self.components[0].admissible(states, params)
+
+
+def mixture_from_dict(data: Mapping[str, Any], source: str = "mixture") -> MixtureScenario:
+    """Validate a ``mixture:`` mapping (the YAML) and build the :class:`MixtureScenario`."""
+    data = check_mapping(data, source)
+    check_known_keys(data, MIXTURE_TOP_LEVEL, source)
+    for key in ("name", "system", "mixture"):
+        if key not in data:
+            raise ScenarioError(f"{source}: missing required key {key!r}")
+    name, system = data["name"], data["system"]
+    if not isinstance(name, str) or not name:
+        raise ScenarioError(f"name must be a non-empty string, got {name!r}")
+    get_system(system)
+    raw = data["mixture"]
+    if not isinstance(raw, list) or len(raw) < 2:
+        raise ScenarioError(f"mixture must be a list of at least 2 components "
+                            f"({{tier: ..., weight: ...}}), got {raw!r}")
+    components, weights = [], []
+    for i, entry in enumerate(raw):
+        where = f"mixture[{i}]"
+        entry = check_mapping(entry, where)
+        check_known_keys(entry, {"tier", "weight"}, where)
+        if not isinstance(entry.get("tier"), str):
+            raise ScenarioError(f"{where}.tier must be a tier name of the {system!r} system or a "
+                                f"distribution YAML path, got {entry.get('tier')!r}")
+        tier = entry["tier"]
+        path = Path(tier)
+        if not path.is_absolute() and path.suffix in (".yaml", ".yml") and source != "mixture":
+            path = Path(source).parent / path
+        component = (load_random_scenario(path) if path.suffix in (".yaml", ".yml")
+                     else load_random_scenario(system, tier))
+        if not isinstance(component, RandomScenario):
+            raise ScenarioError(f"{where}.tier {tier!r} is itself a mixture; list its components")
+        if component.system != system:
+            raise ScenarioError(f"{where}.tier {tier!r} is a {component.system!r} distribution; "
+                                f"this mixture is {system!r}")
+        weights.append(check_numbers(entry.get("weight", 1.0), 1, f"{where}.weight", "pos")[0])
+        components.append(component)
+    first = components[0].base
+    for i, component in enumerate(components[1:], start=1):
+        for key in MDP_FIELDS:
+            a, b = getattr(first, key), getattr(component.base, key)
+            if (dict(a) if key == "safety" else a) != (dict(b) if key == "safety" else b):
+                raise ScenarioError(
+                    f"mixture[{i}] ({component.name}) has {key} = {b!r} but mixture[0] "
+                    f"({components[0].name}) has {a!r}: a mixture's components must be one MDP "
+                    f"(the same {', '.join(MDP_FIELDS)})")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ScenarioError(f"description must be a string, got {type(description).__name__}")
+    w = np.array(weights)
+    return MixtureScenario(name=name, components=tuple(components), weights=w / w.sum(),
+                           description=description)
+
+
+#: what a random ``scenario=`` resolves to: one distribution or a mixture of them
+Distribution = (RandomScenario, MixtureScenario)
 
 
 def _compile_admissible(name: str):
@@ -231,9 +370,11 @@ def tiers(system: str) -> tuple[str, ...]:
     return tuple(sorted(p.stem[len(prefix):] for p in (config_dir() / "scenarios").glob(f"{prefix}*.yaml")))
 
 
-def load_random_scenario(name_or_path: str | os.PathLike, tier: str = "random") -> RandomScenario:
+def load_random_scenario(name_or_path: str | os.PathLike, tier: str = "random"
+                         ) -> RandomScenario | MixtureScenario:
     """``"point"``/``"arm"`` with a ``tier`` (the packaged
-    ``configs/scenarios/<system>_<tier>.yaml``, see :func:`tiers`) or a path."""
+    ``configs/scenarios/<system>_<tier>.yaml``, see :func:`tiers`) or a path; a ``mixture:``
+    file gives a :class:`MixtureScenario`."""
     if name_or_path in SYSTEMS:
         if tier not in tiers(name_or_path):
             raise ScenarioError(f"unknown tier {tier!r} for the {name_or_path!r} system; valid: "
@@ -241,23 +382,26 @@ def load_random_scenario(name_or_path: str | os.PathLike, tier: str = "random") 
         path = config_dir() / "scenarios" / f"{name_or_path}_{tier}.yaml"
     else:
         path = Path(name_or_path)
-    return random_scenario_from_dict(load_yaml(path, "random scenario file"), source=str(path))
+    data = load_yaml(path, "random scenario file")
+    if isinstance(data, Mapping) and "mixture" in data:
+        return mixture_from_dict(data, source=str(path))
+    return random_scenario_from_dict(data, source=str(path))
 
 
 def is_random_scenario_file(data: Any) -> bool:
     """Whether a parsed YAML mapping describes a distribution (has ``base`` or ``sample``, keys
     no fixed scenario has: with one of them missing, the error should be the distribution's
     "missing required key", not the fixed scenario's "unknown key(s) ['sample']")."""
-    return isinstance(data, Mapping) and ("sample" in data or "base" in data)
+    return isinstance(data, Mapping) and ("sample" in data or "base" in data or "mixture" in data)
 
 
-def resolve_scenario(scenario: str | os.PathLike | Scenario | RandomScenario,
-                     system: str) -> Scenario | RandomScenario:
+def resolve_scenario(scenario: str | os.PathLike | Scenario | RandomScenario | MixtureScenario,
+                     system: str) -> Scenario | RandomScenario | MixtureScenario:
     """What an environment's ``scenario=`` argument names: a tier (``"random"``, the packaged
     default distribution of ``system``, or ``"random-hard"``, see :func:`tiers`), a paper example
     name, a scenario or distribution YAML path, or
     a ready :class:`Scenario` / :class:`RandomScenario`. Checks that it is a ``system`` scenario."""
-    if isinstance(scenario, (Scenario, RandomScenario)):
+    if isinstance(scenario, (Scenario, *Distribution)):
         resolved = scenario
     elif isinstance(scenario, str) and scenario.startswith("random") and \
             not scenario.endswith((".yaml", ".yml")):

@@ -9,7 +9,6 @@ from stable_baselines3.common.monitor import Monitor
 
 import findpath_env  # noqa: F401
 from agents.expert import LiapunovExpert
-from findpath_env.envs.task import decode_observation
 from findpath_env.systems import get_system
 
 PAPER = [("FindPath2Point-v0", "example1"), ("FindPath2Point-v0", "example2"),
@@ -84,7 +83,7 @@ def test_action_is_the_control_law_of_the_decoded_state():
     u = get_system("point").expert_control(env.unwrapped.state, env.unwrapped.params)
     action = LiapunovExpert(env).predict(obs)[0]
     np.testing.assert_allclose(action, u / env.unwrapped.control_bound, rtol=1e-5, atol=1e-6)
-    states, _ = decode_observation("point", obs, env.unwrapped.params)
+    states, _ = get_system("point").decode_observation(obs, env.unwrapped.params)
     assert np.abs(states - (env.unwrapped.state - [12, 0, 0, 0, 12, 0, 0, 0])).max() < 1e-5
 
 

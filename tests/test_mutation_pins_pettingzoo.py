@@ -95,7 +95,7 @@ def test_arrival_step_pays_the_bonus_on_top_of_the_own_progress_and_observations
     """Example 1 driven by the per-agent experts with ``local_ratio = 1``: in the step where
     object_0 arrives its reward is ``w (gamma phi' - phi) - c |a|^2 / 4 + bonus``; in every step
     object_1 observes the centralised observation from its side (``agent_observation``)."""
-    from findpath_env.envs.task import agent_observation
+    from findpath_env.systems import POINT
     from findpath_env.pettingzoo import AgentExpert
 
     env = two_point_v0.parallel_env(scenario="example1", local_ratio=1.0)
@@ -109,7 +109,7 @@ def test_arrival_step_pays_the_bonus_on_top_of_the_own_progress_and_observations
         actions = {a: experts[a].predict(obs[a])[0] for a in env.agents}
         obs, rewards, _, _, infos = env.step(actions)
         np.testing.assert_array_equal(obs["object_1"],
-                                      agent_observation("point", env.state(), 1))
+                                      POINT.agent_observation(env.state(), 1))
         phi = -math.log1p(_target_distances(env)[0] ** 2 / 2)
         if infos["object_0"]["is_success"]:
             a = np.clip(np.asarray(actions["object_0"], dtype=float), -1, 1)

@@ -78,9 +78,8 @@ def test_two_objects_are_example1_with_the_point_random_boxes():
     assert np.all(params >= tier.param_low - tol) and np.all(params <= tier.param_high + tol)
     assert dist.arena_radius == tier.base.safety["arena_radius"]
     assert (dist.dt, dist.n_steps) == (tier.base.dt, tier.base.n_steps)
-    # the one deliberate difference: half the two-point tier's decision interval
-    # (docs/npoint.md#the-decision-interval); FindPathNPoint-v0 takes frame_skip=10 for the tier's
-    assert (dist.frame_skip, tier.base.frame_skip) == (5, 10)
+    # the same decision interval (docs/npoint.md#the-decision-interval)
+    assert (dist.frame_skip, tier.base.frame_skip) == (5, 5)
 
 
 def test_an_unblocked_path_is_rejected():

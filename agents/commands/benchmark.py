@@ -3,6 +3,7 @@
     findpath benchmark --timesteps 30000 --seeds 3 --eval-episodes 500
     findpath benchmark --tiers random,random-hard --address auto      # on a running Ray cluster
     findpath benchmark --local --algos bc,dagger,bc-ppo --seeds 5     # without Ray, one run at a time
+    findpath benchmark --local --algos residual-ppo --tiers random-mix --score-tiers random,random-hard
 
 Policies: ``ppo``, ``sac``, ``td3`` from scratch, ``residual-ppo``, ``residual-sac``,
 ``residual-td3`` on the expert, and ``bc``, ``dagger``, ``bc-ppo`` learnt from it
@@ -96,6 +97,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tiers", default=DEFAULT_TIER,
                         help="comma list of scenarios each env is trained and evaluated on "
                              f"(default {DEFAULT_TIER})")
+    parser.add_argument("--score-tiers", default=None,
+                        help="comma list of scenarios every run is scored on instead of the one it "
+                             "was trained on: a policy trained on a mixture of tiers "
+                             "(--tiers random-mix) scored on each (random,random-hard)")
     parser.add_argument("--seeds", type=int, default=3, help="seeds 0..N-1 per policy, env and tier")
     parser.add_argument("--timesteps", type=int, default=0, help="env steps per run (0: YAML n_timesteps)")
     parser.add_argument("--eval-episodes", type=int, default=500, help="held-out episodes per model")
@@ -130,11 +135,14 @@ def check_arguments(args: argparse.Namespace) -> None:
     args.envs = [e.strip() for e in args.envs.split(",") if e.strip()]
     args.env_kwargs = parse_key_values(getattr(args, "env_kwargs", None), "--env-kwargs")
     args.tiers = [resolve_tier(t.strip()) for t in args.tiers.split(",") if t.strip()]
-    if not args.envs or not args.tiers:
-        raise UserError("--envs and --tiers need at least one entry each")
+    score = getattr(args, "score_tiers", None)
+    args.score_tiers = [resolve_tier(t.strip()) for t in score.split(",") if t.strip()] \
+        if score is not None else None
+    if not args.envs or not args.tiers or args.score_tiers == []:
+        raise UserError("--envs, --tiers and --score-tiers need at least one entry each")
     for env in args.envs:
         check_env_id(env)
-        for tier in args.tiers:
+        for tier in args.tiers + (args.score_tiers or []):
             check_scenario(env, tier, args.env_kwargs)
     for flag, value, minimum in (("--seeds", args.seeds, 1), ("--eval-episodes", args.eval_episodes, 1),
                                  ("--timesteps", args.timesteps, 0), ("--eval-freq", args.eval_freq, 1),
@@ -192,7 +200,8 @@ def run(args: argparse.Namespace) -> int:
     budget = {"timesteps": args.timesteps, "seeds": args.seeds, "tiers": args.tiers,
               "eval_episodes": args.eval_episodes, "heldout_seed": HELDOUT_SEED,
               "trials": len(trials), "wall_time_s": time.perf_counter() - start,
-              "conf_file": conf_file_label(args.conf_file), "env_kwargs": args.env_kwargs}
+              "conf_file": conf_file_label(args.conf_file), "env_kwargs": args.env_kwargs,
+              "score_tiers": args.score_tiers}
     pngs = plot_curves(curves, out, args.envs, args.tiers, header)
     atomic_write(out / "benchmark.json", json.dumps(
         {"provenance": header, "budget": budget, "rows": rows,

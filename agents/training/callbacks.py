@@ -76,11 +76,11 @@ class RunCheckpoint(BaseCallback):
     ``on_checkpoint(timesteps)`` after each."""
 
     def __init__(self, out: Path, config: RunConfig, vecnorm,
-                 on_checkpoint: Callable[[int], None] | None = None):
+                 on_checkpoint: Callable[[int], None] | None = None, n_envs: int | None = None):
         super().__init__()
         self.out, self.config, self.vecnorm = out, config, vecnorm
         self.on_checkpoint = on_checkpoint
-        self.every = max(config.save_freq // config.n_envs, 1)
+        self.every = max(config.save_freq // (n_envs or config.n_envs), 1)
 
     def _on_step(self) -> bool:
         if self.n_calls % self.every == 0:
@@ -92,17 +92,20 @@ class RunCheckpoint(BaseCallback):
 
 def make_callbacks(config: RunConfig, out: Path, vecnorm, eval_env,
                    on_checkpoint: Callable[[int], None] | None = None,
-                   on_evaluation: Callable[[int, float, float], None] | None = None):
+                   on_evaluation: Callable[[int, float, float], None] | None = None,
+                   n_envs: int | None = None):
     """The callbacks of ``config``'s run in ``out``: the :class:`RunEvalCallback` on
     ``eval_env``, the :class:`RunCheckpoint`, and the critic warm-up of a residual or
-    warm-started run with ``critic_warmup`` > 0."""
-    n_envs = config.n_envs
+    warm-started run with ``critic_warmup`` > 0. ``n_envs``: the training VecEnv's rows
+    (default the config's ``n_envs``; a shared-policy run has one row per object), which turn
+    the periods in env steps into calls."""
+    n_envs = n_envs or config.n_envs
     evaluator = RunEvalCallback(
         out, eval_env, on_evaluation, n_eval_episodes=config.eval_episodes,
         eval_freq=max(config.eval_freq // n_envs, 1), deterministic=True, verbose=0,
         save_best=lambda model: save_model(model, out / "best_model.zip", model_meta(config),
                                            vecnorm))
-    callbacks = [evaluator, RunCheckpoint(out, config, vecnorm, on_checkpoint)]
+    callbacks = [evaluator, RunCheckpoint(out, config, vecnorm, on_checkpoint, n_envs)]
     warmup = int(config.hyperparams.get("critic_warmup", 0) or 0)
     if (config.residual or config.warm_start) and warmup > 0:
         callbacks.append(CriticWarmup(warmup))

@@ -19,6 +19,8 @@ def model_meta(config: RunConfig) -> dict[str, Any]:
     meta = {"algo": config.algo, "env": config.env, "scenario": config.scenario,
             "residual": config.residual, "env_options": env_options(config),
             "seed": config.seed}
+    if config.hyperparams.get("shared_policy"):  # one policy per object (agents.shared_policy)
+        meta["shared_policy"] = True
     if config.warm_start:  # bc-ppo: the BC model PPO started from
         meta["warm_start"] = dict(config.warm_start)
     return meta

@@ -26,7 +26,7 @@ from findpath_env.scenario import config_dir, load_yaml
 IMITATION_ALGOS = ("bc", "dagger", "bc-ppo")
 #: keys of a hyperparameter block that are not arguments of the algorithm's constructor
 SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "noise_type", "noise_std", "env_kwargs",
-                "residual_scale", "critic_warmup")
+                "residual_scale", "critic_warmup", "shared_policy")
 #: top-level key of a hyperparameter file: ``{env id: overrides}`` under ``--residual``. Not an
 #: env id, so rl-baselines3-zoo (which reads only the block of its ``--env``) never sees it
 RESIDUAL_KEY = "residual"

@@ -89,7 +89,7 @@ def train(config: RunConfig, out: Path, resume: bool = False, progress_bar: bool
     if remaining > 0:
         start = time.perf_counter()
         model.learn(remaining, callback=make_callbacks(config, out, vecnorm, eval_env, on_checkpoint,
-                                                       on_evaluation),
+                                                       on_evaluation, n_envs=env.num_envs),
                     reset_num_timesteps=not resume, tb_log_name="run", progress_bar=progress_bar)
         record_wall_time(out, time.perf_counter() - start)
     save_model(model, out / "final_model.zip", model_meta(config), vecnorm)

@@ -13,6 +13,7 @@ from agents.envs import residual_env_kwargs
 from agents.run_config import RunConfig
 from agents.training.hyperparams import DEFAULT_RESIDUAL_SCALE
 from agents.training.sb3_kwargs import parse_policy_kwargs
+from agents.user_input import UserError
 from agents.vec_adapter import GymnasiumVecEnv, make_vector
 
 
@@ -40,10 +41,46 @@ def normalize_kwargs(value) -> dict[str, Any] | None:
     return dict(value)
 
 
+def shared_objects(config: RunConfig) -> list[int] | None:
+    """The numbers of objects a shared-policy run trains on (its block's ``shared_policy``:
+    ``{objects: [3, 4]}``, or ``true`` for the block's ``num_objects``); None for any other run.
+    A :class:`UserError` for a block it cannot train (:mod:`agents.shared_policy`)."""
+    value = config.hyperparams.get("shared_policy")
+    if not value:
+        return None
+    where = "shared_policy"
+    if config.env != "FindPathNPoint-v0" or not config.residual:
+        raise UserError(f"{where} trains a residual on FindPathNPoint-v0's expert: use --env "
+                        f"FindPathNPoint-v0 --residual, got {config.env}"
+                        f"{'' if config.residual else ' without --residual'}")
+    norm = normalize_kwargs(config.hyperparams.get("normalize")) or {}
+    if norm.get("norm_obs", True) and config.hyperparams.get("normalize"):
+        raise UserError(f"{where}: its agent rows are scaled by fixed constants (their mask must "
+                        "stay 0/1): set normalize to dict(norm_obs=False, ...)")
+    objects = value.get("objects") if isinstance(value, dict) else None
+    if objects is None:
+        objects = [int((config.hyperparams.get("env_kwargs") or {}).get("num_objects", 4))]
+    if not isinstance(objects, list) or not objects or \
+            not all(isinstance(n, int) and not isinstance(n, bool) and 2 <= n <= 8 for n in objects):
+        raise UserError(f"{where}.objects must be a list of object counts in 2..8, got {objects!r}")
+    return objects
+
+
 def make_sb3_env(config: RunConfig, n_envs: int, seed: int, training: bool = True):
     """SB3 VecEnv over the native vector env: monitored (SB3 logs ``is_success``) and, if configured,
-    ``VecNormalize`` (not updated and reward not normalised when ``training`` is False)."""
-    venv = VecMonitor(GymnasiumVecEnv(make_vector(config.env, n_envs, **env_options(config))))
+    ``VecNormalize`` (not updated and reward not normalised when ``training`` is False). A
+    shared-policy run's (:func:`shared_objects`) has one row per object: ``n_envs`` scenes of
+    each number of objects (:class:`agents.shared_policy.AgentRowsVectorEnv`)."""
+    objects = shared_objects(config)
+    if objects is None:
+        inner = make_vector(config.env, n_envs, **env_options(config))
+    else:
+        from agents.shared_policy import AgentRowsVectorEnv
+
+        inner = AgentRowsVectorEnv([make_vector(config.env, n_envs,
+                                                **{**env_options(config), "num_objects": n})
+                                    for n in objects])
+    venv = VecMonitor(GymnasiumVecEnv(inner))
     venv.seed(seed)
     norm = normalize_kwargs(config.hyperparams.get("normalize"))
     if norm is not None:

@@ -107,6 +107,13 @@ def algo_kwargs(algo: str, block: dict[str, Any], n_actions: int) -> dict[str, A
         raise UserError(f"unknown hyperparameter(s) {unknown} for {algo}")
     kwargs.setdefault("policy", "MlpPolicy")
     kwargs["policy_kwargs"] = parse_policy_kwargs(kwargs.get("policy_kwargs"))
+    if block.get("shared_policy"):  # one policy per object: the others are a set, pooled
+        from agents.shared_policy import AgentSetExtractor
+
+        dim = int((block.get("env_kwargs") or {}).get("dim", 2))
+        kwargs["policy_kwargs"] = {"features_extractor_class": AgentSetExtractor,
+                                   "features_extractor_kwargs": {"dim": dim},
+                                   **kwargs["policy_kwargs"]}
     if is_sbx(cls):
         kwargs["policy_kwargs"] = jax_policy_kwargs(kwargs["policy_kwargs"], algo)
     for key in ("learning_rate", "clip_range"):

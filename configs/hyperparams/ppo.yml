@@ -2,7 +2,7 @@
 # `residual:` block overrides keys under `findpath train --residual`). Sized for a 2-core CPU with
 # one torch thread:
 # [64, 64] networks, 8 sub-envs of the native vector env, 2048-step rollouts (256 per sub-env),
-# 5 epochs of 256-sample minibatches. One env step is one decision (frame_skip RK4 steps: 134
+# 5 epochs of 256-sample minibatches. One env step is one decision (frame_skip RK4 steps: 267
 # decisions per point episode, 600 per arm episode), so gamma 0.99 (points) / 0.995 (arms) spans
 # the episode; the env's shaping is an undiscounted potential difference whatever gamma is
 # (findpath_env/envs/task.py), so nothing is passed to the env.

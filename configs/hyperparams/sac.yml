@@ -1,4 +1,4 @@
-# One env step is one decision (frame_skip RK4 steps: 134 decisions per point episode, 600 per
+# One env step is one decision (frame_skip RK4 steps: 267 decisions per point episode, 600 per
 # arm episode), so gamma 0.99 spans a point episode; the env's shaping is an undiscounted potential
 # difference whatever gamma is (findpath_env/envs/task.py), so nothing is passed to the env.
 # SAC sized for a 2-core CPU: SB3's defaults ([256, 256], one gradient step per transition) run at

@@ -9,7 +9,7 @@ description: >
   target blocks its straight path (for N = 2: Example 1 with the point_random tier's jitter).
 dt: 0.03                 # RK4 step, Example 1's
 t_final: 40.0            # as the point_random tier
-frame_skip: 5            # decision interval (RK4 steps), half the point_random tier's 10: held over
+frame_skip: 5            # decision interval (RK4 steps), as the point tiers'; held over
                          # 10 steps the expert enters targets in 33-53 % of the episodes for N >= 4
                          # (docs/npoint.md#the-decision-interval)
 control_bound: 15.0      # |u| bound per component, as the point_random tier

@@ -22,8 +22,11 @@ t_final: 40.0          # Example 1 needs ~25 time units; the jittered starts nee
 control_bound: [15.0, 15.0, 15.0, 15.0]
 # The decision interval, by measurement: the held expert keeps its success within one point of
 # one RK4 step per decision up to 12 (100 % at 1..8, 99.6 % at 10 and 12, 90.4 % at 15;
-# results/expert_frame_skip_FindPath2Point-v0.md); 10 is 0.3 time units, 134 decisions per episode.
-frame_skip: 10
+# results/expert_frame_skip_FindPath2Point-v0.md). 5 (0.15 time units, 267 decisions per
+# episode), the hard tier's, whose notch loses the expert's success above it: every tier of an
+# env is one MDP (the same decision interval, bound and observation), so one policy can be
+# trained on several and scored on each (point_random-mix.yaml).
+frame_skip: 5
 sample:
   parameters:          # only target centres can be sampled: the observation carries them
     p1: {low: [10.0, -2.0], high: [14.0, 2.0]}

@@ -16,7 +16,9 @@ import numpy as np
 from gymnasium import spaces
 
 from findpath_env.envs.task import O, OutputColumns, RewardConfig, TaskConfig, get_task
-from findpath_env.random_scenarios import RandomScenario, resolve_scenario
+from findpath_env.random_scenarios import (
+    Distribution, MixtureScenario, RandomScenario, resolve_scenario,
+)
 from findpath_env.scenario import Scenario
 from findpath_env.systems import get_system
 
@@ -77,7 +79,8 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
     #: (success tolerance, success speed) used when the constructor gets ``None``
     default_success: tuple[float, float] = (0.0, 0.0)
 
-    def __init__(self, scenario: str | os.PathLike | Scenario | RandomScenario = "random", *,
+    def __init__(self, scenario: str | os.PathLike | Scenario | RandomScenario | MixtureScenario
+                 = "random", *,
                  frame_skip: int | None = None,
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
@@ -92,8 +95,8 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
                              f"got {render_mode!r}")
         self.render_mode = render_mode
         resolved = resolve_scenario(scenario, self.system_name)
-        self.random_scenario: RandomScenario | None = (
-            resolved if isinstance(resolved, RandomScenario) else None)
+        self.random_scenario: RandomScenario | MixtureScenario | None = (
+            resolved if isinstance(resolved, Distribution) else None)
         #: the fixed scenario (for a random one: its base, whose targets are resampled per episode)
         self.scenario: Scenario = resolved.base if self.random_scenario else resolved
         self.system = get_system(self.system_name)
@@ -109,6 +112,12 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
                     base_params=self.scenario.params,
                     control_bound=np.array(self.scenario.control_bound, dtype=np.float64),
                     observation_limit=spec.observation_limit, object_names=spec.object_names)
+
+    @classmethod
+    def check_scenario(cls, scenario: Any, env_kwargs: dict[str, Any] | None = None) -> None:
+        """A ``ValueError`` naming the problem if ``scenario`` is not one this env class takes
+        with the options ``env_kwargs``: checked up front, before a run writes anything."""
+        resolve_scenario(scenario, cls.system_name)
 
     def _setup(self, maths, *, n_objects: int, n_params: int, n_obs: int, base_params,
                control_bound: np.ndarray, observation_limit: float,
@@ -174,7 +183,15 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
     @property
     def base_params(self) -> np.ndarray:
         """The fixed parameters ``(P,)`` an expert decodes observations with (the targets are
-        read from the observation): the scenario's."""
+        read from the observation): the scenario's. A mixture of tiers whose fixed parameters
+        differ has none (the observation does not say which tier an episode is from)."""
+        hidden = getattr(self.random_scenario, "hidden_parameters", ())
+        if hidden:
+            raise ValueError(
+                f"scenario {self.random_scenario.name!r} mixes tiers whose {', '.join(hidden)} "
+                f"differ and are not in the observation: an expert that decodes observations "
+                f"cannot act on it; use the env's own expert (expert_in_the_loop=True, "
+                f"findpath eval --policy expert) or one of its tiers")
         return self.scenario.params
 
     def draw_episodes(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:

@@ -10,11 +10,11 @@ distribution (``configs/scenarios/npoint_random.yaml``, :mod:`findpath_env.npoin
 targets on a ring, every object's straight path blocked by another target, as in Example 1.
 Everything else is ``FindPath2Point-v0``'s (:mod:`findpath_env.envs.point`), computed by the
 one task kernel of every system (:mod:`findpath_env.envs.task`): one ``step`` is one decision of
-``frame_skip`` RK4 steps, the same reward, success, violations and info. The one difference is
-the default decision interval: 5 RK4 steps (0.15 time units) instead of the two-point tier's 10,
-because held over 10 steps the expert enters another object's target in a third to half of the
-episodes from N = 4 on, and then earns no more than idling (docs/npoint.md#the-decision-interval).
-With ``num_objects=2``, ``frame_skip=10`` and the same scenario, state and actions the two envs
+``frame_skip`` RK4 steps, the same reward, success, violations and info. The decision interval is
+5 RK4 steps (0.15 time units), as on the two-point tiers: held over 10 steps the expert enters
+another object's target in a third to half of the episodes from N = 4 on, and then earns no
+more than idling (docs/npoint.md#the-decision-interval).
+With ``num_objects=2`` and the same scenario, state and actions the two envs
 give the same trajectory, rewards and info bit for bit.
 
 ## In space
@@ -86,6 +86,7 @@ reward=None, render_mode=None)``; ``num_objects`` is an integer in 2..8, ``dim``
 
 from __future__ import annotations
 
+import inspect
 import os
 from typing import Any, Mapping
 
@@ -124,6 +125,15 @@ def npoint_distribution(num_objects: int, scenario: Any, dim: int = 2) -> NPoint
 class FindPathNPointEnv(FindPathEnv):
     __doc__ = __doc__
     system_name = npoint.NAME
+
+    @classmethod
+    def check_scenario(cls, scenario: Any, env_kwargs: dict[str, Any] | None = None) -> None:
+        """As :meth:`FindPathEnv.check_scenario`: an N-point distribution for the
+        ``num_objects`` and ``dim`` of ``env_kwargs`` (else the defaults)."""
+        defaults = inspect.signature(cls).parameters
+        kwargs = env_kwargs or {}
+        npoint_distribution(kwargs.get("num_objects", defaults["num_objects"].default), scenario,
+                            kwargs.get("dim", defaults["dim"].default))
 
     def __init__(self, scenario: str | os.PathLike | Mapping | NPointDistribution = "random", *,
                  num_objects: int = 4, dim: int = 2, frame_skip: int | None = None,

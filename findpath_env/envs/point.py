@@ -11,8 +11,8 @@ while avoiding the other's target and the other object. This is the paper's Sect
     y1' = y2, y2' = v1, y3' = y4, y4' = v2         object 2 at (y1, y3)
 
 integrated with classical RK4 at the scenario's ``dt``. One ``step`` is one *decision*: the
-action is held for ``frame_skip`` RK4 steps (default: the scenario's; 10 on the random tiers,
-a decision every 0.3 time units, 134 decisions in their 40 time units; 1 on the paper examples,
+action is held for ``frame_skip`` RK4 steps (default: the scenario's; 5 on the random tiers,
+a decision every 0.15 time units, 267 decisions in their 40 time units; 1 on the paper examples,
 whose bound of 150 lets the expert command accelerations that a held action overshoots:
 the held expert fails Example 1 at 10). Safety and success are checked after every RK4 step, and the first that ends the
 episode ends the decision there (``info["substeps"]``).

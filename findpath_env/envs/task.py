@@ -99,8 +99,7 @@ from numba.extending import register_jitable
 from findpath_env import integrate
 from findpath_env._numba import MATHS_STAMP, borrowed
 from findpath_env.scenario import arrived, check_frame_skip
-from findpath_env.systems import SPECS, get_system, spec
-from findpath_env.systems.point_masses import npoint
+from findpath_env.systems import spec
 from findpath_env.systems.base import KernelMaths
 
 # ---------------------------------------------------------------------------- layouts
@@ -181,29 +180,6 @@ class OutputColumns:
 def output_columns(n_objects: int, n_controls: int, clearance_names) -> OutputColumns:
     """The output layout (:class:`OutputColumns`)."""
     return OutputColumns(int(n_objects), int(n_controls), tuple(clearance_names))
-
-
-def _agent_views(system_spec: SystemSpec) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
-    views = []
-    for order, negated in system_spec.agent_views:
-        sign = np.ones(len(order), dtype=np.float32)
-        sign[list(negated)] = -1.0
-        views.append((np.array(order), sign))
-    return tuple(views)
-
-
-#: per fixed-layout system, agent k's view ``(order, sign)`` (k >= 1; agent 0: identity):
-#: ``obs[..., order] * sign`` puts its own block first (the spec's ``agent_views``)
-AGENT_VIEWS: dict[str, tuple[tuple[np.ndarray, np.ndarray], ...]] = {
-    name: _agent_views(s) for name, s in SPECS.items() if not s.variable_objects}
-
-
-def agent_observation(system: str, obs: np.ndarray, agent: int) -> np.ndarray:
-    """``obs`` ``(..., n_obs)`` as seen by agent ``agent`` (0 or 1): its own object first."""
-    if agent == 0:
-        return obs
-    order, sign = AGENT_VIEWS[system][agent - 1]
-    return obs[..., order] * sign
 
 
 # ---------------------------------------------------------------------------- configuration
@@ -308,36 +284,6 @@ def violation_names(system: str) -> tuple[str, ...]:
     ``task_clearance_names``: the real geometry's and, for the point masses, the arena's
     ``out_of_bounds``), then ``non_finite``."""
     return spec(system).task_clearance_names + ("non_finite",)
-
-
-def decode_observation(system: str, obs: np.ndarray, base_params: np.ndarray
-                       ) -> tuple[np.ndarray, np.ndarray]:
-    """Paper-ordered states ``(..., 8)`` and parameters ``(..., P)`` that reproduce ``obs``
-    ``(..., n_obs)`` given the fixed parameters ``base_params`` ``(P,)`` (targets overwritten).
-
-    Points are translation invariant, so the frame is chosen with ``p1`` at the origin; arms are
-    decoded in the world frame from their (fixed) bases. Used by the expert policy."""
-    o = np.asarray(obs, dtype=np.float64)
-    params = np.broadcast_to(np.asarray(base_params, dtype=np.float64),
-                             o.shape[:-1] + (len(base_params),)).copy()
-    s = get_system(system).spec.decode_observation(o, params)
-    return s, params
-
-
-def expert_actions(system: str, central_obs: np.ndarray, base_params: np.ndarray,
-                   control_bound: np.ndarray) -> np.ndarray:
-    """Normalised centralised expert actions ``(..., 4)`` float32 from centralised observations
-    ``(..., n_obs)``: ``clip(u / control_bound, -1, 1)``, a non-finite control (only on an
-    antitarget's boundary) pushed to the bound. ``agents.expert.LiapunovExpert`` and the
-    PettingZoo per-agent experts both act through this function; ``system="npoint"`` (N point
-    masses, ``(..., 2N)``) is :func:`findpath_env.systems.point_masses.npoint.expert_actions`."""
-    if spec(system).variable_objects:
-        return npoint.expert_actions(central_obs, base_params, control_bound)
-    states, params = decode_observation(system, np.asarray(central_obs, dtype=np.float64), base_params)
-    with np.errstate(all="ignore"):
-        u = get_system(system).expert_control(states, params) / control_bound
-    return np.clip(np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0), -1.0, 1.0).astype(np.float32)
-
 
 
 # ---------------------------------------------------------------------------- reward pieces

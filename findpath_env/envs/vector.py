@@ -40,7 +40,7 @@ from findpath_env.envs.arm import FindPath2ArmEnv
 from findpath_env.envs.base import FindPathEnv
 from findpath_env.envs.npoint import FindPathNPointEnv
 from findpath_env.envs.point import FindPath2PointEnv
-from findpath_env.random_scenarios import RandomScenario
+from findpath_env.random_scenarios import MixtureScenario, RandomScenario
 from findpath_env.scenario import Scenario
 
 
@@ -69,7 +69,7 @@ class FindPathVectorEnv(VectorEnv):
     single_env_class: type[FindPathEnv] = FindPathEnv
 
     def __init__(self, num_envs: int = 1,
-                 scenario: str | os.PathLike | Scenario | RandomScenario = "random", *,
+                 scenario: str | os.PathLike | Scenario | RandomScenario | MixtureScenario = "random", *,
                  render_mode: str | None = None, **kwargs: Any):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
@@ -95,7 +95,7 @@ class FindPathVectorEnv(VectorEnv):
         b = self._task.buffers(num_envs)
         self._b = b
         b.bound[:] = self.control_bound
-        b.params[:] = t.base_params
+        b.params[:] = t.params  # the template's (until the first reset draws each row's)
         self._action_dim, self._state_dim = b.actions.shape[1], b.states.shape[1]
         self._cfg = self.config.vector()
         self._rngs: list[np.random.Generator | None] = [None] * num_envs

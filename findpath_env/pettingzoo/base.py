@@ -15,7 +15,7 @@ here is only the per-agent bookkeeping below.
 float32)``: its own two controls normalised by the scenario's ``control_bound``, clipped to
 ``[-1, 1]`` (in expert-in-the-loop mode a residual on its half of the expert, as in the Gymnasium
 env). Each observes the Gymnasium observation *from its side*
-(:func:`~findpath_env.envs.task.agent_observation`): its own block first (own state and
+(:meth:`~findpath_env.systems.System.agent_observation`): its own block first (own state and
 position relative to its target), then the other's, then each relative to the other's target
 (its antitarget) and the other relative to itself; identical ``Box`` spaces for both agents.
 ``state()`` is the centralised observation (for centralised critics).
@@ -93,7 +93,6 @@ from pettingzoo.utils.conversions import parallel_to_aec_wrapper
 from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 
 from findpath_env.envs.base import FindPathEnv
-from findpath_env.envs.task import AGENT_VIEWS
 from findpath_env.pettingzoo.expert import AgentExpert
 
 #: what an agent that arrives before the other does (see the module docstring)
@@ -200,16 +199,12 @@ class FindPathParallelEnv(ParallelEnv, EzPickle):
     # ------------------------------------------------------------------ spaces and state
     def agent_views(self) -> list[tuple[np.ndarray | None, np.ndarray | None]]:
         """Per agent, ``(order, sign)`` with ``obs[order] * sign`` its view of the centralised
-        observation (``None``: all of it / no sign flips). Two objects: agent 0 sees it as it
-        is, agent 1 through :data:`~findpath_env.envs.task.AGENT_VIEWS` (the spec's
-        ``agent_views``: what ``agent_observation(system, obs, 1)`` computes, without its
-        ``obs[..., order]``, 3x slower than plain indexing on one observation); N objects:
-        agent ``k`` its own view, block ``k`` (:func:`findpath_env.systems.point_masses.npoint.observe_views`)."""
+        observation (``None``: all of it / no sign flips), from the system
+        (:meth:`findpath_env.systems.System.agent_views`: two objects, agent 0 sees it as it is
+        and agent 1 through the spec's ``agent_views``; N objects, agent ``k`` its own view,
+        block ``k`` of :func:`findpath_env.systems.point_masses.npoint.observe_views`)."""
         central = self.centralised
-        if central.system_name in AGENT_VIEWS:
-            return [(None, None), *AGENT_VIEWS[central.system_name]]
-        size = central.observation_space.shape[0] // central.num_objects
-        return [(np.arange(k * size, (k + 1) * size), None) for k in range(central.num_objects)]
+        return central.system.agent_views(central.observation_space.shape[0])
 
     def observation_space(self, agent: str) -> spaces.Box:
         return self.observation_spaces[agent]

@@ -22,6 +22,7 @@ from typing import Callable
 
 import numpy as np
 
+from findpath_env.systems.base import normalised_actions
 from findpath_env.systems.registry import discover
 from findpath_env.systems.spec import SystemSpec, param_index
 
@@ -49,6 +50,11 @@ class System:
         self.param_names: tuple[str, ...] = module.PARAMS
         self.barrier_names: tuple[str, ...] = module.BARRIERS
         self.barrier_labels: dict[str, str] = module.BARRIER_LABELS
+        #: agent k's view ``(order, sign)`` of the observation (k >= 1; agent 0: identity):
+        #: ``obs[..., order] * sign`` puts its own block first (the spec's ``agent_views``)
+        self.views: tuple[tuple[np.ndarray, np.ndarray], ...] = tuple(
+            (np.array(order), np.where(np.isin(np.arange(len(order)), list(negated)), -1.0, 1.0)
+             .astype(np.float32)) for order, negated in self.spec.agent_views)
 
     def __repr__(self) -> str:
         return f"System({self.name!r})"
@@ -100,6 +106,51 @@ class System:
         """Distance of each object / gripper to its own target centre, ``(..., 2)``."""
         return self._call(self.module.target_distance, states, params)
 
+    def positions(self, states, params) -> np.ndarray:
+        """Object / gripper positions ``(..., 2 K)``, object ``k`` at ``2k, 2k + 1`` (as every
+        system's: the N point masses' :meth:`NPointSystem.positions`)."""
+        return self.gripper(states, params)
+
+    # ------------------------------------------------------------------ the expert on observations
+    def decode_observation(self, obs: np.ndarray, base_params: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray]:
+        """Paper-ordered states ``(..., 8)`` and parameters ``(..., P)`` that reproduce ``obs``
+        ``(..., n_obs)`` given the fixed parameters ``base_params`` ``(P,)`` (targets
+        overwritten). Points are translation invariant, so the frame has ``p1`` at the origin;
+        arms are decoded in the world frame from their (fixed) bases."""
+        o = np.asarray(obs, dtype=np.float64)
+        params = np.broadcast_to(np.asarray(base_params, dtype=np.float64),
+                                 o.shape[:-1] + (len(base_params),)).copy()
+        return self.spec.decode_observation(o, params), params
+
+    def expert_actions(self, obs: np.ndarray, base_params: np.ndarray,
+                       control_bound: np.ndarray) -> np.ndarray:
+        """Normalised expert actions ``(..., 4)`` float32 from centralised observations
+        ``(..., n_obs)`` (:func:`normalised_actions` of the law on the decoded state)."""
+        states, params = self.decode_observation(obs, base_params)
+        with np.errstate(all="ignore"):
+            u = self.expert_control(states, params)
+        return normalised_actions(u, control_bound)
+
+    def agent_observation(self, obs: np.ndarray, agent: int) -> np.ndarray:
+        """``obs`` ``(..., n_obs)`` as seen by agent ``agent`` (0 or 1): its own object first.
+        A view only permutes entries and flips signs: it is its own inverse."""
+        if agent == 0:
+            return obs
+        order, sign = self.views[agent - 1]
+        return obs[..., order] * sign
+
+    def agent_views(self, n_obs: int) -> list[tuple[np.ndarray | None, np.ndarray | None]]:
+        """Per agent, ``(order, sign)`` with ``obs[order] * sign`` its view of the centralised
+        observation (``None``: all of it / no sign flips)."""
+        return [(None, None), *self.views]
+
+    def agent_expert_actions(self, view: np.ndarray, agent: int, base_params: np.ndarray,
+                             control_bound: np.ndarray) -> np.ndarray:
+        """Agent ``agent``'s normalised expert actions ``(..., 2)`` from its own view."""
+        u = self.expert_actions(self.agent_observation(view, agent), base_params, control_bound)
+        return u[..., 2 * agent:2 * agent + 2]
+
 
 #: every system's spec, by name: one folder per family, discovered (adding a system is adding
 #: its folder)
@@ -128,4 +179,4 @@ def get_system(name: str) -> System:
 
 
 __all__ = ["ARM", "POINT", "SPECS", "SYSTEMS", "System", "SystemSpec", "get_system",
-           "param_index", "spec"]
+           "normalised_actions", "param_index", "spec"]

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 from types import ModuleType
 from typing import Callable
 
+import numpy as np
 from numba.extending import register_jitable
 
 from findpath_env._numba import MATHS_STAMP
@@ -164,3 +165,11 @@ def tuple_kernel_maths(module: ModuleType, *, object_state: int, object_control:
         barriers=barriers_into, margins=margins_into, n_barriers=n_barriers,
         target_distances=target_distances_into, speeds=speeds_into, observe=observe,
         clearances=clearances_into)
+
+
+def normalised_actions(u: np.ndarray, control_bound: np.ndarray) -> np.ndarray:
+    """``clip(u / B, -1, 1)`` float32, a non-finite control (only on an antitarget's boundary)
+    pushed to the bound: the expert's controls as actions, for every system."""
+    with np.errstate(all="ignore"):
+        u = u / control_bound
+    return np.clip(np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0), -1.0, 1.0).astype(np.float32)

@@ -56,19 +56,24 @@ def _row(policy: str, env: str, tier: str, summary: dict, seeds: list[int],
 
 
 def report_rows(runs_list: list[Run], runs: Path, out: Path, args) -> tuple[list[dict], dict]:
-    """Evaluate everything (cached) and build the rows and learning curves."""
+    """Evaluate everything (cached) and build the rows and learning curves: per env, the
+    expert's rows on each scored tier (``--score-tiers``, default the training tiers), then each
+    policy trained on each tier scored on each scored tier (default: the tier it was trained on)."""
     rows, curves = [], {}
+    env_kwargs = getattr(args, "env_kwargs", None)
+    score_tiers = getattr(args, "score_tiers", None)
     for env in args.envs:
-        for tier in args.tiers:
+        for tier in score_tiers or args.tiers:
             for expert in ("expert", "expert-zoh"):
                 summary, _ = evaluated(runs / expert / env / tier_slug(tier), expert, env, tier,
-                                       args.eval_episodes, HELDOUT_SEED,
-                                       getattr(args, "env_kwargs", None))
+                                       args.eval_episodes, HELDOUT_SEED, env_kwargs)
                 rows.append(_row(expert, env, tier, summary, [], {"model": None}))
+        for tier in args.tiers:
             for policy in args.algos:
                 group = [r for r in runs_list if (r.policy, r.env, r.tier) == (policy, env, tier)]
-                rows.append(_policy_row(group, runs, out, args.eval_episodes,
-                                        getattr(args, "env_kwargs", None)))
+                for scored in score_tiers or [tier]:
+                    rows.append(_policy_row(group, runs, out, args.eval_episodes, env_kwargs,
+                                            scored))
                 curves[(policy, env, tier)] = learning_curve([r.dir(runs) for r in group])
     return rows, curves
 
@@ -84,9 +89,12 @@ def run_updates(run: Run, cfg: dict) -> float | None:
 
 
 def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int,
-                env_kwargs: dict | None = None) -> dict:
-    """The row of one policy on one env and tier: held-out metrics pooled over its seeds."""
+                env_kwargs: dict | None = None, scored: str | None = None) -> dict:
+    """The row of one policy on one env and tier: held-out metrics pooled over its seeds, on the
+    tier it was trained on or on ``scored`` (then the row's ``trained_on`` names the former)."""
     first = group[0]
+    scored = scored or first.tier
+    other = tier_slug(scored) if scored != first.tier else None
     dirs = [r.dir(runs) for r in group]
     protocols = [protocol(d) for d in dirs]
     if any(p != protocols[0] for p in protocols):
@@ -94,8 +102,8 @@ def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int,
         raise UserError(f"the runs of {first.policy} on {first.env} ({first.tier}) were trained "
                         f"differently: {dirs[0]} with {protocols[0]}, {odd} with "
                         f"{protocols[dirs.index(odd)]}; a row pools one protocol")
-    heldout = [evaluated(d, str(model_file(d)), first.env, first.tier, episodes, HELDOUT_SEED,
-                         env_kwargs) for d in dirs]
+    heldout = [evaluated(d, str(model_file(d)), first.env, scored, episodes, HELDOUT_SEED,
+                         env_kwargs, other) for d in dirs]
     pooled = summarize(EpisodeTable.concatenate([t for _, t in heldout]), seed=0)
     best = _best_dir(dirs)
     best_summary = heldout[dirs.index(best)][0]
@@ -105,7 +113,8 @@ def _policy_row(group: list[Run], runs: Path, out: Path, episodes: int,
     wall = [json.loads((d / "wall_time.json").read_text())["seconds"]
             if (d / "wall_time.json").exists() else None for d in dirs]
     cfg = read_yaml(dirs[0] / "config.yml")
-    return _row(first.policy, first.env, first.tier, pooled, [r.seed for r in group], {
+    return _row(first.policy, first.env, scored, pooled, [r.seed for r in group], {
+        **({"trained_on": first.tier} if other else {}),
         "success_rate_per_seed": [s["success_rate"] for s, _ in heldout],
         "model": str(model), "model_seed": group[dirs.index(best)].seed,
         "model_metrics": {m: best_summary[m] for m in MODEL_METRICS},

@@ -32,12 +32,25 @@ def updates_cell(value: float | None) -> str:
     return f"{value:.3g}"
 
 
+def scored_on(budget: dict) -> str:
+    """`` scored on random, random-hard`` when ``--score-tiers`` was given."""
+    tiers = budget.get("score_tiers")
+    return f", every run scored on {', '.join(tiers)}" if tiers else ""
+
+
+def tier_cell(row: dict) -> str:
+    """``random-hard`` or, for a policy scored on another tier than its own,
+    ``random-hard (trained on random-mix)``."""
+    trained = row.get("trained_on")
+    return f"{row['tier']} (trained on {trained})" if trained else row["tier"]
+
+
 def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs: list[str]) -> None:
     lines = ["# RL baselines against the Liapunov expert", "", header["markdown"], "",
              f"Budget: {budget['timesteps']} env steps per run (0: the YAML's n_timesteps), "
              f"seeds {budget['seeds']}, {budget['eval_episodes']} held-out episodes per model "
              f"(reset seeds from {HELDOUT_SEED}), tiers {', '.join(budget['tiers'])} (the env's "
-             f"scenario), {budget['trials']} Ray Tune trials, sweep wall time "
+             f"scenario){scored_on(budget)}, {budget['trials']} Ray Tune trials, sweep wall time "
              f"{budget['wall_time_s']:.0f} s (this invocation). "
              "Rates and means pooled over seeds, 95 % bootstrap CIs over episodes. `expert` is the "
              "Liapunov law in closed loop (per RK4 stage, the paper's integration); `expert-zoh` "
@@ -52,7 +65,7 @@ def write_markdown(rows: list[dict], out: Path, header: dict, budget: dict, pngs
         seeds = ", ".join(f"{s:.2f}" for s in r.get("success_rate_per_seed", []))
         wall = [w for w in r.get("train_wall_time_s", []) if w is not None]
         lines.append(
-            f"| {r['policy']} | {r['env']} | {r['tier']} | {_fmt(r['success_rate'], r['success_rate_ci'], 2)} | "
+            f"| {r['policy']} | {r['env']} | {tier_cell(r)} | {_fmt(r['success_rate'], r['success_rate_ci'], 2)} | "
             f"{_fmt(r['collision_rate'], r['collision_rate_ci'], 2)} | "
             f"{_fmt(r['violation_rate'], r['violation_rate_ci'], 2)}{_types(r)} | "
             f"{_fmt(r['trap_rate'], r['trap_rate_ci'], 2)} | "

@@ -49,7 +49,7 @@ from types import SimpleNamespace
 import numpy as np
 from numba.extending import register_jitable
 
-from findpath_env.systems.base import KernelMaths
+from findpath_env.systems.base import KernelMaths, normalised_actions
 from findpath_env.systems.spec import SystemSpec, param_index
 
 NAME = "npoint"
@@ -644,6 +644,29 @@ class NPointSystem:
         """Distance of each object to its own target centre, ``(..., N)``."""
         return self._apply(self.maths.target_distance_into, self.num_objects, states, params)
 
+    def positions(self, states, params) -> np.ndarray:
+        """Object positions ``(..., dim N)``, object ``k`` at ``dim k .. dim k + dim - 1``."""
+        s = np.asarray(states, dtype=np.float64)
+        lead = s.shape[:-1]
+        return s.reshape(lead + (self.num_objects, -1))[..., 0::2].reshape(lead + (-1,))
+
+    def expert_actions(self, obs: np.ndarray, base_params: np.ndarray,
+                       control_bound: np.ndarray) -> np.ndarray:
+        """Normalised centralised expert actions from observations (:func:`expert_actions`)."""
+        return expert_actions(obs, base_params, control_bound)
+
+    def agent_views(self, n_obs: int) -> list[tuple[np.ndarray | None, np.ndarray | None]]:
+        """Per agent, ``(order, None)``: agent ``k`` sees its own view, block ``k`` of the
+        centralised observation (:func:`observe_views`)."""
+        size = n_obs // self.num_objects
+        return [(np.arange(k * size, (k + 1) * size), None) for k in range(self.num_objects)]
+
+    def agent_expert_actions(self, view: np.ndarray, agent: int, base_params: np.ndarray,
+                             control_bound: np.ndarray) -> np.ndarray:
+        """Object ``agent``'s normalised expert action from its own view
+        (:func:`agent_expert_actions`)."""
+        return agent_expert_actions(view, agent, base_params, control_bound)
+
     def observation(self, states, params, limit: float = SPEC_OBSERVATION_LIMIT) -> np.ndarray:
         """The N views (:func:`observe_views`), ``(..., N dim (3N - 1))``, one state at a time
         (the views clip with ``min``/``max`` of numbers, as the compiled kernels do)."""
@@ -703,14 +726,6 @@ def decode_view(view: np.ndarray, base_params: np.ndarray) -> tuple[np.ndarray, 
     return s, params
 
 
-def _normalised(u: np.ndarray, control_bound: np.ndarray) -> np.ndarray:
-    """``clip(u / B, -1, 1)`` float32, a non-finite control (only on an antitarget's boundary)
-    pushed to the bound (as :func:`findpath_env.envs.task.expert_actions`)."""
-    with np.errstate(all="ignore"):
-        u = u / control_bound
-    return np.clip(np.nan_to_num(u, nan=0.0, posinf=1.0, neginf=-1.0), -1.0, 1.0).astype(np.float32)
-
-
 def expert_actions(central_obs: np.ndarray, base_params: np.ndarray,
                    control_bound: np.ndarray) -> np.ndarray:
     """Normalised centralised expert actions ``(..., dim N)`` float32 from observations
@@ -719,7 +734,7 @@ def expert_actions(central_obs: np.ndarray, base_params: np.ndarray,
     s, p = decode_view(np.asarray(central_obs)[..., :view_size(n, dim)], base_params)
     with np.errstate(all="ignore"):
         u = NPointSystem(n, dim).expert_control(s, p)
-    return _normalised(u, np.broadcast_to(control_bound, (dim * n,)))
+    return normalised_actions(u, np.broadcast_to(control_bound, (dim * n,)))
 
 
 def agent_expert_actions(view: np.ndarray, agent: int, base_params: np.ndarray,
@@ -731,7 +746,7 @@ def agent_expert_actions(view: np.ndarray, agent: int, base_params: np.ndarray,
     s, p = decode_view(view, relabelled_params(base_params, order))
     with np.errstate(all="ignore"):
         u = NPointSystem(n, dim).expert_control(s, p)[..., 0:dim]
-    return _normalised(u, np.asarray(control_bound)[dim * agent:dim * agent + dim])
+    return normalised_actions(u, np.asarray(control_bound)[dim * agent:dim * agent + dim])
 
 
 def _objects_of(params: np.ndarray) -> int:
