@@ -12,6 +12,8 @@
 * **Hyperparameter variants.** Rows of a benchmark trained with its own ``--conf-file`` (the
   ``conf_file`` of its ``budget``) are another policy than the packaged one of the same name:
   they are labelled ``<policy>@<file stem>`` (``residual-ppo@ppo_steered``).
+* **Env options.** A report run with ``--env-kwargs`` is on other tasks than the env's
+  default: its env is labelled ``FindPathNPoint-v0[dim=3,num_objects=4]``.
 * **Scored on another tier.** A row of a run trained on one tier and scored on another
   (``findpath benchmark --score-tiers``; its ``trained_on``) is labelled
   ``<policy>[<training tier>]`` (``residual-ppo[random-mix]``) on the scored tier's task.
@@ -100,6 +102,27 @@ def missing_dependency() -> str | None:
     return None
 
 
+# ---------------------------------------------------------------------- labels
+def env_label(env: str, budget: Any) -> str:
+    """The env of a report's rows as a task names it: ``FindPathNPoint-v0``, or with the
+    report's ``--env-kwargs`` (its ``budget``) ``FindPathNPoint-v0[dim=3,num_objects=4]``: one
+    env id with other options is another task."""
+    options = budget.get("env_kwargs") if isinstance(budget, dict) else None
+    if not options:
+        return env
+    return f"{env}[{','.join(f'{k}={v}' for k, v in sorted(options.items()))}]"
+
+
+def policy_label(policy: str, budget: Any, row: dict) -> str:
+    """A trained row's policy as the aggregate and leaderboard name it: ``residual-ppo``, with
+    ``@<file stem>`` for a report trained with its own ``--conf-file`` and ``[<tier>]`` for a
+    row scored on another tier than its training one (``trained_on``)."""
+    conf = budget.get("conf_file") if isinstance(budget, dict) else None
+    trained_on = row.get("trained_on")
+    return (policy + (f"@{Path(str(conf)).stem}" if conf else "")
+            + (f"[{trained_on}]" if trained_on else ""))
+
+
 # ---------------------------------------------------------------------- reading
 def _field(row: dict, key: str, where: str) -> Any:
     if key not in row:
@@ -122,16 +145,14 @@ def read_benchmark(doc: Any, source: str, into: Inputs | None = None) -> Inputs:
         raise UserError(f"{source}: no 'rows' list (not a benchmark.json of findpath benchmark)")
     inputs.sources.append({"file": source, "provenance": doc.get("provenance")})
     seen = {(r.policy, r.task): r.source for r in inputs.runs}
-    # rows trained with another hyperparameter file are another policy: ``residual-ppo@ppo_steered``
     budget = doc.get("budget")
-    conf = budget.get("conf_file") if isinstance(budget, dict) else None
-    variant = f"@{Path(str(conf)).stem}" if conf else ""
     for i, row in enumerate(doc["rows"]):
         where = f"{source}: rows[{i}]"
         if not isinstance(row, dict):
             raise UserError(f"{where} is not an object")
-        policy, env, tier = (str(_field(row, k, where)) for k in ("policy", "env", "tier"))
-        where += f" ({policy} {env} {tier})"
+        policy, env_id, tier = (str(_field(row, k, where)) for k in ("policy", "env", "tier"))
+        where += f" ({policy} {env_id} {tier})"
+        env = env_label(env_id, budget)
         task = f"{env}/{tier}"
         seeds = _field(row, "seeds", where)
         if policy in REFERENCES:
@@ -149,9 +170,8 @@ def read_benchmark(doc: Any, source: str, into: Inputs | None = None) -> Inputs:
             raise UserError(f"{where}: 'success_rate_per_seed' must be a list with one value per "
                             f"entry of 'seeds' ({seeds!r})")
         values = [_rate(v, f"{where}: 'success_rate_per_seed'") for v in per_seed]
-        trained = policy
-        trained_on = row.get("trained_on")  # scored on another tier than its own: another policy
-        policy += variant + (f"[{trained_on}]" if trained_on else "")
+        trained, trained_on = policy, row.get("trained_on")
+        policy = policy_label(policy, budget, row)
         if (policy, task) in seen:
             raise UserError(f"{where}: {policy} on {task} is also in {seen[(policy, task)]}; "
                             "aggregate each run once")

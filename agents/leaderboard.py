@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from agents.aggregate import env_label, policy_label
 from agents.user_input import UserError
 
 #: reference rows: evaluated once, no training seeds (as in agents.aggregate)
@@ -56,7 +57,7 @@ RATE_FIELDS = ("success_rate", "violation_rate", "trap_rate", "timeout_rate")
 class Row:
     """One policy on one task, from one report."""
     policy: str            # the label: ``residual-ppo@ppo_steered`` for a --conf-file variant
-    env: str
+    env: str               # the label: ``FindPathNPoint-v0[dim=3]`` for a report's --env-kwargs
     tier: str
     seeds: tuple[int, ...]
     episodes: int
@@ -72,6 +73,9 @@ class Row:
     model: str | None
     model_seed: int | None
     source: str
+    env_id: str = ""       # the env id itself
+    env_options: dict = field(default_factory=dict)   # the report's --env-kwargs
+    trained_on: str | None = None                     # a row scored on another tier than its own
 
     @property
     def task(self) -> str:
@@ -134,11 +138,14 @@ def read_json(path: Path) -> Any:
         raise UserError(f"{path}: not JSON ({exc.msg}, line {exc.lineno})") from None
 
 
-def parse_row(row: Any, where: str, variant: str, source: str) -> Row:
-    """One ``rows[i]`` entry; a :class:`UserError` naming ``where`` and the field."""
+def parse_row(row: Any, where: str, budget: dict, source: str) -> Row:
+    """One ``rows[i]`` entry of a report with ``budget``; a :class:`UserError` naming ``where``
+    and the field. Policies and envs are labelled as the aggregate labels them
+    (:func:`agents.aggregate.policy_label`, :func:`agents.aggregate.env_label`)."""
     if not isinstance(row, dict):
         raise UserError(f"{where} is not an object")
-    policy, env, tier = (str(_need(row, k, where)) for k in ("policy", "env", "tier"))
+    policy, env_id, tier = (str(_need(row, k, where)) for k in ("policy", "env", "tier"))
+    env = env_label(env_id, budget)
     where += f" ({policy} {env} {tier})"
     rates = {k: _number(_need(row, k, where), f"{where}: {k!r}", 0.0, 1.0) for k in RATE_FIELDS}
     ci = _interval(_need(row, "success_rate_ci", where), f"{where}: 'success_rate_ci'")
@@ -168,10 +175,11 @@ def parse_row(row: Any, where: str, variant: str, source: str) -> Row:
         timesteps = row.get("timesteps")
         if timesteps is not None:
             timesteps = int(_number(timesteps, f"{where}: 'timesteps'", 0, math.inf))
-        policy += variant
+        policy = policy_label(policy, budget, row)
     return Row(policy, env, tier, tuple(seeds), episodes, rates["success_rate"], ci,
                rates["violation_rate"], types, rates["trap_rate"], rates["timeout_rate"], ttt,
-               per_seed, timesteps, model, model_seed, source)
+               per_seed, timesteps, model, model_seed, source, env_id,
+               dict(budget.get("env_kwargs") or {}), row.get("trained_on"))
 
 
 def read_report(path: Path, root: Path) -> Report:
@@ -191,8 +199,7 @@ def read_report(path: Path, root: Path) -> Report:
     episodes = int(_number(_need(budget, "eval_episodes", f"{source}: budget"),
                            f"{source}: budget 'eval_episodes'", 1, math.inf))
     conf = budget.get("conf_file")
-    variant = f"@{Path(str(conf)).stem}" if conf else ""
-    rows = [parse_row(r, f"{source}: rows[{i}]", variant, source) for i, r in enumerate(doc["rows"])]
+    rows = [parse_row(r, f"{source}: rows[{i}]", budget, source) for i, r in enumerate(doc["rows"])]
     if not rows:
         raise UserError(f"{source}: 'rows' is empty")
     return Report(source, rows, prov, heldout, episodes, conf)
@@ -324,9 +331,11 @@ def eval_command(row: Row, report: Report) -> str:
     policy = row.model if row.trained else row.policy
     cmd = f"findpath eval --policy {policy}"
     if not row.trained:
-        cmd += f" --env {row.env}"
-    if row.tier != DEFAULT_TIER:
+        cmd += f" --env {row.env_id}"
+    if row.tier != DEFAULT_TIER or row.trained_on:
         cmd += f" --scenario {row.tier}"
+    if row.env_options:
+        cmd += " --env-kwargs " + " ".join(f"{k}={v}" for k, v in sorted(row.env_options.items()))
     return cmd + f" --episodes {report.eval_episodes} --seed {report.heldout_seed}"
 
 
@@ -431,9 +440,10 @@ def task_section(board: Board, task: str, rows: list[Row]) -> list[str]:
         lines.append(f"- `{prov['command']}` (commit `{prov.get('commit', '?')}`, "
                      f"{prov.get('date', '?')}; {link(md)})")
     lines.append("")
-    for rep in sources:
-        fig = curve_figure(rep, env, tier, board.root)
-        if fig:
+    for rep in sources:  # the figure of the tier each row was trained on
+        figures = {curve_figure(rep, r.env_id, r.trained_on or r.tier, board.root)
+                   for r in rows if r.source == rep.path and r.trained}
+        for fig in sorted(f for f in figures if f):
             lines += [f"![Learning curves, {env} {tier} ({rep.path})]({fig})", ""]
     return lines
 

@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from tqdm import tqdm  # noqa: E402
 
 from agents.evaluate import evaluate  # noqa: E402
-from findpath_env.random_scenarios import tiers  # noqa: E402
+from findpath_env.random_scenarios import MixtureScenario, load_random_scenario, tiers  # noqa: E402
 from findpath_env.records import atomic_write, provenance  # noqa: E402
 
 ENVS = {"FindPath2Point-v0": "point", "FindPath2Arm-v0": "arm"}
@@ -36,7 +36,9 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=4_000_000)
     ap.add_argument("--out", type=Path, default=Path("results"))
     args = ap.parse_args()
+    # a mixture of tiers (random-mix) is no tier of its own: its rates are its components'
     runs = [(env, tier, policy) for env, system in ENVS.items() for tier in tiers(system)
+            if not isinstance(load_random_scenario(system, tier), MixtureScenario)
             for policy in ("expert", "expert-zoh")]
     rows = []
     for env, tier, policy in tqdm(runs, desc="expert tiers"):
