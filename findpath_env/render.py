@@ -13,7 +13,7 @@ antitargets of one object are the other's things: its target (filled disk), its 
 (points, dashed), its base disk (arms, hatched) and its moving link disk (arms, dashed). What
 differs between the systems is read from their specs (:class:`findpath_env.systems.SystemSpec`:
 ``bases``, ``workspace_radius``, ``moving_disks``, ``moving_disk_name``, ``scene_instants``,
-``object_label``, ``variable_objects``). Pure NumPy + matplotlib; nothing here imports the
+``object_label``); N point masses have their own scene (:func:`draw_npoint_scene`). Pure NumPy + matplotlib; nothing here imports the
 agents or torch.
 """
 
@@ -35,7 +35,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
 from findpath_env.records import footer
-from findpath_env.systems import System, get_system, spec
+from findpath_env.systems import System, get_system
 from findpath_env.systems.point_masses.npoint import dims_of, param_blocks
 
 #: colour of object / robot 1 and 2
@@ -316,34 +316,50 @@ def _frame_figure(size: tuple[int, int], projection: str | None = None
     return _FIGURES[key]
 
 
-def render_frame(system_name: str, params: np.ndarray, trail: np.ndarray,
-                 size: tuple[int, int] = (600, 600)) -> np.ndarray:
-    """One RGB frame ``(H, W, 3)`` uint8 of the scene: targets, antitargets, the current
-    objects / arms (the last row of ``trail``) and the paths so far.
-
-    ``params`` is the ``(P,)`` parameter vector, ``trail`` the ``(T, 8)`` states visited
-    (``T >= 1``; ``system_name="npoint"``: ``(T, 4N)``, drawn by :func:`draw_npoint_scene`).
-    Reuses one cached figure per ``size = (W, H)``.
-    """
-    npoint = spec(system_name).variable_objects
-    trail = np.asarray(trail, dtype=np.float64)
-    s = trail.reshape(len(trail), -1) if npoint and trail.ndim > 1 else trail.reshape(-1, 8)
-    if len(s) == 0:
-        raise ValueError("trail must hold at least one state, got shape (0, 8)")
-    space = npoint and dims_of(params)[1] == 3
+def _frame(size: tuple[int, int], space: bool, draw: Callable[[Axes], None]) -> np.ndarray:
+    """One RGB frame ``(H, W, 3)`` uint8 of what ``draw(ax)`` draws on the cached figure of
+    ``size = (W, H)`` (3-D axes if ``space``)."""
     fig, canvas, ax = _frame_figure(size, "3d" if space else None)
     ax.clear()
     if not space:
         ax.set_axis_off()
-    if npoint:
-        draw_npoint_scene(ax, params, s, aspect=size[0] / size[1])
-    else:
-        limits = scene_limits(system_name, params, s, aspect=size[0] / size[1], workspace=True)
-        draw_scene(ax, system_name, params, s, instants=[len(s) - 1], trail=len(s) > 1,
-                   labels=False, limits=limits)
+    draw(ax)
     canvas.draw()
     rgba = np.asarray(canvas.buffer_rgba())
     return np.ascontiguousarray(rgba[..., :3])
+
+
+def _trail_rows(trail: np.ndarray, width: int | None) -> np.ndarray:
+    trail = np.asarray(trail, dtype=np.float64)
+    s = trail.reshape(len(trail), -1) if width is None and trail.ndim > 1 else \
+        trail.reshape(-1, width or trail.shape[-1])
+    if len(s) == 0:
+        raise ValueError(f"trail must hold at least one state, got shape {trail.shape}")
+    return s
+
+
+def render_frame(system_name: str, params: np.ndarray, trail: np.ndarray,
+                 size: tuple[int, int] = (600, 600)) -> np.ndarray:
+    """One RGB frame ``(H, W, 3)`` uint8 of the scene of a two-object system: targets,
+    antitargets, the current objects / arms (the last row of ``trail``) and the paths so far.
+
+    ``params`` is the ``(P,)`` parameter vector, ``trail`` the ``(T, 8)`` states visited
+    (``T >= 1``). Reuses one cached figure per ``size = (W, H)``.
+    """
+    s = _trail_rows(trail, 8)
+    limits = scene_limits(system_name, params, s, aspect=size[0] / size[1], workspace=True)
+    return _frame(size, False, lambda ax: draw_scene(
+        ax, system_name, params, s, instants=[len(s) - 1], trail=len(s) > 1, labels=False,
+        limits=limits))
+
+
+def render_npoint_frame(params: np.ndarray, trail: np.ndarray,
+                        size: tuple[int, int] = (600, 600)) -> np.ndarray:
+    """:func:`render_frame` of N point masses: ``trail`` ``(T, 2 dim N)``, drawn by
+    :func:`draw_npoint_scene` (3-D axes in space)."""
+    s = _trail_rows(trail, None)
+    return _frame(size, dims_of(params)[1] == 3,
+                  lambda ax: draw_npoint_scene(ax, params, s, aspect=size[0] / size[1]))
 
 
 # ---------------------------------------------------------------------------- report figures

@@ -317,14 +317,18 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode to make()")
             return None
-        from findpath_env.render import render_frame
-
         trail = np.array(self._trail) if self._trail else self._states[:1].copy()
-        frame = render_frame(self.system_name, self._params[0], trail, size=(480, 480))
+        frame = self._frame(self._params[0], trail, (480, 480))
         if self.render_mode == "rgb_array":
             return frame
         self._show(frame)
         return None
+
+    def _frame(self, params: np.ndarray, trail: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+        """The RGB frame of ``trail`` (the states visited) with ``params``: the system's scene."""
+        from findpath_env.render import render_frame
+
+        return render_frame(self.system_name, params, trail, size=size)
 
     def _show(self, frame: np.ndarray) -> None:
         import pygame

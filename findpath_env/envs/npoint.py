@@ -168,6 +168,12 @@ class FindPathNPointEnv(FindPathEnv):
                     observation_limit=npoint.SPEC.observation_limit,
                     object_names=tuple(f"object_{k}" for k in range(n)))
 
+    def _frame(self, params: np.ndarray, trail: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+        """The RGB frame of the N objects' scene (3-D axes in space)."""
+        from findpath_env.render import render_npoint_frame
+
+        return render_npoint_frame(params, trail, size=size)
+
     @property
     def base_params(self) -> np.ndarray:
         """The distribution's parameters at its nominal targets (the fixed entries are every
