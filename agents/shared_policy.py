@@ -8,7 +8,12 @@ rearranged into a fixed-size input, the *agent row*::
     own (2 dim) | others, padded to MAX_OTHERS blocks of 3 dim | mask (MAX_OTHERS)
 
 scaled by :data:`POSITION_SCALE` and :data:`VELOCITY_SCALE` (fixed, so the 0/1 mask and the
-padding keep their meaning: no running observation statistics). :class:`AgentSetExtractor`
+padding keep their meaning: no running observation statistics). In the plane every vector of a
+row, and the row's action, is in the object's own frame (:func:`frames`: x towards its target):
+the scene's law is the same in every rotated copy, so a frame-relative rule such as "veer left
+of the way to the target when blocked" is one constant for the policy instead of a rotation it
+would have to learn (a fixed veer of this kind already lifts the expert at N = 4 from 72 % to
+82 %: ``docs/research/shared-policy.md``). In space the rows stay in the world frame. :class:`AgentSetExtractor`
 embeds each other object with one shared MLP and pools the embeddings by masked mean and max
 (Deep Sets, as GCBF+ and MACBF pool their neighbours): the policy's output does not depend on
 the order of the others, nor its input size on N, so a policy trained at N <= 4 acts at any
@@ -58,13 +63,40 @@ def row_space(dim: int) -> spaces.Box:
     return spaces.Box(-np.inf, np.inf, (row_size(dim),), dtype=np.float32)
 
 
-def agent_rows(obs: np.ndarray, num_objects: int, dim: int) -> np.ndarray:
+def frames(obs: np.ndarray, num_objects: int, dim: int) -> np.ndarray | None:
+    """Each object's own frame ``(R N, 2, 2)`` in the plane: rows ``e`` (the unit vector from it
+    to its target) and ``e`` turned by +90 degrees, so ``frame @ v`` is ``v`` in the object's
+    frame (the identity for an object at its target). None in space, whose rows stay in the
+    world frame."""
+    if dim != 2:
+        return None
+    n = int(num_objects)
+    views = np.asarray(obs, dtype=np.float64).reshape(-1, n, 2 * (3 * n - 1))
+    to_target = -views[..., :2].reshape(-1, 2)
+    norm = np.linalg.norm(to_target, axis=-1, keepdims=True)
+    e = np.where(norm > 1e-9, to_target / np.maximum(norm, 1e-9), [1.0, 0.0])
+    return np.stack([e, np.stack([-e[:, 1], e[:, 0]], axis=-1)], axis=1)
+
+
+def to_world(actions: np.ndarray, frame: np.ndarray | None) -> np.ndarray:
+    """Actions ``(R N, dim)`` given in each object's frame (:func:`frames`) in the world's."""
+    if frame is None:
+        return actions
+    return np.einsum("rji,rj->ri", frame, actions).astype(np.float32)
+
+
+def agent_rows(obs: np.ndarray, num_objects: int, dim: int,
+               frame: np.ndarray | None = None) -> np.ndarray:
     """Agent rows ``(R N, row_size(dim))`` float32 of centralised observations ``(R, N view)``:
-    row ``r N + k`` is object ``k`` of scene ``r`` (see the module docstring)."""
+    row ``r N + k`` is object ``k`` of scene ``r`` (see the module docstring), every vector
+    turned into the object's own ``frame`` (:func:`frames`) if one is given."""
     n, D = int(num_objects), int(dim)
     if not 2 <= n <= MAX_OTHERS + 1:
         raise ValueError(f"num_objects must be in 2..{MAX_OTHERS + 1} for a shared policy, got {n}")
     views = np.asarray(obs, dtype=np.float32).reshape(-1, n, D * (3 * n - 1))
+    if frame is not None:  # every dim-vector of a view into its object's frame
+        vectors = views.reshape(-1, 3 * n - 1, D).astype(np.float64)
+        views = np.einsum("rij,rvj->rvi", frame, vectors).astype(np.float32).reshape(views.shape)
     rows = np.zeros((views.shape[0], n, row_size(D)), dtype=np.float32)
     rows[..., :D] = views[..., :D] / POSITION_SCALE
     rows[..., D:2 * D] = views[..., D:2 * D] / VELOCITY_SCALE
@@ -134,9 +166,14 @@ class AgentRowsVectorEnv(gym.vector.VectorEnv):
         self.render_mode = None
         # rows of env i: [start_i, start_i + E_i N_i)
         self._starts = np.cumsum([0] + [n * e for n, e in zip(self.objects, self.scenes)])
+        self._frames: list[np.ndarray | None] = [None] * len(self.envs)
 
     def _rows(self, obs_list: list[np.ndarray]) -> np.ndarray:
-        return np.concatenate([agent_rows(o, n, self.dim) for o, n in zip(obs_list, self.objects)])
+        """The rows of the envs' observations, each in its object's frame (kept for the
+        actions of the next step)."""
+        self._frames = [frames(o, n, self.dim) for o, n in zip(obs_list, self.objects)]
+        return np.concatenate([agent_rows(o, n, self.dim, f)
+                               for o, n, f in zip(obs_list, self.objects, self._frames)])
 
     def _spread(self, values: list[np.ndarray]) -> np.ndarray:
         """Per-scene arrays ``(E_i, ...)`` of each env as per-row arrays (each scene's value on
@@ -181,7 +218,8 @@ class AgentRowsVectorEnv(gym.vector.VectorEnv):
         a = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, self.dim)
         obs, rewards, terms, truncs, infos = [], [], [], [], []
         for i, env in enumerate(self.envs):
-            part = a[self._starts[i]:self._starts[i + 1]].reshape(self.scenes[i], -1)
+            part = to_world(a[self._starts[i]:self._starts[i + 1]], self._frames[i])
+            part = part.reshape(self.scenes[i], -1)
             o, r, te, tr, info = env.step(part)
             obs.append(o)
             rewards.append(r)
@@ -201,7 +239,8 @@ def shared_act(model, num_objects: int, dim: int):
     """``act(central_obs (R, N view)) -> actions (R, dim N)`` of a shared-policy model on
     scenes of ``num_objects`` objects (every object's row through the one policy)."""
     def act(obs: np.ndarray) -> np.ndarray:
-        rows = agent_rows(obs, num_objects, dim)
-        actions, _ = model.predict(rows, deterministic=True)
-        return np.asarray(actions, dtype=np.float32).reshape(len(obs), num_objects * dim)
+        frame = frames(obs, num_objects, dim)
+        actions, _ = model.predict(agent_rows(obs, num_objects, dim, frame), deterministic=True)
+        world = to_world(np.asarray(actions, dtype=np.float32), frame)
+        return world.reshape(len(obs), num_objects * dim)
     return act

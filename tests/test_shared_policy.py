@@ -15,8 +15,9 @@ import yaml
 from agents.cli import main
 from agents.shared_policy import (
     MAX_OTHERS, POSITION_SCALE, VELOCITY_SCALE, AgentRowsVectorEnv, AgentSetExtractor,
-    agent_rows, row_size,
+    agent_rows, frames, row_size, to_world,
 )
+from findpath_env.systems.point_masses.npoint import NPointSystem
 from findpath_env.scenario import config_dir
 
 
@@ -48,6 +49,32 @@ def test_agent_rows_hold_each_view_scaled_and_padded(n, dim):
         agent_rows(np.zeros((1, 9 * 52)), 9, 2)
 
 
+def test_rows_in_the_objects_frames_do_not_change_when_the_scene_turns():
+    """In the plane each row is in its object's frame: turning the whole scene (positions,
+    velocities, targets) leaves every row as it was, and an action given in the frame is the
+    same action turned with the scene."""
+    n = 3
+    env = _venv(n, 1)
+    env.reset(seed=4)
+    t = env.unwrapped.template
+    states, params = env.unwrapped.state[0], env.unwrapped.params[0]
+    system = NPointSystem(n)
+    c, s_ = np.cos(0.7), np.sin(0.7)
+    turn = np.array([[c, -s_], [s_, c]])
+    turned_s, turned_p = states.copy(), params.copy()
+    blocks = turned_s.reshape(n, 2, 2)  # per object: (x, x'), (y, y')
+    blocks[:] = np.einsum("ij,kjl->kil", turn, states.reshape(n, 2, 2))
+    turned_p[:2 * n] = (params[:2 * n].reshape(n, 2) @ turn.T).ravel()
+    obs = system.observation(states, params)[None]
+    obs_turned = system.observation(turned_s, turned_p)[None]
+    f, g = frames(obs, n, 2), frames(obs_turned, n, 2)
+    np.testing.assert_allclose(agent_rows(obs_turned, n, 2, g), agent_rows(obs, n, 2, f), atol=1e-5)
+    a = np.random.default_rng(0).uniform(-1, 1, (n, 2)).astype(np.float32)
+    np.testing.assert_allclose(to_world(a, g), to_world(a, f) @ turn.T, atol=1e-5)
+    assert frames(_venv(2, 1, dim=3).reset(seed=0)[0], 2, 3) is None  # space: the world frame
+    del t
+
+
 def test_the_pooled_features_ignore_the_order_and_the_padding():
     th.manual_seed(0)
     space = gym.spaces.Box(-np.inf, np.inf, (row_size(2),), dtype=np.float32)
@@ -72,8 +99,8 @@ def test_rows_carry_their_scene_reward_and_end_and_reset_partially():
     assert rows.num_envs == 2 * 2 + 3 and rows.single_action_space.shape == (2,)
     obs, info = rows.reset(seed=7)
     reference = [_venv(2, 2).reset(seed=7)[0], _venv(3, 1).reset(seed=9)[0]]
-    np.testing.assert_array_equal(obs, np.concatenate([agent_rows(reference[0], 2, 2),
-                                                       agent_rows(reference[1], 3, 2)]))
+    np.testing.assert_array_equal(obs, np.concatenate(
+        [agent_rows(o, n, 2, frames(o, n, 2)) for o, n in zip(reference, (2, 3))]))
     rng = np.random.default_rng(0)
     for _ in range(20):
         actions = rng.uniform(-1, 1, (rows.num_envs, 2)).astype(np.float32)
