@@ -49,7 +49,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from agents.user_input import UserError, at_least, output_dir
+from agents.user_input import UserError, at_least, output_dir, parse_key_values
 
 #: the Minari storage backend (HDF5 needs h5py, not part of this stack)
 DATA_FORMAT = "arrow"
@@ -213,15 +213,17 @@ def transitions(dataset) -> tuple[np.ndarray, np.ndarray]:
 
 
 def make_demos(env_id: str, scenario: str | None, episodes: int, out: str | os.PathLike,
-               seed: int = 0, progress: bool = True) -> Path:
-    """Collect ``episodes`` expert episodes and write them to ``out`` (see the module docstring)."""
+               seed: int = 0, progress: bool = True,
+               env_kwargs: dict[str, Any] | None = None) -> Path:
+    """Collect ``episodes`` expert episodes of ``gymnasium.make(env_id, scenario=scenario,
+    **env_kwargs)`` and write them to ``out`` (see the module docstring)."""
     from agents.vec_adapter import check_env_id, check_scenario
 
     at_least(episodes, 1, "--episodes")
     check_env_id(env_id)
-    check_scenario(env_id, scenario)
+    check_scenario(env_id, scenario, env_kwargs)
     out = check_output(out)
-    kwargs = {"scenario": scenario} if scenario else {}
+    kwargs = {**(env_kwargs or {}), **({"scenario": scenario} if scenario else {})}
     env, buffers = collect_expert_episodes(env_id, episodes, seed, kwargs, progress)
     description = (f"{episodes} episodes of the Liapunov expert (agents.expert.LiapunovExpert, "
                    f"zero-order hold) on {env_id}, scenario {scenario or 'random'}; episode k "
@@ -240,12 +242,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True,
                         help="dataset directory to create (new or empty; e.g. datasets/point-expert-v0)")
     parser.add_argument("--seed", type=int, default=0, help="episode k is reset with seed + k")
+    parser.add_argument("--env-kwargs", nargs="+", metavar="K=V", default=None,
+                        help="env options, values read as YAML (FindPathNPoint-v0: num_objects=4 dim=3)")
     parser.add_argument("--no-progress-bar", action="store_true")
 
 
 def run(args: argparse.Namespace) -> int:
     out = make_demos(args.env, args.scenario, args.episodes, args.out, args.seed,
-                     progress=not args.no_progress_bar)
+                     progress=not args.no_progress_bar,
+                     env_kwargs=parse_key_values(args.env_kwargs, "--env-kwargs"))
     dataset = load_dataset(out)
     print(f"wrote {dataset.total_episodes} expert episodes ({dataset.total_steps} steps) of "
           f"{args.env} -> {out}")

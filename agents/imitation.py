@@ -70,7 +70,7 @@ from typing import Any, Callable
 import numpy as np
 
 from agents.run_config import RunConfig
-from agents.user_input import UserError, output_dir
+from agents.user_input import UserError, output_dir, parse_key_values
 from agents.training.hyperparams import IMITATION_ALGOS
 
 LOSSES = ("nll", "mse")
@@ -167,12 +167,23 @@ def build_configs(args: argparse.Namespace) -> tuple[dict[str, Any], RunConfig]:
     if args.n_envs:
         block["n_envs"] = int(args.n_envs)
     config = {"algo": args.algo, "env": args.env, "scenario": args.scenario,
-              "seed": int(args.seed), "demos": args.demos, "hyperparams": block,
-              "command": ppo_config.command}
+              "env_kwargs": ppo_config.env_kwargs, "seed": int(args.seed), "demos": args.demos,
+              "hyperparams": block, "command": ppo_config.command}
     return config, ppo_config
 
 
 # ---------------------------------------------------------------------- data
+def _env_defaults(env_id: str) -> dict[str, Any]:
+    """The keyword defaults of ``env_id``'s env class (what an option not given means)."""
+    import inspect
+
+    import gymnasium as gym
+    from gymnasium.envs.registration import load_env_creator
+
+    params = inspect.signature(load_env_creator(gym.spec(env_id).entry_point)).parameters
+    return {k: p.default for k, p in params.items() if p.default is not inspect.Parameter.empty}
+
+
 def demonstrations(config: dict[str, Any], out: Path, progress: bool = True
                    ) -> tuple[np.ndarray, np.ndarray, str]:
     """``(observations (M, n_obs), expert actions (M, 4), dataset path)`` of ``config["demos"]``,
@@ -188,12 +199,21 @@ def demonstrations(config: dict[str, Any], out: Path, progress: bool = True
         path = str(out / "demos")
         print(f"no --demos given: collecting {n} expert episodes into {path} (make your own with "
               f"'findpath demos --env {config['env']} --episodes N --out DIR', then --demos DIR)")
-        make_demos(config["env"], config["scenario"], n, path, config["seed"], progress)
+        make_demos(config["env"], config["scenario"], n, path, config["seed"], progress,
+                   env_kwargs=config.get("env_kwargs"))
     dataset = load_dataset(path)
     spec = dataset.spec.env_spec
     if spec is None or spec.id != config["env"]:
         raise UserError(f"--demos {path!r} was recorded on {getattr(spec, 'id', None)}, "
                         f"not {config['env']}")
+    wanted, recorded_options = dict(config.get("env_kwargs") or {}), dict(spec.kwargs or {})
+    defaults = _env_defaults(config["env"])
+    keys = (set(wanted) | set(recorded_options)) - {"scenario"}
+    other = {k: recorded_options.get(k, defaults.get(k)) for k in sorted(keys)
+             if recorded_options.get(k, defaults.get(k)) != wanted.get(k, defaults.get(k))}
+    if other:
+        raise UserError(f"--demos {path!r} was recorded with {other}, not the run's env options "
+                        f"{ {k: wanted.get(k, defaults.get(k)) for k in other} }")
     recorded = (spec.kwargs or {}).get("scenario") or "random"
     if recorded != (config["scenario"] or "random"):
         raise UserError(f"--demos {path!r} was recorded on scenario {recorded!r}, not "
@@ -448,7 +468,8 @@ def run(args: argparse.Namespace) -> int:
     if args.algo not in IMITATION_ALGOS:
         raise UserError(f"--algo must be one of {list(IMITATION_ALGOS)} here, got {args.algo!r}")
     check_env_id(args.env)
-    check_scenario(args.env, args.scenario)
+    check_scenario(args.env, args.scenario,
+                   parse_key_values(getattr(args, "env_kwargs", None), "--env-kwargs"))
     if args.timesteps is not None and args.algo != "bc-ppo":
         raise UserError(f"-n/--timesteps sizes PPO runs; --algo {args.algo} is sized by n_epochs "
                         "and dagger_rounds (--hyperparams)")

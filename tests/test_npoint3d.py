@@ -3,7 +3,9 @@ embedded bit for bit), the env and its vector env, n_point_v0, scenarios, bad in
 
 from __future__ import annotations
 
+import json
 import warnings
+import zipfile
 
 import gymnasium as gym
 import numpy as np
@@ -281,3 +283,27 @@ def test_paths_figure_in_space_has_3d_axes_spheres_and_labels():
     assert {"target 1", "target 3", "object 1", "object 3"} <= texts
     assert len(ax.collections) >= 6  # a target sphere and an avoidance sphere per object
     assert [ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()] == ["x", "y", "z"]
+
+
+def test_imitation_collects_its_demonstrations_in_the_runs_env(tmp_path, capsys):
+    """``findpath train --algo bc --env-kwargs dim=3``: the expert's demonstrations are recorded
+    in space (the dataset's env options), the model records them, and demonstrations of another
+    env are refused naming the options."""
+    from agents.cli import main
+
+    out = tmp_path / "bc"
+    argv = ["train", "--algo", "bc", "--env", "FindPathNPoint-v0", "--env-kwargs", "num_objects=3",
+            "dim=3", "--hyperparams", "demo_episodes=2", "n_epochs=1", "--no-progress-bar"]
+    assert main([*argv, "--out", str(out)]) == 0
+    from agents.demos import load_dataset
+
+    spec = load_dataset(out / "demos").spec.env_spec
+    assert (spec.kwargs["num_objects"], spec.kwargs["dim"]) == (3, 3)
+    meta = json.loads(zipfile.ZipFile(out / "final_model.zip").read("findpath.json"))
+    assert meta["env_options"] == {"num_objects": 3, "dim": 3}
+    capsys.readouterr()
+    assert main(["train", "--algo", "bc", "--env", "FindPathNPoint-v0", "--env-kwargs",
+                 "num_objects=3", "--demos", str(out / "demos"), "--hyperparams", "n_epochs=1",
+                 "--no-progress-bar", "--out", str(tmp_path / "other")]) == 2
+    err = capsys.readouterr().err
+    assert "was recorded with" in err and err.count("\n") == 1, err

@@ -19,7 +19,10 @@ FindPathNPoint-v0:
   clip_range: 0.2
   ent_coef: 0.0
   normalize: "dict(norm_obs=False, norm_reward=True)"
-  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-2.0)"
+  # exploration std 0.37 (log-std -1): with ppo.yml's residual 0.14 a probe of 700k steps stayed
+  # on the expert (N = 4: 73.7 % against its 72.0 %), as the arm's steering residual did
+  # (ppo_steered.yml)
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0)"
   env_kwargs:
     num_objects: 4
 residual:

@@ -43,7 +43,8 @@ def run_trial(spec: dict[str, Any], run_dir: Path,
             algo=run.algo, env=run.env, scenario=run.tier, seed=run.seed, out=str(run_dir),
             timesteps=(spec["timesteps"] or None) if run.steps_sized else None,
             eval_freq=spec["eval_freq"], eval_episodes=spec["callback_episodes"],
-            save_freq=spec["save_freq"], no_progress_bar=True))
+            save_freq=spec["save_freq"], env_kwargs=dict(spec.get("env_kwargs") or {}),
+            no_progress_bar=True))
     else:
         resume = (run_dir / "checkpoint.json").exists()
         if resume:
