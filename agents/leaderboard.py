@@ -473,21 +473,24 @@ def page(board: Board) -> str:
     return "\n".join(lines).rstrip() + "\n"
 
 
-def _best(rows: list[Row], pick) -> Row | None:
-    chosen = [r for r in rows if r.trained and pick(r.policy)]
+def _best(rows: list[Row], pick, row_pick=lambda r: True) -> Row | None:
+    chosen = [r for r in rows if r.trained and pick(r.policy) and row_pick(r)]
     return max(chosen, key=lambda r: (r.success, -r.violation)) if chosen else None
 
 
 def readme_table(board: Board) -> str:
-    """The README's headline table: per task the expert, the best from scratch, the best residual
-    and DAgger (held-out success with 95 % CIs)."""
-    lines = ["| task | expert | best from scratch | best residual on the expert | DAgger |",
-             "|---|---|---|---|---|"]
+    """The README's headline table: per task the expert, the best from scratch, the best residual,
+    the best residual trained on all of the env's tiers at once (one model scored on each) and
+    DAgger (held-out success with 95 % CIs)."""
+    lines = ["| task | expert | best from scratch | best residual on the expert | "
+             "one residual for every tier | DAgger |",
+             "|---|---|---|---|---|---|"]
     for task, rows in board.tasks.items():
         env, tier = task.split("/", 1)
         expert = next((r for r in rows if r.policy == EXPERT), None)
         picks = [_best(rows, lambda p: p in FROM_SCRATCH),
                  _best(rows, lambda p: p.startswith("residual-")),
+                 _best(rows, lambda p: p.startswith("residual-"), lambda r: bool(r.trained_on)),
                  _best(rows, lambda p: p == "dagger")]
         cells = [success_cell(expert) if expert else "–"]
         for r in picks:

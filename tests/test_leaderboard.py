@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from agents.cli import main
+from agents.aggregate import env_label
 from agents.leaderboard import (MARK_END, MARK_START, MIN_SEEDS, pct, read_board, readme_table,
                                 with_readme_table)
 from agents.user_input import UserError
@@ -90,7 +91,8 @@ def test_readme_table_rows_are_the_reports_numbers():
     for task in _json(AGGREGATE)["reference_success"]:
         env, tier = task.split("/")
         line = next(ln for ln in block.splitlines() if ln.startswith(f"| {env} `{tier}` |"))
-        rows = [(r, d) for d in docs for r in d["rows"] if r["env"] == env and r["tier"] == tier]
+        rows = [(r, d) for d in docs for r in d["rows"]
+                if env_label(r["env"], d.get("budget")) == env and r["tier"] == tier]
         expert = next(r for r, _ in rows if r["policy"] == "expert")
         lo, hi = expert["success_rate_ci"]
         assert line.split(" | ")[1] == f"{pct(expert['success_rate'])} % [{pct(lo)}, {pct(hi)}]"
@@ -98,6 +100,12 @@ def test_readme_table_rows_are_the_reports_numbers():
                        key=lambda r: r["success_rate"])
         assert f"{pct(residual['success_rate'])} % [" in line.split(" | ")[3]
         assert residual["policy"] in line.split(" | ")[3]
+        mixed = [r for r, _ in rows if r["policy"].startswith("residual-") and r.get("trained_on")]
+        if mixed:  # one model on every tier of the env
+            best = max(mixed, key=lambda r: r["success_rate"])
+            assert f"{pct(best['success_rate'])} % [" in line.split(" | ")[4]
+        else:
+            assert line.split(" | ")[4] == "–"
 
 
 def test_the_page_has_every_task_the_expert_row_figures_and_commands():

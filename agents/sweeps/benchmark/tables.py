@@ -33,9 +33,12 @@ def updates_cell(value: float | None) -> str:
 
 
 def scored_on(budget: dict) -> str:
-    """`` scored on random, random-hard`` when ``--score-tiers`` was given."""
-    tiers = budget.get("score_tiers")
-    return f", every run scored on {', '.join(tiers)}" if tiers else ""
+    """``, every run scored on random, random-hard`` when ``--score-tiers`` was given, and the
+    env options of ``--env-kwargs``."""
+    tiers, options = budget.get("score_tiers"), budget.get("env_kwargs")
+    return ((f", every run scored on {', '.join(tiers)}" if tiers else "")
+            + (", env options " + " ".join(f"`{k}={v}`" for k, v in sorted(options.items()))
+               if options else ""))
 
 
 def tier_cell(row: dict) -> str:
