@@ -80,5 +80,6 @@ nav:
       - Four objects: research/four-objects.md
       - Residual SAC and TD3 without a cost: research/residual-cost.md
       - Time to a good policy: research/time-to-a-good-policy.md
+      - Better than the expert: research/better-than-the-expert.md
   - Adding a system: adding-a-system.md
   - API reference: reference/api.md

@@ -45,6 +45,8 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+from findpath_env.systems.point_masses import npoint
+
 #: others an agent row has room for: N <= 8 (``FindPathNPoint-v0``'s range)
 MAX_OTHERS = 7
 #: positions (relative to targets and to each other) in units of this: the arena's scale
@@ -146,7 +148,7 @@ class AgentRowsVectorEnv(gym.vector.VectorEnv):
             raise ValueError("AgentRowsVectorEnv needs at least one vector env")
         self.envs = list(envs)
         templates = [template_env(e) for e in self.envs]
-        if any(getattr(t, "system_name", None) != "npoint" for t in templates):
+        if any(getattr(t, "system_name", None) != npoint.NAME for t in templates):
             raise ValueError("a shared policy acts on FindPathNPoint-v0 envs only")
         if not all(t.expert_in_the_loop for t in templates):
             raise ValueError("a shared policy is a residual on the expert: the envs must run "

@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 import http.server
 import os
+import re
 import subprocess
 import sys
 import threading
@@ -102,7 +103,8 @@ def _pages(site: Path) -> list[str]:
 def test_leaderboard_table_with_the_expert_row_and_its_figures_load(browser, server):
     page = browser.new_page()
     page.goto(f"{server}/leaderboard/", wait_until="load")
-    tasks = [h for h in page.locator("article h2").all_inner_texts() if "-v0, " in h]
+    tasks = [h for h in page.locator("article h2").all_inner_texts()
+             if re.search(r"-v0(\[[^\]]*\])?, ", h)]  # FindPathNPoint-v0[dim=3,num_objects=4], random
     assert len(tasks) >= 5  # the two-object envs' two tiers and N objects
     assert page.locator("article table").count() >= len(tasks) + 1  # and the aggregate's
     first_cells = page.locator("article table tbody tr td:first-child").all_inner_texts()

@@ -45,9 +45,10 @@ def test_committed_results_parse_into_the_aggregates_tasks_with_every_reports_nu
     for rep in board.reports:
         doc = _json(ROOT / rep.path)
         for raw in doc["rows"]:
-            task = f"{raw['env']}/{raw['tier']}"
+            task = f"{env_label(raw['env'], doc['budget'])}/{raw['tier']}"
             label = raw["policy"] + (f"@{Path(doc['budget']['conf_file']).stem}"
-                                     if raw["seeds"] and doc["budget"].get("conf_file") else "")
+                                     if raw["seeds"] and doc["budget"].get("conf_file") else "") \
+                + (f"[{raw['trained_on']}]" if raw.get("trained_on") else "")
             row = next(r for r in board.tasks[task] if r.policy == label)
             if row.source != rep.path:  # a reference row kept from an earlier report of the task
                 assert not raw["seeds"]

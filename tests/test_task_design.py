@@ -12,13 +12,15 @@ from agents.evaluate import run_episodes
 from agents.expert import LiapunovExpert
 from agents.metrics import is_collision
 from agents.vec_adapter import make_vector
-from findpath_env.random_scenarios import load_random_scenario, tiers
+from findpath_env.random_scenarios import MixtureScenario, load_random_scenario, tiers
 from findpath_env.scenario import ScenarioError, load_scenario
 from findpath_env.systems.arms.arm import OBSERVATION as ARM_OBSERVATION
 from findpath_env.systems.point_masses.point import OBSERVATION as POINT_OBSERVATION
 
 ENVS = {"FindPath2Point-v0": "point", "FindPath2Arm-v0": "arm"}
-TIERED = [(env_id, tier) for env_id, system in ENVS.items() for tier in tiers(system)]
+#: every packaged tier (a mixture of tiers is scored on its components)
+TIERED = [(env_id, tier) for env_id, system in ENVS.items() for tier in tiers(system)
+          if not isinstance(load_random_scenario(system, tier), MixtureScenario)]
 
 
 # ---------------------------------------------------------------------- degenerate policies
@@ -254,7 +256,8 @@ def test_every_system_has_a_default_and_a_hard_tier(system):
 
 
 def test_unknown_tier_lists_the_valid_names():
-    with pytest.raises(ScenarioError, match=r"unknown tier 'random-easy'.*valid: \['random', 'random-hard'\]"):
+    with pytest.raises(ScenarioError,
+                       match=r"unknown tier 'random-easy'.*valid: \['random', 'random-hard', 'random-mix'\]"):
         gym.make("FindPath2Point-v0", scenario="random-easy")
 
 
