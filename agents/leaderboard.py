@@ -485,12 +485,20 @@ def readme_table(board: Board) -> str:
     lines = ["| task | expert | best from scratch | best residual on the expert | "
              "one residual for every tier | DAgger |",
              "|---|---|---|---|---|---|"]
+    # one model for every tier: per env, the mixture-trained policy whose worst tier is best
+    mixed: dict[str, dict[str, list[Row]]] = {}
+    for rows in board.tasks.values():
+        for r in rows:
+            if r.trained and r.trained_on and r.policy.startswith("residual-"):
+                mixed.setdefault(r.env, {}).setdefault(r.policy, []).append(r)
+    generalist = {env: max(by_policy, key=lambda p: min(r.success for r in by_policy[p]))
+                  for env, by_policy in mixed.items()}
     for task, rows in board.tasks.items():
         env, tier = task.split("/", 1)
         expert = next((r for r in rows if r.policy == EXPERT), None)
         picks = [_best(rows, lambda p: p in FROM_SCRATCH),
                  _best(rows, lambda p: p.startswith("residual-")),
-                 _best(rows, lambda p: p.startswith("residual-"), lambda r: bool(r.trained_on)),
+                 _best(rows, lambda p: p == generalist.get(rows[0].env), lambda r: bool(r.trained_on)),
                  _best(rows, lambda p: p == "dagger")]
         cells = [success_cell(expert) if expert else "–"]
         for r in picks:

@@ -1,16 +1,18 @@
 """A shared per-object policy against the expert at every number of objects N = 2..8.
 
     OMP_NUM_THREADS=1 python benchmarks/shared_policy_across_n.py \
-        --runs runs/shared/residual-ppo/FindPathNPoint-v0/random [--episodes 500] [--dim 2]
+        --runs results/shared_policy/seeds [--episodes 500] [--dim 2] [--cache runs/across_n]
 
-Every seed's ``best_model.zip`` under ``--runs`` (``seed<k>/``, trained by ``findpath benchmark
---conf-file configs/hyperparams/ppo_shared.yml``: one policy for every object, its input a set
-of the others, trained at N <= 4; :mod:`agents.shared_policy`) is scored at each N on
+Every seed's ``best_model.zip`` under ``--runs`` (``seed<k>/`` with its ``config.yml``, trained
+by ``findpath benchmark --conf-file configs/hyperparams/ppo_shared.yml``: one policy for every
+object, its input a set of the others, trained at N <= 4; :mod:`agents.shared_policy`; the
+committed seeds are ``results/shared_policy/seeds/``) is scored at each N on
 ``--episodes`` held-out episodes (reset seeds from the benchmark's held-out seed: disjoint from
 the training and EvalCallback seeds), beside the closed-loop expert (the Liapunov law in every
 RK4 stage) on the same episodes. Rates pooled over seeds with 95 % bootstrap CIs over episodes,
 and the per-seed success rates. Each evaluation is cached next to its model
-(``heldout_<episodes>_<seed>_num_objects=N.npz``), so an interrupted run continues. Writes
+(``--cache``/``seed<k>/heldout_<episodes>_<seed>_num_objects=N.npz``), so an interrupted run
+continues. Writes
 ``results/shared_policy_across_n.{json,md,png}`` atomically (command, commit, machine).
 """
 
@@ -35,12 +37,14 @@ ENV = "FindPathNPoint-v0"
 RATES = ("success_rate", "trap_rate", "violation_rate", "timeout_rate")
 
 
-def cell(dirs: list[Path], policy_of, n: int, dim: int, episodes: int) -> dict:
-    """Pooled summary (and per-seed success) of the models in ``dirs`` at ``n`` objects."""
+def cell(policies: dict[str, Path], n: int, dim: int, episodes: int) -> dict:
+    """Pooled summary (and per-seed success) of ``policies`` (``{policy: cache folder}``: a
+    model file or ``expert``) at ``n`` objects."""
     options = {"num_objects": n, **({"dim": dim} if dim != 2 else {})}
     tables, per_seed = [], []
-    for d in dirs:
-        summary, table = evaluated(d, policy_of(d), ENV, "random", episodes, HELDOUT_SEED, options)
+    for policy, cache in policies.items():
+        cache.mkdir(parents=True, exist_ok=True)
+        summary, table = evaluated(cache, policy, ENV, "random", episodes, HELDOUT_SEED, options)
         tables.append(table)
         per_seed.append(summary["success_rate"])
     pooled = summarize(EpisodeTable.concatenate(tables), seed=0)
@@ -117,6 +121,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--objects", default="2,3,4,5,6,7,8")
     parser.add_argument("--dim", type=int, default=2, choices=(2, 3))
     parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--cache", type=Path, default=Path("runs/across_n"),
+                        help="where the evaluations are cached (one folder per seed)")
     args = parser.parse_args(argv)
     dirs = sorted((d for d in args.runs.glob("seed*") if (d / "best_model.zip").exists()),
                   key=lambda d: int(d.name[4:]))
@@ -128,14 +134,12 @@ def main(argv: list[str] | None = None) -> int:
     objects_trained = list(shared.get("objects", [])) if isinstance(shared, dict) else []
     trained = f"N = {', '.join(map(str, objects_trained))}" if objects_trained else "its N"
     header = provenance("python benchmarks/shared_policy_across_n.py " + " ".join(sys.argv[1:]))
-    expert_dir = args.runs.parent / "expert-across-n"
-    expert_dir.mkdir(parents=True, exist_ok=True)
+    models = {str(d / "best_model.zip"): args.cache / d.name for d in dirs}
     rows = []
     for n in tqdm(objects, desc="N", unit="N"):
         rows.append({"num_objects": n, "seeds": [int(d.name[4:]) for d in dirs],
-                     "expert": cell([expert_dir], lambda d: "expert", n, args.dim, args.episodes),
-                     "shared": cell(dirs, lambda d: str(d / "best_model.zip"), n, args.dim,
-                                    args.episodes)})
+                     "expert": cell({"expert": args.cache / "expert"}, n, args.dim, args.episodes),
+                     "shared": cell(models, n, args.dim, args.episodes)})
     args.out.mkdir(parents=True, exist_ok=True)
     stem = args.out / "shared_policy_across_n"
     atomic_write(stem.with_suffix(".json"), json.dumps(

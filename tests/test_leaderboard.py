@@ -102,9 +102,8 @@ def test_readme_table_rows_are_the_reports_numbers():
         assert f"{pct(residual['success_rate'])} % [" in line.split(" | ")[3]
         assert residual["policy"] in line.split(" | ")[3]
         mixed = [r for r, _ in rows if r["policy"].startswith("residual-") and r.get("trained_on")]
-        if mixed:  # one model on every tier of the env
-            best = max(mixed, key=lambda r: r["success_rate"])
-            assert f"{pct(best['success_rate'])} % [" in line.split(" | ")[4]
+        if mixed:  # one model on every tier of the env: one of these rows
+            assert any(f"{pct(r['success_rate'])} % [" in line.split(" | ")[4] for r in mixed)
         else:
             assert line.split(" | ")[4] == "–"
 
