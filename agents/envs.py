@@ -31,15 +31,19 @@ def check_env_id(env_id: str) -> None:
         raise ValueError(f"unknown env {env_id!r}; valid ids: {known}")
 
 
+def env_class(env_id: str) -> type:
+    """The env class ``gymnasium.make(env_id)`` builds (the id's entry point)."""
+    from gymnasium.envs.registration import load_env_creator
+
+    return load_env_creator(gym.spec(env_id).entry_point)
+
+
 def check_scenario(env_id: str, scenario: str | None, env_kwargs: dict | None = None) -> None:
     """A ``ValueError`` naming the problem if ``scenario`` (None: ``"random"``) is not a valid
     scenario of ``env_id``'s system: checked up front, before a run writes anything.
     The env class checks it (``check_scenario``: ``FindPathNPoint-v0``'s scenarios are N-point
     distributions for the ``num_objects`` and ``dim`` of ``env_kwargs``)."""
-    from gymnasium.envs.registration import load_env_creator
-
-    env_class = load_env_creator(gym.spec(env_id).entry_point)
-    check = getattr(env_class, "check_scenario", None)
+    check = getattr(env_class(env_id), "check_scenario", None)
     if check is not None:
         check(scenario or "random", env_kwargs)
 

@@ -177,10 +177,9 @@ def _env_defaults(env_id: str) -> dict[str, Any]:
     """The keyword defaults of ``env_id``'s env class (what an option not given means)."""
     import inspect
 
-    import gymnasium as gym
-    from gymnasium.envs.registration import load_env_creator
+    from agents.envs import env_class
 
-    params = inspect.signature(load_env_creator(gym.spec(env_id).entry_point)).parameters
+    params = inspect.signature(env_class(env_id)).parameters
     return {k: p.default for k, p in params.items() if p.default is not inspect.Parameter.empty}
 
 

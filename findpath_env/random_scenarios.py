@@ -184,28 +184,28 @@ class MixtureScenario:
         return np.minimum(np.searchsorted(np.cumsum(self.weights), u, side="right"),
                           len(self.components) - 1)
 
+    def _by_component(self, which: np.ndarray, draw) -> tuple[np.ndarray, np.ndarray]:
+        """Parameters ``(n, P)`` and states ``(n, 8)`` of rows picked ``which``: component
+        ``k``'s rows from ``draw(component, rows)``, in component order."""
+        params = np.empty((len(which), self.components[0].param_low.size))
+        states = np.empty((len(which), 8))
+        for k, component in enumerate(self.components):
+            rows = np.flatnonzero(which == k)
+            if rows.size:
+                params[rows], states[rows] = draw(component, rows)
+        return params, states
+
     def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
         """``n`` samples ``(n, P)``, ``(n, 8)``: ``n`` component picks, then each component's
         rows drawn by :meth:`RandomScenario.sample` in component order."""
-        which = self._pick(rng.random(n))
-        params = np.empty((n, self.components[0].param_low.size))
-        states = np.empty((n, 8))
-        for k, component in enumerate(self.components):
-            rows = np.flatnonzero(which == k)
-            if rows.size:
-                params[rows], states[rows] = component.sample(rng, rows.size)
-        return params, states
+        return self._by_component(self._pick(rng.random(n)),
+                                  lambda component, rows: component.sample(rng, rows.size))
 
     def sample_each(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
         """One sample per generator; row ``k`` equals ``sample(rngs[k], 1)``."""
-        which = self._pick(np.array([rng.random() for rng in rngs]))
-        params = np.empty((len(rngs), self.components[0].param_low.size))
-        states = np.empty((len(rngs), 8))
-        for k, component in enumerate(self.components):
-            rows = np.flatnonzero(which == k)
-            if rows.size:
-                params[rows], states[rows] = component.sample_each([rngs[j] for j in rows])
-        return params, states
+        return self._by_component(
+            self._pick(np.array([rng.random() for rng in rngs])),
+            lambda component, rows: component.sample_each([rngs[j] for j in rows]))
 
     def admissible(self, states: np.ndarray, params: np.ndarray) -> np.ndarray:
         """As :meth:`RandomScenario.admissible` (the components share the safety geometry)."""

@@ -330,10 +330,10 @@ def _frame(size: tuple[int, int], space: bool, draw: Callable[[Axes], None]) -> 
 
 
 def _trail_rows(trail: np.ndarray, width: int | None) -> np.ndarray:
+    """``trail`` as states ``(T, width)`` (``width`` None: one state per row as given)."""
     trail = np.asarray(trail, dtype=np.float64)
-    s = trail.reshape(len(trail), -1) if width is None and trail.ndim > 1 else \
-        trail.reshape(-1, width or trail.shape[-1])
-    if len(s) == 0:
+    s = trail.reshape(-1, width) if width else np.atleast_2d(trail)
+    if s.size == 0:
         raise ValueError(f"trail must hold at least one state, got shape {trail.shape}")
     return s
 

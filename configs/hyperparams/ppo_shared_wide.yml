@@ -1,13 +1,6 @@
-# ppo_shared.yml trained on scenes of 4, 5 and 6 objects instead of 3 and 4 (6 scenes of each: 90
-# rows), for the larger N; 2M rows. The rest, and what it is, as ppo_shared.yml:
-# One residual policy shared by every object of FindPathNPoint-v0 (agents/shared_policy.py): each
-# object is one row of the rollout (its own view, the others as a padded set pooled by Deep Sets),
-# every row of a scene gets the scene's reward. Trained on scenes of 3 and 4 objects at once
-# (`n_envs` scenes of each: 8 x (3 + 4) = 56 rows); scored at every N = 2..8
-# (benchmarks/shared_policy_across_n.py). Steps count rows: 56 per env step, so 1.5M steps are
-# 27k env steps, 429k scene decisions. The rest as ppo.yml's residual block (residual on the
-# expert, zero-initialised actor, no entropy bonus); observations are not normalised (the rows
-# are scaled by fixed constants: the set's mask must stay 0/1), rewards are.
+# ppo_shared.yml (one residual policy shared by every object, agents/shared_policy.py) trained on
+# scenes of 4, 5 and 6 objects instead of 3 and 4: 6 scenes of each, 90 rows per env step, so 2M
+# rows are 22k env steps, 400k scene decisions. Everything else, and why, as ppo_shared.yml.
 FindPathNPoint-v0:
   n_timesteps: 2000000
   policy: MlpPolicy
