@@ -171,15 +171,19 @@ def main(argv: list[str] | None = None) -> int:
     atomic_write(RESULTS / "bench_vmas.json", json.dumps(record, indent=2) + "\n")
     lines = ["# FindPathNPoint-v0 against VMAS navigation", "", record["markdown"], "",
              f"{NUM_ENVS} envs, CPU, torch and numba at one thread each, random actions, "
-             f"{rounds} alternating rounds. The machine was shared and loaded during the run "
-             "(2 cores, other engineers' tests and trainings): absolute rates are low and drift "
-             "between rounds, which hits both envs of a round alike, so the per-round ratios are "
-             "the fair comparison.", "",
+             f"{rounds} alternating rounds. " + (
+                 "The machine was loaded during the run (other jobs: the load average below, "
+                 "this run's own share about 1): absolute rates are low and drift between "
+                 "rounds, which hits both envs of a round alike, so the per-round ratios are the "
+                 "fair comparison."
+                 if load_start[0] > 0.5 or os.getloadavg()[0] > 1.5 else
+                 "The machine ran nothing else (load average below: about 1 is this run's own); "
+                 "the per-round ratios are the fair comparison all the same."), "",
              f"| env | env-steps / s, median of {rounds} rounds | min - max |", "|---|---|---|"]
     lines += [f"| {k} | {np.median(v):.4g} | {min(v):.4g} - {max(v):.4g} |" for k, v in rates.items()]
     load = record["load_average"]
     lines += ["", f"**FindPathNPoint-v0 / VMAS: {record['ratio_median']:.2f}x** (median of the "
-              "per-round ratios " + ", ".join(f"{r:.2f}" for r in ratios) + "; the target: >= 3x).",
+              "per-round ratios " + ", ".join(f"{r:.2f}" for r in ratios) + "; the target: >= 10x).",
               "", f"**In space (dim=3, N = 8) / VMAS: {record['space_ratio_median']:.2f}x** "
               "(per-round ratios " + ", ".join(f"{r:.2f}" for r in ratios3) + "); a step in space "
               f"costs {record['space_cost_relative_to_plane']:.2f}x one in the plane (median of the "

@@ -84,17 +84,22 @@ TARGETS: dict[str, Target] = {
     # first). Not its simulations, per-example summaries, figures or prose: tests/test_reproduce.py
     # checks those through one whole reproduction (a module fixture, 20-40 s here), which mutmut
     # would rerun for every mutant; the tests selected here feed the findings hand-made runs
-    "reproduce": Target("agents/reproduce.py",
+    "reproduce": Target("agents/reproduce/findings.py",
                         ("tests/test_reproduce.py::test_verdicts_follow_the_evidence",
                          "tests/test_mutation_pins_reproduce.py"),
-                        ("Trajectory.arrival_times", "first_times", "_shift", "_close",
-                         "finding_zoh", "_passes_T2", "_ex2_record", "finding_ex2",
-                         "finding_ex3_saturation", "finding_ex4_gap", "finding_domain",
-                         "_verdict"),
+                        ("_shift", "_close", "finding_zoh", "_passes_T2", "_ex2_record",
+                         "finding_ex2", "finding_ex3_saturation", "finding_ex4_gap",
+                         "finding_domain", "verdict"),
                         # forked straight from mutmut's process, every worker of this module is
                         # SIGTERMed as its first test starts (mutmut 3.10; cause not found); the
                         # fork server's workers are not
                         isolation="forkserver"),
+    # the arrival times the findings read (first passage within the arrival tolerance)
+    "reproduce-simulate": Target("agents/reproduce/simulate.py",
+                                 ("tests/test_reproduce.py::test_verdicts_follow_the_evidence",
+                                  "tests/test_mutation_pins_reproduce.py"),
+                                 ("Trajectory.arrival_times", "first_times"),
+                                 isolation="forkserver"),
     # the PettingZoo per-agent reward, terminations and step
     "pettingzoo": Target("findpath_env/pettingzoo/base.py",
                          ("tests/test_pettingzoo.py", "tests/test_mutation_pins_pettingzoo.py",

@@ -16,12 +16,13 @@ operation on a counter that every row of the batch shares. :func:`borrowed` retu
 array without the counter (a NULL ``meminfo``, as for memory numba does not own), so views and
 calls made from it skip the counting.
 
-Only the task's per-row step borrows (:mod:`findpath_env.envs.task`): it takes views of eight
-arrays and passes them to a non-inlined call (``describe``) in every RK4 step, so the counting
-is a visible share of a row's work, and every row of the parallel batch contends for the same
-counters. The RK4 batch kernels of :mod:`findpath_env.integrate` take one view per row and spend
-their time in the maths; borrowing made no difference there above the machine's noise, so they
-count references as usual. ``benchmarks/bench_envs.py`` measures the envs' speed.
+Two kernels borrow: the task's per-row step (:mod:`findpath_env.envs.task`), which takes views
+of eight arrays and passes them to non-inlined calls in every RK4 step, and the RK4 batch of
+:mod:`findpath_env.integrate`, whose stages cut rows of the scratch array and pass them on in
+every stage (borrowing took the closed-loop point step from about 960 to 750 ns per state on one
+thread, docs/speed.md). In both the counting was a visible share of a row's work, and every row
+of a parallel batch contends for the same counters. ``benchmarks/bench_envs.py`` measures the
+envs' speed.
 
 Safe exactly where it is used: the caller's arrays outlive the kernel call, and a borrowed array
 never leaves the kernel (it is not returned, stored or boxed to Python).

@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit, prange
 from numba.extending import register_jitable
 
-from findpath_env._numba import MATHS_STAMP
+from findpath_env._numba import MATHS_STAMP, borrowed
 from findpath_env.systems import System, get_system
 from findpath_env.systems.base import KernelMaths, jitable_as
 
@@ -148,10 +148,14 @@ def build(maths: KernelMaths) -> SimpleNamespace:
             return
         rows = states.shape[0]
         for c in prange((rows + CHUNK - 1) // CHUNK):  # one scratch per chunk of rows
-            work = np.empty((WORK_ROWS, states.shape[1]))
+            scratch = np.empty((WORK_ROWS, states.shape[1]))
+            # borrowed: the row views and the stages' slices skip reference counting
+            work = borrowed(scratch)
+            st, pr, hd, lw, hg = (borrowed(states), borrowed(params), borrowed(held),
+                                  borrowed(lo), borrowed(hi))
+            os_, ou = borrowed(out_s), borrowed(out_u)
             for i in range(c * CHUNK, min(rows, (c + 1) * CHUNK)):
-                rk4(states[i], params[i], held[i], w, lo[i], hi[i], h, steer, work, out_s[i],
-                    out_u[i])
+                rk4(st[i], pr[i], hd[i], w, lw[i], hg[i], h, steer, work, os_[i], ou[i])
 
     @njit(cache=True)
     def simulate(state, params, held, w, lo, hi, h, steer, out_s, out_u):

@@ -246,8 +246,6 @@ def test_lazy_and_dynamic_imports_are_edges():
     assert "agents.expert" in graph["agents"]  # LiapunovExpert, imported inside __getattr__
 
 
-#: the one cycle the engine still has, until one kernel replaces the two task modules: an entry
-#: here whose cycle is gone fails the test below (delete the entry then)
 @pytest.mark.parametrize("package", ["agents", "findpath_env", "benchmarks"])
 def test_no_import_cycles(package):
     """No module of ``package`` imports, directly or through others (lazy imports count), one

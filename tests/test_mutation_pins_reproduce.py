@@ -1,10 +1,10 @@
-"""agents/reproduce.py's findings and verdicts on hand-made trajectories: behaviour that mutation
+"""agents/reproduce's findings and verdicts on hand-made trajectories: behaviour that mutation
 testing (results/mutation_report.md) found unpinned. The thresholds are docs/findings.md's."""
 
 import numpy as np
 import pytest
 
-from agents import reproduce
+from agents.reproduce import findings
 from findpath_env.scenario import load_scenario
 
 #: docs/findings.md#example-3-saturation: both robots arrive at 29.53 without saturation
@@ -12,7 +12,7 @@ EX3_UNSATURATED_ARRIVAL = 29.53
 
 
 class HandMadeRun:
-    """What the findings read of a :class:`reproduce.Trajectory`, set by hand: the scenario, the
+    """What the findings read of a :class:`agents.reproduce.simulate.Trajectory`, set by hand: the scenario, the
     states ``(T, 8)``, the arrival times and the ``evaluation`` arrays."""
 
     def __init__(self, scenario, arrivals=(None, None), states=None, evaluation=None):
@@ -34,7 +34,7 @@ def _zoh_finding(ex1_shift: float | None, arm_shift: float | None):
             "example4": (36.3, None if arm_shift is None else 46.8 + arm_shift)}
     runs = {n: HandMadeRun(load_scenario(n), a) for n, a in ours.items()}
     zoh = {n: HandMadeRun(load_scenario(n), a) for n, a in held.items()}
-    return reproduce.finding_zoh(runs, zoh)
+    return findings.finding_zoh(runs, zoh)
 
 
 def test_zoh_verdict_is_example1_about_0_2_and_the_arms_at_most_0_03():
@@ -69,7 +69,7 @@ def _ex2_run(x1, x3, arrivals=(None, None), distances=None, x4_0=5.0):
 def test_object1_passes_above_or_below_T2_at_its_first_crossing():
     """Example 2's T2 is centred at p2 = (-12, 0): object 1's height x3 just after x1 first
     crosses -12 decides, strictly above 0 being 'above'."""
-    passes = lambda x1, x3: reproduce._passes_T2(_ex2_run(x1, x3))  # noqa: E731
+    passes = lambda x1, x3: findings._passes_T2(_ex2_run(x1, x3))  # noqa: E731
     assert passes([-20, -15, -10], [1, 2, 3]) == "above"
     assert passes([-20, -15, -10], [1, 2, -1]) == "below"
     assert passes([-20, -15, -10], [1, 2, 0.0]) == "below"  # at the centre's height: not above
@@ -80,12 +80,12 @@ def test_object1_passes_above_or_below_T2_at_its_first_crossing():
 
 def test_ex2_record_names_who_arrives_first_and_when_each_enters_its_disk():
     crossing = ([-20, -15, -10], [1, 2, 3])
-    first = lambda arrivals: reproduce._ex2_record(_ex2_run(*crossing, arrivals))["first_to_arrive"]  # noqa: E731
+    first = lambda arrivals: findings._ex2_record(_ex2_run(*crossing, arrivals))["first_to_arrive"]  # noqa: E731
     assert first((10.0, 12.0)) == "object 1" and first((12.0, 10.0)) == "object 2"
     assert first((10.0, 10.0)) == "both" and first((None, None)) == "none"
     assert first((None, 5.0)) == "object 2" and first((5.0, None)) == "object 1"
     # target radii rp1 = rp2 = 6: entering the disk is a distance below 6 (times 0, 0.03, 0.06)
-    record = reproduce._ex2_record(_ex2_run(*crossing, (0.06, None),
+    record = findings._ex2_record(_ex2_run(*crossing, (0.06, None),
                                             [[10, 10], [5.9, 7], [3, 6.0]], x4_0=2.0))
     assert record["enters_target_disk"] == [0.03, None] and record["arrival_time"] == [0.06, None]
     assert record["x4_0"] == 2.0 and record["object1_passes_T2"] == "above"
@@ -97,13 +97,13 @@ def test_ex2_verdict_needs_above_at_the_papers_speed_and_below_exactly_at_or_und
     paper = _ex2_run(*above, x4_0=5.0)
     sweep = lambda *runs: [_ex2_run(*shape, x4_0=v) for v, shape in runs]  # noqa: E731
     good = sweep((5.0, above), (1.2, above), (1.0, below), (0.0, below))
-    found = reproduce.finding_ex2(paper, good)
+    found = findings.finding_ex2(paper, good)
     assert found["confirmed"] is True
     assert [r["x4_0"] for r in found["sweep_x4_0"]] == [5.0, 1.2, 1.0, 0.0]
     assert found["paper_initial_state"]["object1_passes_T2"] == "above"
-    assert reproduce.finding_ex2(paper, sweep((1.0, above)))["confirmed"] is False  # 1: below
-    assert reproduce.finding_ex2(paper, sweep((1.2, below)))["confirmed"] is False  # above 1
-    assert reproduce.finding_ex2(_ex2_run(*below), good)["confirmed"] is False  # the paper's
+    assert findings.finding_ex2(paper, sweep((1.0, above)))["confirmed"] is False  # 1: below
+    assert findings.finding_ex2(paper, sweep((1.2, below)))["confirmed"] is False  # above 1
+    assert findings.finding_ex2(_ex2_run(*below), good)["confirmed"] is False  # the paper's
 
 
 def _ex4_gap(robot2_arrival, n: int = 3000):
@@ -113,7 +113,7 @@ def _ex4_gap(robot2_arrival, n: int = 3000):
     distances = np.stack([np.zeros(n), np.arange(n, dtype=float)], axis=1)
     run = HandMadeRun(scenario, (36.3, robot2_arrival), np.zeros((n, 8)),
                       {"target_distance": distances})
-    return reproduce.finding_ex4_gap(run)
+    return findings.finding_ex4_gap(run)
 
 
 def test_ex4_gap_is_0_07_within_0_01_and_read_at_the_papers_time():
@@ -137,10 +137,10 @@ def test_ex4_gap_is_0_07_within_0_01_and_read_at_the_papers_time():
 def test_domain_verdict_is_every_barrier_positive():
     summaries = {"example1": {"min_barrier": {"V1": 0.5, "V2": 2.0}},
                  "example3": {"min_barrier": {"W1": 1e-6, "W2": 3.0}}}
-    found = reproduce.finding_domain(summaries)
+    found = findings.finding_domain(summaries)
     assert found["confirmed"] is True and found["min_barrier"] == {"example1": 0.5, "example3": 1e-6}
     summaries["example3"]["min_barrier"]["W2"] = -1e-6
-    assert reproduce.finding_domain(summaries)["confirmed"] is False
+    assert findings.finding_domain(summaries)["confirmed"] is False
 
 
 def _ex3_saturation(max_rate: float, positive_until: int):
@@ -149,7 +149,7 @@ def _ex3_saturation(max_rate: float, positive_until: int):
     scenario = load_scenario("example3")
     rate = -np.ones(400)
     rate[0], rate[1:positive_until + 1] = max_rate, 1.0
-    return reproduce.finding_ex3_saturation(
+    return findings.finding_ex3_saturation(
         HandMadeRun(scenario, states=np.zeros((400, 8)), evaluation={"liapunov_rate": rate}))
 
 
@@ -172,7 +172,7 @@ def test_ex3_saturation_verdict_is_about_58_until_about_1_6():
     scenario = load_scenario("example3")
     rate = np.zeros(400)
     rate[0], rate[1:161] = 58.0, 1.0
-    resting = reproduce.finding_ex3_saturation(
+    resting = findings.finding_ex3_saturation(
         HandMadeRun(scenario, states=np.zeros((400, 8)), evaluation={"liapunov_rate": rate}))
     assert resting["last_time_dLdt_positive"] == 1.6 and resting["confirmed"] is True
     for rate, until in ((60.8, 160), (55.2, 160), (58.0, 175), (58.0, 145)):
@@ -182,22 +182,22 @@ def test_ex3_saturation_verdict_is_about_58_until_about_1_6():
 
 
 def test_verdict_is_confirmed_only_when_the_finding_says_so():
-    assert reproduce._verdict({"confirmed": True}) == "**confirmed**"
-    assert reproduce._verdict({"confirmed": False}) == "**refuted**"
-    assert reproduce._verdict({"spec": "no verdict"}) == "**refuted**"
+    assert findings.verdict({"confirmed": True}) == "**confirmed**"
+    assert findings.verdict({"confirmed": False}) == "**refuted**"
+    assert findings.verdict({"spec": "no verdict"}) == "**refuted**"
 
 
 def test_shifts_are_read_to_four_decimals_and_closeness_includes_the_tolerance():
-    assert reproduce._shift([1.23456, None, 2.0], [0.0, 1.0, None]) == [1.2346, None, None]
-    assert reproduce._close(1.5, 1.0, 0.5) is True  # exactly at the tolerance (binary-exact)
-    assert reproduce._close(1.5, 1.0, 0.25) is False and reproduce._close(None, 1.0, 9.0) is False
+    assert findings._shift([1.23456, None, 2.0], [0.0, 1.0, None]) == [1.2346, None, None]
+    assert findings._close(1.5, 1.0, 0.5) is True  # exactly at the tolerance (binary-exact)
+    assert findings._close(1.5, 1.0, 0.25) is False and findings._close(None, 1.0, 9.0) is False
 
 
 def test_zoh_finding_without_any_held_arrival_reports_no_shift():
     names = ("example1", "example3", "example4")
     runs = {n: HandMadeRun(load_scenario(n), (20.0, 21.0)) for n in names}
     zoh = {n: HandMadeRun(load_scenario(n), (None, None)) for n in names}
-    found = reproduce.finding_zoh(runs, zoh)
+    found = findings.finding_zoh(runs, zoh)
     assert found["max_shift_example1"] is None and found["max_shift_arms"] is None
     assert found["confirmed"] is False
 
@@ -211,6 +211,6 @@ def test_ex3_saturation_times_are_read_off_the_run_to_four_decimals():
     rate[1:160], rate[160] = 1.0, 58.0  # the maximum is the last positive sample
     run = HandMadeRun(scenario, states=np.zeros((400, 8)), evaluation={"liapunov_rate": rate})
     run.times = run.times + 0.000049
-    found = reproduce.finding_ex3_saturation(run)
+    found = findings.finding_ex3_saturation(run)
     assert found["time_of_max_dLdt"] == 1.6 and found["last_time_dLdt_positive"] == 1.6
     assert set(found["demanded_acceleration_at_0"]) == {"x2'", "x4'", "y2'", "y4'"}

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from agents import reproduce
+from agents.reproduce import figures, findings, simulate
 from findpath_env.scenario import PAPER_EXAMPLES, load_scenario
 
 #: reproduced arrival times (docs/findings.md#arrival-times) and their tolerance
@@ -88,7 +89,7 @@ def test_findings_hold_with_their_directions_and_numbers(data):
     ex2 = f["example2_below"]
     assert ex2["paper_initial_state"]["object1_passes_T2"] == "above"  # the paper says 'below'
     assert ex2["paper_initial_state"]["first_to_arrive"] == "object 2"
-    assert [r["x4_0"] for r in ex2["sweep_x4_0"]] == list(reproduce.EX2_UPWARD_SPEEDS)
+    assert [r["x4_0"] for r in ex2["sweep_x4_0"]] == list(findings.EX2_UPWARD_SPEEDS)
     for record in ex2["sweep_x4_0"]:
         expected = "below" if record["x4_0"] <= EX2_BELOW_AT_MOST else "above"
         assert record["object1_passes_T2"] == expected, record
@@ -113,18 +114,18 @@ def test_report_states_the_verdicts_and_directions(out):
 
 def test_verdicts_follow_the_evidence():
     """Fed counter-evidence, each finding comes out refuted: the verdicts are computed."""
-    runs = {name: reproduce.closed_loop(load_scenario(name)) for name in PAPER_EXAMPLES}
-    assert reproduce.finding_zoh(runs, runs)["confirmed"] is False  # no shift at all
+    runs = {name: simulate.closed_loop(load_scenario(name)) for name in PAPER_EXAMPLES}
+    assert findings.finding_zoh(runs, runs)["confirmed"] is False  # no shift at all
     slow = runs["example2"].scenario.replace(initial_state=[-25.0, 1, 0, 0.0, 25, 1, 0, 5])
-    slow_run = reproduce.closed_loop(slow)  # x4(0) = 0: object 1 passes below
-    ex2 = reproduce.finding_ex2(slow_run, [slow_run])
+    slow_run = simulate.closed_loop(slow)  # x4(0) = 0: object 1 passes below
+    ex2 = findings.finding_ex2(slow_run, [slow_run])
     assert ex2["paper_initial_state"]["object1_passes_T2"] == "below" and not ex2["confirmed"]
     unsaturated = runs["example3"].scenario.replace(parameters={"saturation": False})
-    assert not reproduce.finding_ex3_saturation(reproduce.closed_loop(unsaturated))["confirmed"]
+    assert not findings.finding_ex3_saturation(simulate.closed_loop(unsaturated))["confirmed"]
     link = runs["example4"].scenario.replace(parameters={"link_centre": "link"})
-    assert not reproduce.finding_ex4_gap(reproduce.closed_loop(link))["confirmed"]
+    assert not findings.finding_ex4_gap(simulate.closed_loop(link))["confirmed"]
     touched = {"example1": {"min_barrier": {"V1": 0.0, "V2": 1.0}}}
-    assert not reproduce.finding_domain(touched)["confirmed"]
+    assert not findings.finding_domain(touched)["confirmed"]
 
 
 def test_timings_are_parts_of_the_run(data, run_output):
@@ -141,7 +142,7 @@ def test_reports_and_figures_written(out, data):
     assert "| example1 |" in (out / "README_SNIPPET.md").read_text()
     import matplotlib.image as mpimg
 
-    for name in reproduce.FIGURES:
+    for name in figures.FIGURES:
         image = mpimg.imread(out / name)
         assert image.shape[0] > 200 and image.shape[1] > 200, name
         assert np.std(image[..., :3]) > 0.05, f"{name} looks blank"
