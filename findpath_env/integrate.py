@@ -76,47 +76,27 @@ def build(maths: KernelMaths) -> SimpleNamespace:
         clip_into(u, lo, hi)
 
     @jitable_as(tag)
-    def stage(s, p, r, w, lo, hi, steer, h, k, work, out):
-        """``out = f(st, u)`` for the stage state ``st = s + h k`` (``k = None``: ``st = s``),
-        ``u`` the stage rule at ``st`` (left in ``work[W_CONTROL]``)."""
-        # rows cut to the state's length: the maths read the number of objects from len(s)
-        u, st = work[W_CONTROL, :len(lo)], work[W_STAGE, :len(s)]
-        if k is None:
-            for j in range(len(s)):  # a loop: numba's slice assignment checks for overlap
-                st[j] = s[j]
-        else:
-            for j in range(len(s)):
-                st[j] = s[j] + h * k[j]
-        stage_control(st, p, r, w, lo, hi, steer, work[W_EXPERT, :len(s)], u)
-        dynamics(st, u, p, out)
-
-    @jitable_as(tag)
-    def held_stage(s, p, h, k, u, st, out):
-        """``out = f(s + h k, u)`` for a held control ``u`` (``k = None``: at ``s``)."""
-        if k is None:
-            dynamics(s, u, p, out)
-        else:
-            for j in range(len(s)):
-                st[j] = s[j] + h * k[j]
-            dynamics(st, u, p, out)
-
-    @jitable_as(tag)
     def rk4_held(s, p, r, lo, hi, h, work, out):
         """:func:`rk4` under zero-order hold: ``clip(r)`` computed once, held in all stages.
         Kept apart from the law's stages: a function that merely contains a call of the control
         law costs more per call (measured), and the held path has five such calls per step."""
         m = len(s)
-        u, k1, k2, k3, k4, st = (work[W_CONTROL, :len(lo)], work[W_K1, :m], work[W_K2, :m],
-                                 work[W_K3, :m], work[W_K4, :m], work[W_STAGE, :m])
+        u, st = work[W_CONTROL, :len(lo)], work[W_STAGE, :m]
         for j in range(len(lo)):
             u[j] = r[j]
         clip_into(u, lo, hi)
-        held_stage(s, p, 0.0, None, u, st, k1)
-        held_stage(s, p, 0.5 * h, k1, u, st, k2)
-        held_stage(s, p, 0.5 * h, k2, u, st, k3)
-        held_stage(s, p, h, k3, u, st, k4)
+        # the stages in one loop rather than a stage function: LLVM does not inline calls that
+        # pass arrays, and one call per stage is a visible share of a point-mass step
+        dynamics(s, u, p, work[W_K1, :m])
+        for q in range(1, 4):
+            step = h if q == 3 else 0.5 * h
+            before = work[W_K1 + q - 1, :m]
+            for j in range(m):
+                st[j] = s[j] + step * before[j]
+            dynamics(st, u, p, work[W_K1 + q, :m])
+        k1, k2, k3, k4 = work[W_K1, :m], work[W_K2, :m], work[W_K3, :m], work[W_K4, :m]
         c = h / 6.0
-        for j in range(len(s)):
+        for j in range(m):
             out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
     @jitable_as(tag)
@@ -130,15 +110,25 @@ def build(maths: KernelMaths) -> SimpleNamespace:
                 first[j] = work[W_CONTROL, j]
             return
         m = len(s)
+        # rows cut to the state's length: the maths read the number of objects from len(s)
+        u, st, scratch = work[W_CONTROL, :len(lo)], work[W_STAGE, :m], work[W_EXPERT, :m]
+        for q in range(4):  # stage q at st = s + step k_(q-1) (the state itself for q = 0)
+            if q == 0:
+                for j in range(m):  # a loop: numba's slice assignment checks for overlap
+                    st[j] = s[j]
+            else:
+                step = h if q == 3 else 0.5 * h
+                before = work[W_K1 + q - 1, :m]
+                for j in range(m):
+                    st[j] = s[j] + step * before[j]
+            stage_control(st, p, r, w, lo, hi, steer, scratch, u)
+            if q == 0:
+                for j in range(len(lo)):
+                    first[j] = u[j]
+            dynamics(st, u, p, work[W_K1 + q, :m])
         k1, k2, k3, k4 = work[W_K1, :m], work[W_K2, :m], work[W_K3, :m], work[W_K4, :m]
-        stage(s, p, r, w, lo, hi, steer, 0.0, None, work, k1)
-        for j in range(len(lo)):
-            first[j] = work[W_CONTROL, j]
-        stage(s, p, r, w, lo, hi, steer, 0.5 * h, k1, work, k2)
-        stage(s, p, r, w, lo, hi, steer, 0.5 * h, k2, work, k3)
-        stage(s, p, r, w, lo, hi, steer, h, k3, work, k4)
         c = h / 6.0
-        for j in range(len(s)):
+        for j in range(m):
             out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
     @njit(cache=True, parallel=True)

@@ -94,7 +94,7 @@ def test_paper_arrival_times_through_env():
     assert info["arrival_time"]["object_0"] == pytest.approx(22.6, abs=0.05)
     assert info["arrival_time"]["object_1"] == pytest.approx(24.6, abs=0.05)
     # one definition of arrival: the env's times are the reproduction's (findpath reproduce)
-    from agents.reproduce import closed_loop
+    from agents.reproduce.simulate import closed_loop
 
     paper = closed_loop(load_scenario("example1")).arrival_times()
     assert [info["arrival_time"]["object_0"], info["arrival_time"]["object_1"]] == paper
