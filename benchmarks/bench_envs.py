@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
             float(np.median(np.array(single_us["FindPath2Point-v0"]) / pend_rounds)),
         "FindPath2Arm-v0 step / Pendulum-v1 step, median over rounds (target <= 1.25)":
             float(np.median(np.array(single_us["FindPath2Arm-v0"]) / pend_rounds)),
-        "FindPath2Point-v0 N=8192 / CartPole-v1 N=1024 steps/s, median over rounds (target >= 0.5)":
+        "FindPath2Point-v0 N=8192 / CartPole-v1 N=1024 steps/s, median over rounds (target >= 0.75)":
             float(np.median(round_ratios)),
     }
     record = {**provenance("python benchmarks/bench_envs.py " + " ".join(argv or sys.argv[1:])),
