@@ -262,3 +262,14 @@ def test_every_module_is_in_the_file_table():
     missing = [p.relative_to(ROOT).as_posix() for p in source_files()
                if p.relative_to(ROOT).as_posix() not in named]
     assert missing == []
+
+
+def test_the_wheel_ships_every_package():
+    """pyproject.toml lists its packages by name: every package folder of ``findpath_env`` and
+    ``agents`` must be among them, or the wheel silently leaves it out (and a command with it)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    folders = {p.parent.relative_to(ROOT).as_posix().replace("/", ".")
+               for top in ("findpath_env", "agents") for p in (ROOT / top).rglob("__init__.py")}
+    assert sorted(folders - listed) == []
