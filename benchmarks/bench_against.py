@@ -46,14 +46,14 @@ RESULTS = ROOT / "results"
 #: what one round measures, run by each tree's own interpreter (public calls only, which both
 #: trees have); prints one JSON line of {metric: value}
 PROBE = r"""
-import json, sys, time
+import json, os, sys, time
 import numpy as np, gymnasium as gym
 import findpath_env
 from findpath_env.integrate import get_stepper
 from findpath_env.scenario import load_scenario
 
 quick = sys.argv[1] == "1"
-import os
+# the tree being timed is the one imported (PYTHONPATH and working directory)
 assert os.path.dirname(os.path.dirname(findpath_env.__file__)) == os.getcwd(), findpath_env.__file__
 rng = np.random.default_rng(0)
 out = {}

@@ -176,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
                  "this run's own share about 1): absolute rates are low and drift between "
                  "rounds, which hits both envs of a round alike, so the per-round ratios are the "
                  "fair comparison."
-                 if load_start[0] > 0.5 or os.getloadavg()[0] > 1.5 else
+                 if load_start[0] > 0.5 or record["load_average"]["end"][0] > 1.5 else
                  "The machine ran nothing else (load average below: about 1 is this run's own); "
                  "the per-round ratios are the fair comparison all the same."), "",
              f"| env | env-steps / s, median of {rounds} rounds | min - max |", "|---|---|---|"]

@@ -48,7 +48,6 @@ def provenance(out: Path) -> dict[str, str]:
     return records.provenance(f"findpath reproduce --out {out}")
 
 
-
 def _progress_bar(total: int, enabled: bool):
     """A tqdm bar (or a no-op) and its update function ``step(description)``."""
     bar = tqdm(total=total, disable=not enabled, desc="reproduce", unit="step", leave=False)
@@ -58,7 +57,6 @@ def _progress_bar(total: int, enabled: bool):
         bar.update(1)
 
     return bar, step
-
 
 
 def run(args: argparse.Namespace) -> int:
