@@ -70,9 +70,23 @@ class TrapThresholds:
     duration: float  #: ... for at least this long (time units), outside its target disk
 
 
+class _SpecThresholds(Mapping):
+    """System name -> :class:`TrapThresholds`, read from the registered specs when asked (a
+    system folder registered after this import has its thresholds too)."""
+
+    def __getitem__(self, name: str) -> TrapThresholds:
+        s = SPECS[name]
+        return TrapThresholds(speed=s.trap_speed, duration=s.trap_duration)
+
+    def __iter__(self):
+        return iter(SPECS)
+
+    def __len__(self) -> int:
+        return len(SPECS)
+
+
 #: Per system: its spec's ``trap_speed`` and ``trap_duration`` (the reasons are given there)
-TRAP_THRESHOLDS: dict[str, TrapThresholds] = {
-    name: TrapThresholds(speed=s.trap_speed, duration=s.trap_duration) for name, s in SPECS.items()}
+TRAP_THRESHOLDS: Mapping[str, TrapThresholds] = _SpecThresholds()
 
 
 def is_collision(name: str) -> bool:

@@ -3,7 +3,7 @@
 A :class:`RandomScenario` is a base :class:`~findpath_env.scenario.Scenario` (a paper example:
 every fixed parameter, the RK4 step, control bound, arrival tolerance, safety geometry) plus
 uniform boxes for the target centres and the initial state. :meth:`RandomScenario.sample` draws
-``n`` admissible samples at once as a parameter array ``(n, P)`` and a state array ``(n, 8)``:
+``n`` admissible samples at once as a parameter array ``(n, P)`` and a state array ``(n, S)``:
 candidates are drawn in a batch and the inadmissible ones redrawn, so every sample lies outside
 all Liapunov antitargets and joint/speed limits (``System.barriers > 0``), is clear on real
 geometry (:mod:`findpath_env.geometry`) and, for arms, has both targets within reach.
@@ -19,7 +19,7 @@ YAML layout (``configs/scenarios/point_random.yaml`` is a complete, commented ex
     parameters: {rap1: 16.0}       # optional overrides of the base's fixed parameters
     sample:
       parameters: {p1: {low: [..], high: [..]}, p2: {...}}   # only target centres
-      initial_state: {low: [8 numbers], high: [8 numbers]}
+      initial_state: {low: [S numbers], high: [S numbers]}   # S = 8 for the paper's systems
     max_tries: 1000                # redraw rounds before a ScenarioError
 
 A *mixture* draws each episode from one of several tiers of one system (``mixture:`` instead of
@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -52,8 +53,8 @@ from numba import njit
 
 from findpath_env._numba import MATHS_STAMP
 from findpath_env.scenario import (
-    ADMISSIBILITY, Scenario, ScenarioError, check_known_keys, check_mapping, check_numbers, config_dir,
-    load_scenario, load_yaml,
+    Scenario, ScenarioError, admissibility, check_known_keys, check_mapping, check_numbers,
+    load_scenario, load_yaml, scenario_folder,
 )
 from findpath_env.systems import SYSTEMS, get_system
 
@@ -93,8 +94,8 @@ class RandomScenario:
     base: Scenario
     param_low: np.ndarray   # (P,) lower bounds (= base value where not sampled)
     param_high: np.ndarray  # (P,)
-    state_low: np.ndarray   # (8,)
-    state_high: np.ndarray  # (8,)
+    state_low: np.ndarray   # (S,): the system's state size
+    state_high: np.ndarray  # (S,)
     max_tries: int = 1000
     description: str = ""
 
@@ -103,22 +104,22 @@ class RandomScenario:
         return self.base.system
 
     def _candidates(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Parameters ``(k, P)`` and states ``(k, 8)`` from uniforms ``u`` ``(k, P + 8)`` in [0, 1)."""
+        """Parameters ``(k, P)`` and states ``(k, S)`` from uniforms ``u`` ``(k, P + S)`` in [0, 1)."""
         n_params = self.param_low.size
         return (self.param_low + (self.param_high - self.param_low) * u[:, :n_params],
                 self.state_low + (self.state_high - self.state_low) * u[:, n_params:])
 
     def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """``n`` admissible samples: parameters ``(n, P)`` and initial states ``(n, 8)``.
+        """``n`` admissible samples: parameters ``(n, P)`` and initial states ``(n, S)``.
         Deterministic given ``rng``'s state; one batched draw per round, failed rows redrawn."""
-        width = self.param_low.size + 8
+        width = self.param_low.size + self.state_low.size
         return self._until_admissible(n, lambda todo: self._candidates(rng.random((todo.size, width))))
 
     def sample_each(self, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:
-        """One admissible sample per generator, ``(len(rngs), P)`` and ``(len(rngs), 8)``: row
+        """One admissible sample per generator, ``(len(rngs), P)`` and ``(len(rngs), S)``: row
         ``k`` equals ``sample(rngs[k], 1)`` (the same draws in the same order), but admissibility
         is checked for all rows at once (the vector env's autoreset)."""
-        width = self.param_low.size + 8
+        width = self.param_low.size + self.state_low.size
 
         def draw(todo: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             u = np.empty((todo.size, width))
@@ -130,19 +131,19 @@ class RandomScenario:
 
     def _until_admissible(self, n: int, draw) -> tuple[np.ndarray, np.ndarray]:
         return rejection_sample(
-            n, draw, self.admissible, (self.param_low.size, 8), self.max_tries,
+            n, draw, self.admissible, (self.param_low.size, self.state_low.size), self.max_tries,
             f"{self.name}: no admissible sample in max_tries={self.max_tries} rounds; widen the "
             f"sample boxes or move them away from the antitargets")
 
     def admissible(self, states: np.ndarray, params: np.ndarray) -> np.ndarray:
-        """Boolean ``(n,)`` for states ``(n, 8)`` and parameters ``(n, P)``:
+        """Boolean ``(n,)`` for states ``(n, S)`` and parameters ``(n, P)``:
         :func:`findpath_env.scenario.admissible` with this distribution's safety radius (inside
         the Liapunov domain, clear on real geometry, targets disjoint and, arms, reachable), on
         a compiled kernel."""
         states = np.ascontiguousarray(states, dtype=np.float64)
         params = np.ascontiguousarray(params, dtype=np.float64)
         ok = np.empty(states.shape[0], dtype=np.bool_)
-        _ADMISSIBLE[self.system](states, params, self.base.safety_radius, ok)
+        _admissible_rows(self.system)(states, params, self.base.safety_radius, ok)
         return ok
 
 
@@ -185,10 +186,10 @@ class MixtureScenario:
                           len(self.components) - 1)
 
     def _by_component(self, which: np.ndarray, draw) -> tuple[np.ndarray, np.ndarray]:
-        """Parameters ``(n, P)`` and states ``(n, 8)`` of rows picked ``which``: component
+        """Parameters ``(n, P)`` and states ``(n, S)`` of rows picked ``which``: component
         ``k``'s rows from ``draw(component, rows)``, in component order."""
         params = np.empty((len(which), self.components[0].param_low.size))
-        states = np.empty((len(which), 8))
+        states = np.empty((len(which), self.components[0].state_low.size))
         for k, component in enumerate(self.components):
             rows = np.flatnonzero(which == k)
             if rows.size:
@@ -196,7 +197,7 @@ class MixtureScenario:
         return params, states
 
     def sample(self, rng: np.random.Generator, n: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """``n`` samples ``(n, P)``, ``(n, 8)``: ``n`` component picks, then each component's
+        """``n`` samples ``(n, P)``, ``(n, S)``: ``n`` component picks, then each component's
         rows drawn by :meth:`RandomScenario.sample` in component order."""
         return self._by_component(self._pick(rng.random(n)),
                                   lambda component, rows: component.sample(rng, rows.size))
@@ -274,16 +275,17 @@ def _compile_admissible(name: str):
     the autoreset of a vector env tests a few dozen candidates per step, where NumPy's per-call
     overhead on tiny arrays would cost more than the test itself. It compiles the same
     :class:`~findpath_env.scenario.Admissibility` margins as the NumPy function."""
-    margins = ADMISSIBILITY[name].margins
-    tag = f"{name}_{MATHS_STAMP}"  # in the closure: keys the numba cache on the maths (_numba.py)
+    margins = admissibility(name).margins
+    # in the closure: keys the numba cache on the maths (_numba.py; a folder outside the package
+    # adds its own sources' stamp to its tag)
+    tag = f"{get_system(name).kernel_maths.tag}_{MATHS_STAMP}"
 
     @njit(cache=True)
     def admissible_rows(states, params, radius, ok):
         if len(tag) == 0:
             return
         for i in range(states.shape[0]):
-            s = (states[i, 0], states[i, 1], states[i, 2], states[i, 3],
-                 states[i, 4], states[i, 5], states[i, 6], states[i, 7])
+            s = states[i]  # the maths index it as they index a tuple of floats
             good = True
             for m in margins(s, params[i], radius):
                 good = good and m > 0.0
@@ -292,7 +294,8 @@ def _compile_admissible(name: str):
     return admissible_rows
 
 
-_ADMISSIBLE = {name: _compile_admissible(name) for name in SYSTEMS}
+#: the compiled admissibility test of a system, built on first use
+_admissible_rows = cache(_compile_admissible)
 
 
 def _box(raw: Any, n: int, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -319,29 +322,32 @@ def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random sce
     name = data["name"]
     if not isinstance(name, str) or not name:
         raise ScenarioError(f"name must be a non-empty string, got {name!r}")
-    base = load_scenario(data["base"])
+    base = load_scenario(_beside(data["base"], source))
     if base.system != data["system"]:
         raise ScenarioError(f"base {data['base']!r} is a {base.system!r} scenario but system is "
                             f"{data['system']!r}")
     if "t_final" in data:
         base = base.replace(t_final=check_numbers(data["t_final"], 1, "t_final", "pos")[0])
     if "control_bound" in data:
-        base = base.replace(control_bound=list(check_numbers(data["control_bound"], 4, "control_bound",
-                                                        "pos")))
+        base = base.replace(control_bound=list(check_numbers(
+            data["control_bound"], get_system(base.system).spec.n_controls, "control_bound", "pos")))
     if "frame_skip" in data:
         base = base.replace(frame_skip=data["frame_skip"])  # validated by Scenario.from_dict
     if "parameters" in data:  # fixed (not sampled) parameters of the base, validated by it
         base = base.replace(parameters=dict(check_mapping(data["parameters"], "parameters")))
+    spec = get_system(base.system).spec
+    size = spec.state_size
     sample = check_mapping(data["sample"], "sample")
     check_known_keys(sample, {"parameters", "initial_state"}, "sample")
     if "initial_state" not in sample:
-        raise ScenarioError("sample.initial_state is required (low and high, 8 numbers each)")
-    s_low, s_high = _box(sample["initial_state"], 8, "sample.initial_state")
+        raise ScenarioError(f"sample.initial_state is required (low and high, {size} numbers each)")
+    s_low, s_high = _box(sample["initial_state"], size, "sample.initial_state")
     p_low, p_high = base.params.copy(), base.params.copy()
     sampled = check_mapping(sample.get("parameters", {}), "sample.parameters")
-    check_known_keys(sampled, SAMPLED_FIELDS, "sample.parameters")
-    P = get_system(base.system).spec.P
-    for field, names in SAMPLED_FIELDS.items():
+    targets = {f: n for f, n in SAMPLED_FIELDS.items() if f in spec.scenario_fields}
+    check_known_keys(sampled, targets, "sample.parameters")
+    P = spec.P
+    for field, names in targets.items():
         if field in sampled:
             low, high = _box(sampled[field], len(names), f"sample.parameters.{field}")
             idx = [getattr(P, name) for name in names]
@@ -363,11 +369,23 @@ def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random sce
 
 def tiers(system: str) -> tuple[str, ...]:
     """The packaged difficulty tiers of ``system``: ``"random"`` (the default distribution) and
-    ``"random-hard"`` (where the expert gets trapped), one ``configs/scenarios/<system>_<tier>.yaml``
-    each."""
-    get_system(system)  # validates the name
-    prefix = f"{system}_"
-    return tuple(sorted(p.stem[len(prefix):] for p in (config_dir() / "scenarios").glob(f"{prefix}*.yaml")))
+    ``"random-hard"`` (where the expert gets trapped), one ``<system>_<tier>.yaml`` each in its
+    :func:`~findpath_env.scenario.scenario_folder` (``configs/scenarios`` for the paper's
+    systems)."""
+    prefix = f"{system}_"  # a tier's name starts with "random"; other files are fixed scenarios
+    return tuple(sorted(p.stem[len(prefix):]
+                        for p in scenario_folder(system).glob(f"{prefix}random*.yaml")))
+
+
+def _beside(base: Any, source: str) -> Any:
+    """A relative ``base:`` path of a distribution file, read beside that file when it is there
+    (a system folder's tiers name its fixed scenario by file name); else as given (a paper
+    example's name, a path from the working directory)."""
+    if isinstance(base, str) and base.endswith((".yaml", ".yml")) and not Path(base).is_absolute():
+        beside = Path(source).parent / base
+        if beside.is_file():
+            return beside
+    return base
 
 
 def load_random_scenario(name_or_path: str | os.PathLike, tier: str = "random"
@@ -379,7 +397,7 @@ def load_random_scenario(name_or_path: str | os.PathLike, tier: str = "random"
         if tier not in tiers(name_or_path):
             raise ScenarioError(f"unknown tier {tier!r} for the {name_or_path!r} system; valid: "
                                 f"{list(tiers(name_or_path))}")
-        path = config_dir() / "scenarios" / f"{name_or_path}_{tier}.yaml"
+        path = scenario_folder(name_or_path) / f"{name_or_path}_{tier}.yaml"
     else:
         path = Path(name_or_path)
     data = load_yaml(path, "random scenario file")

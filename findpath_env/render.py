@@ -56,7 +56,8 @@ def _pair(system: System, params: np.ndarray, a: str, b: str) -> np.ndarray:
 def positions(system_name: str, params: np.ndarray, states: np.ndarray) -> np.ndarray:
     """Object / gripper positions ``(T, 2, 2)``: ``[t, k]`` is object ``k``'s ``(x, y)``."""
     system = get_system(system_name)
-    g = system.gripper(np.asarray(states, dtype=np.float64).reshape(-1, 8), params)
+    g = system.gripper(np.asarray(states, dtype=np.float64).reshape(-1, len(system.state_names)),
+                       params)
     return g.reshape(-1, 2, 2)
 
 
@@ -176,7 +177,7 @@ def draw_scene(ax: Axes, system_name: str, params: np.ndarray, states: np.ndarra
     """
     system = get_system(system_name)
     p = np.asarray(params, dtype=np.float64)
-    s = np.asarray(states, dtype=np.float64).reshape(-1, 8)
+    s = np.asarray(states, dtype=np.float64).reshape(-1, len(system.state_names))
     system_spec = system.spec
     if instants is None:
         instants = (_default_instants(len(s), system_spec.scene_instants)

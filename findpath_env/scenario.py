@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import os
 from dataclasses import dataclass, field
+from functools import cache
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
@@ -143,8 +144,9 @@ def _parameters(spec: SystemSpec, raw: Mapping) -> dict[str, Any]:
             out.update(spec.check_parameters({**prm, **out}))
         except ValueError as exc:
             raise ScenarioError(str(exc)) from None
-    # the two targets must be disjoint, or one object's goal lies inside the other's antitarget
-    gap = math.dist(out["p1"], out["p2"]) - out["rp1"] - out["rp2"]
+    # two targets must be disjoint, or one object's goal lies inside the other's antitarget
+    gap = (math.dist(out["p1"], out["p2"]) - out["rp1"] - out["rp2"]
+           if {"p1", "p2", "rp1", "rp2"} <= set(out) else math.inf)
     if not gap > 0:
         raise ScenarioError(f"parameters.p1/p2: targets overlap (centre distance minus radii = "
                             f"{gap:.6g}); the target disks must be disjoint")
@@ -188,25 +190,37 @@ class Admissibility:
             margins=margins)
 
 
-#: system name -> its :class:`Admissibility`
-ADMISSIBILITY = {name: Admissibility.of(name) for name in SYSTEMS}
+@cache
+def admissibility(system: str) -> Admissibility:
+    """The :class:`Admissibility` of the fixed-layout system called ``system`` (built once)."""
+    return Admissibility.of(get_system(system).name)
+
+
+def state_layout(system: str) -> str:
+    """How a state of ``system`` is written, for error messages: ``"8 numbers (x1..x4,
+    y1..y4)"`` for the paper's systems."""
+    names = get_system(system).state_names
+    if names == ("x1", "x2", "x3", "x4", "y1", "y2", "y3", "y4"):
+        return "8 numbers (x1..x4, y1..y4)"
+    return f"{len(names)} numbers ({', '.join(names)})"
 
 
 def admissibility_margins(system: str, states, params, radius: float) -> np.ndarray:
-    """The margins ``(..., k)`` of :class:`Admissibility` (``ADMISSIBILITY[system].names``
-    order) for ``states`` ``(..., 8)`` and ``params`` ``(P,)`` or ``(..., P)``."""
-    rule = ADMISSIBILITY[get_system(system).name]
+    """The margins ``(..., k)`` of :class:`Admissibility` (``admissibility(system).names``
+    order) for ``states`` ``(..., S)`` and ``params`` ``(P,)`` or ``(..., P)``."""
+    rule = admissibility(system)
+    size = len(get_system(system).state_names)
     s = np.moveaxis(np.asarray(states, dtype=np.float64), -1, 0)
     p = np.moveaxis(np.asarray(params, dtype=np.float64), -1, 0)
-    if s.shape[0] != 8 or p.shape[0] != len(get_system(system).param_names):
-        raise ValueError(f"states must have shape (..., 8) and params (..., "
+    if s.shape[0] != size or p.shape[0] != len(get_system(system).param_names):
+        raise ValueError(f"states must have shape (..., {size}) and params (..., "
                          f"{len(get_system(system).param_names)}), got {np.shape(states)} and "
                          f"{np.shape(params)}")
     return np.stack(np.broadcast_arrays(*rule.margins(s, p, float(radius))), axis=-1)
 
 
 def admissible(system: str, states, params, radius: float) -> np.ndarray:
-    """Boolean ``(...)``: ``states`` ``(..., 8)`` are admissible initial states under ``params``
+    """Boolean ``(...)``: ``states`` ``(..., S)`` are admissible initial states under ``params``
     (``(P,)`` or ``(..., P)``): inside the Liapunov domain, clear on real geometry (``radius``:
     the scenario's ``safety`` radius), the targets disjoint and (arms) within reach. The one
     definition: episode resets, the random tiers' sampler (its numba kernel compiles the same
@@ -217,9 +231,9 @@ def admissible(system: str, states, params, radius: float) -> np.ndarray:
 def check_admissible(system: str, state: np.ndarray, params: np.ndarray, radius: float,
                      where: str = "state") -> None:
     """A :class:`ScenarioError` naming the first condition of :func:`admissible` that the state
-    ``(8,)`` fails under ``params`` ``(P,)``: the antitarget (with its label), the real-geometry
+    ``(S,)`` fails under ``params`` ``(P,)``: the antitarget (with its label), the real-geometry
     clearance or the target condition, its value and that it must be > 0."""
-    rule = ADMISSIBILITY[system]
+    rule = admissibility(system)
     values = admissibility_margins(system, state, params, radius)
     for name, kind, v in zip(rule.names, rule.kinds, values.tolist()):
         if v > 0:
@@ -236,7 +250,7 @@ def check_admissible(system: str, state: np.ndarray, params: np.ndarray, radius:
 
 @dataclass(frozen=True)
 class Scenario:
-    """One fully specified, validated instance of either system."""
+    """One fully specified, validated instance of a fixed-layout system."""
 
     name: str
     system: str
@@ -245,7 +259,7 @@ class Scenario:
     arrival_tolerance: float
     initial_state: tuple[float, ...]
     parameters: Mapping[str, Any]
-    control_bound: tuple[float, float, float, float]
+    control_bound: tuple[float, ...]
     safety: Mapping[str, float]
     description: str = ""
     #: the environments' default decision interval (RK4 steps per decision): 1 on the paper
@@ -272,7 +286,7 @@ class Scenario:
             raise ScenarioError(f"name must be a non-empty string, got {name!r}")
         system = data["system"]
         if system not in SYSTEMS:
-            raise ScenarioError(f"system must be {' or '.join(map(repr, SYSTEMS))}, got {system!r}")
+            raise ScenarioError(f"system must be one of {sorted(SYSTEMS)}, got {system!r}")
         spec = SYSTEMS[system].spec
         t_final = check_numbers(data["t_final"], 1, "t_final", "pos")[0]
         dt = check_numbers(data["dt"], 1, "dt", "pos")[0]
@@ -280,7 +294,7 @@ class Scenario:
             raise ScenarioError(f"dt must be <= t_final ({t_final}), got {dt}")
         tol = check_numbers(data["arrival_tolerance"], 1, "arrival_tolerance", "pos")[0]
         prm = _parameters(spec, check_mapping(data["parameters"], "parameters"))
-        bound = check_numbers(data["control_bound"], 4, "control_bound", "pos")
+        bound = check_numbers(data["control_bound"], spec.n_controls, "control_bound", "pos")
         frame_skip = check_frame_skip(data.get("frame_skip", 1), step_count(t_final, dt))
         safety_raw = check_mapping(data.get("safety", {}), "safety")
         check_known_keys(safety_raw, spec.safety_defaults, "safety")
@@ -291,7 +305,7 @@ class Scenario:
         if not isinstance(description, str):
             raise ScenarioError(f"description must be a string, got {type(description).__name__}")
         paper = dict(check_mapping(data.get("paper", {}), "paper"))
-        state = check_numbers(data["initial_state"], 8, "initial_state")
+        state = check_numbers(data["initial_state"], spec.state_size, "initial_state")
         scenario = cls(
             name=name, system=system, t_final=t_final, dt=dt, arrival_tolerance=tol,
             initial_state=state, parameters=MappingProxyType(prm), control_bound=bound,
@@ -340,15 +354,18 @@ class Scenario:
         return np.arange(self.n_steps + 1) * self.dt
 
     def check_state(self, state, where: str = "state") -> np.ndarray:
-        """``state`` as a float64 ``(8,)`` array, or a ``ScenarioError`` naming the first
+        """``state`` as a float64 ``(S,)`` array, or a ``ScenarioError`` naming the first
         condition of :func:`admissible` it fails (the antitarget or joint/speed limit it lies
         in, the real-geometry clearance it violates, or the targets' condition)."""
+        layout = state_layout(self.system)
+        size = len(get_system(self.system).state_names)
         try:
             s = np.asarray(state, dtype=np.float64)
         except (TypeError, ValueError):
-            raise ScenarioError(f"{where} must be 8 numbers (x1..x4, y1..y4), got {state!r}") from None
-        if s.shape != (8,):
-            raise ScenarioError(f"{where} must have 8 components (x1..x4, y1..y4), got shape {s.shape}")
+            raise ScenarioError(f"{where} must be {layout}, got {state!r}") from None
+        if s.shape != (size,):
+            components = layout.replace(" numbers", " components", 1)
+            raise ScenarioError(f"{where} must have {components}, got shape {s.shape}")
         if not np.all(np.isfinite(s)):
             raise ScenarioError(f"{where} must be finite, got {s.tolist()}")
         check_admissible(self.system, s, self.params, self.safety_radius, where)
@@ -362,6 +379,14 @@ def config_dir() -> Path:
 
 
 PAPER_EXAMPLES = ("example1", "example2", "example3", "example4")
+
+
+def scenario_folder(system: str) -> Path:
+    """Where the random tiers of ``system`` live (``<system>_<tier>.yaml``): its spec's
+    ``scenario_dir`` for a system folder that carries its own, else the package's
+    ``configs/scenarios``."""
+    spec = get_system(system).spec
+    return Path(spec.scenario_dir) if spec.scenario_dir else config_dir() / "scenarios"
 
 
 def load_yaml(path: str | os.PathLike, what: str = "scenario file") -> Any:

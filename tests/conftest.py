@@ -8,7 +8,13 @@ import pickle
 import zipfile
 from pathlib import Path
 
+import findpath_env
 from agents.cli import main
+
+#: the minimal system folder of docs/adding-a-system.md, registered as a user registers theirs:
+#: from here on it is one of findpath_env.systems.SPECS, and every test parametrised over the
+#: registered systems (tests/test_systems_generic.py, tests/test_specs.py) checks it too
+KINEMATIC = findpath_env.register_systems("kinematic_points")
 
 #: a PPO run small enough for a test (seconds)
 PPO_SMOKE = ("n_steps=32", "batch_size=32", "n_epochs=1")

@@ -8,7 +8,7 @@ from numba.core.serialize import dumps
 from findpath_env import integrate, random_scenarios
 from findpath_env._numba import MATHS_STAMP, sources_stamp
 from findpath_env.envs import task
-from findpath_env.systems import get_system
+from findpath_env.systems import SYSTEMS, get_system
 from findpath_env.systems.point_masses import npoint
 
 PACKAGE = __import__("findpath_env").__file__.rsplit("/", 1)[0]
@@ -23,8 +23,8 @@ def _cached_kernels() -> dict[str, Dispatcher]:
             for attr, value in vars(namespace).items():
                 if isinstance(value, Dispatcher):
                     kernels[f"{source}.{name}.{attr}"] = value
-        if name in random_scenarios._ADMISSIBLE:
-            kernels[f"random_scenarios.{name}.admissible_rows"] = random_scenarios._ADMISSIBLE[name]
+        if name in SYSTEMS:  # the fixed-layout systems' scenario sampler
+            kernels[f"random_scenarios.{name}.admissible_rows"] = random_scenarios._admissible_rows(name)
     return kernels
 
 

@@ -97,8 +97,8 @@ def test_bad_residual_space_is_named():
     with pytest.raises(ValueError, match=r"^residual_space must be one of \['control', "
                                          r"'acceleration'\], got 'torque'$"):
         gym.make("FindPath2Arm-v0", expert_in_the_loop=True, residual_space="torque")
-    with pytest.raises(TypeError, match=r"unknown keyword argument\(s\) \['residual_space'\]"):
-        gym.make("FindPathNPoint-v0", residual_space="acceleration")
+    with pytest.raises(ValueError, match=r"^residual_space must be one of"):  # every env's option
+        gym.make("FindPathNPoint-v0", expert_in_the_loop=True, residual_space="torque")
 
 
 def test_the_steering_hyperparameter_file_trains_a_steering_residual(tmp_path):

@@ -91,7 +91,7 @@ BAD = [
     ("example1", ("initial_state",), [float("nan")] + [0.0] * 7, "initial_state[0] must be finite"),
     ("example1", ("initial_state",), [-12, 0, 0, 5, 25, 1, 0, 5], "V1 (object 1 vs target T2)"),
     ("example1", ("initial_state",), [20, 0, 0, 5, 22, 1, 0, 5], "V2 (object 1 vs object 2's avoidance disk)"),
-    ("example1", ("system",), "boat", "system must be 'arm' or 'point'"),
+    ("example1", ("system",), "boat", "system must be one of ['arm', 'kinematic', 'point'], got 'boat'"),
     ("example1", ("name",), "", "name must be a non-empty string"),
     ("example3", ("parameters", "link_centre"), "middle", "parameters.link_centre must be one of"),
     ("example3", ("parameters", "saturation"), "yes", "parameters.saturation must be true or false"),

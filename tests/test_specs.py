@@ -17,6 +17,7 @@ from numba import njit
 import findpath_env  # noqa: F401  (registers the ids)
 from findpath_env.scenario import PAPER_EXAMPLES, load_scenario
 from findpath_env.systems import SPECS, SYSTEMS, param_index, spec
+from findpath_env.systems.registry import discover
 
 ROOT = Path(__file__).resolve().parents[1]
 FIXED = [s for s in SPECS.values() if not s.variable_objects]
@@ -27,16 +28,22 @@ RAW_ALLOWED: dict[str, str] = {}
 
 
 def _example(system_spec):
-    """A paper example of the system, its state and parameters."""
+    """A fixed scenario of the system: a paper example, or one its folder carries."""
     for name in PAPER_EXAMPLES:
         sc = load_scenario(name)
         if sc.system == system_spec.name:
             return sc
-    raise AssertionError(f"no paper example of {system_spec.name}")
+    if system_spec.scenario_dir:
+        for path in sorted(Path(system_spec.scenario_dir).glob(f"{system_spec.name}_*.yaml")):
+            if not path.stem.startswith(f"{system_spec.name}_random"):
+                return load_scenario(path)
+    raise AssertionError(f"no fixed scenario of {system_spec.name}")
 
 
 def test_registry_names_and_lookup():
-    assert set(SPECS) == {"point", "arm", "npoint"}
+    # the package's folders, and the test folder conftest.py registers
+    assert {s.name for s in discover("findpath_env.systems")} == {"point", "arm", "npoint"}
+    assert set(SPECS) == {"point", "arm", "npoint", "kinematic"}
     for name, s in SPECS.items():
         assert s.name == name == s.maths.NAME and spec(name) is s
     assert set(SYSTEMS) == {s.name for s in FIXED}
@@ -47,8 +54,7 @@ def test_registry_names_and_lookup():
 @pytest.mark.parametrize("s", FIXED, ids=lambda s: s.name)
 def test_fixed_spec_matches_its_maths(s):
     m = s.maths
-    # Scenario takes 8 states and 4 controls for the fixed-layout systems
-    assert s.state_size == 8 and len(s.control_names) == 4
+    assert s.state_size == len(m.STATE) and s.n_controls == len(m.CONTROLS)
     assert s.params == m.PARAMS and s.state_names == m.STATE and s.control_names == m.CONTROLS
     assert tuple(s.P._fields) == s.params and tuple(s.P) == tuple(range(len(s.params)))
     assert all(type(i) is int for i in s.P)
@@ -64,7 +70,7 @@ def test_fixed_spec_matches_its_maths(s):
     assert s.safety_key in s.safety_defaults and set(sc.safety) == set(s.safety_defaults)
     assert len(s.target_margins(p)) == len(s.target_condition_names)
     assert set(s.target_condition_labels) == set(s.target_condition_names)
-    assert len(s.object_names) == len(s.speeds(state)) == len(m.target_distance(state, p))
+    assert len(s.object_names) == len(s.speeds(state, p)) == len(m.target_distance(state, p))
     assert len(s.agent_views) == len(s.object_names) - 1
     for order, negated in s.agent_views:
         assert sorted(order) == list(range(s.n_observations)) and set(negated) <= set(order)

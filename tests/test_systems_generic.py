@@ -2,12 +2,11 @@
 tests over its scenario folder: the systems are discovered (``findpath_env.systems.SPECS``, one
 folder per family), and each is checked through the same public surfaces — its env id, its
 PettingZoo module, its array interface (``env.unwrapped.system``) and the one RK4 over its
-``KernelMaths``. A new system folder with an env id gets all of these without a line here."""
+``KernelMaths``. A new system folder with an env id gets all of these without a line here: the
+minimal one in ``tests/kinematic_points`` (registered by ``conftest.py``) is checked like the
+paper's systems."""
 
 from __future__ import annotations
-
-import importlib
-import pkgutil
 
 import gymnasium as gym
 import numpy as np
@@ -58,21 +57,13 @@ def test_the_env_passes_gymnasiums_checker(spec):
     assert env.observation_space.contains(env.reset(seed=0)[0])
 
 
-def _pettingzoo_module(env_class):
-    for info in pkgutil.iter_modules(pz.__path__):
-        module = importlib.import_module(f"{pz.__name__}.{info.name}")
-        for value in vars(module).values():
-            if isinstance(value, type) and getattr(value, "single_env_class", None) is env_class \
-                    and hasattr(module, "parallel_env"):
-                return module
-    raise AssertionError(f"no PettingZoo module steps {env_class.__name__}")
-
-
 @pytest.mark.parametrize("spec", SYSTEMS, ids=IDS)
 def test_the_pettingzoo_env_passes_the_api_test(spec):
-    env_class = type(make(spec).unwrapped)
-    module = _pettingzoo_module(env_class)
-    parallel_api_test(module.parallel_env(**FAMILY_KWARGS[spec.variable_objects]), num_cycles=60)
+    module = pz.module_of(spec.name)  # the system's own module, or the one built from its spec
+    env = module.parallel_env(**FAMILY_KWARGS[spec.variable_objects])
+    assert env.single_env_class is type(make(spec).unwrapped)  # it steps the id's env class
+    assert env.possible_agents == [f"{spec.agent_prefix}_{k}" for k in range(len(env.possible_agents))]
+    parallel_api_test(env, num_cycles=60)
 
 
 @pytest.mark.parametrize("spec", SYSTEMS, ids=IDS)

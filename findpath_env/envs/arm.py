@@ -88,8 +88,10 @@ scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (one per violat
 
 As ``FindPath2Point-v0``: ``scenario`` (tier ``"random"``/``"random-hard"``, example or path),
 ``frame_skip`` (default: the scenario's), ``expert_in_the_loop``, ``residual_scale``,
-``residual_space`` (``"control"``, the default, or ``"acceleration"``), ``success_tolerance``,
-``success_speed``, ``reward``, ``render_mode``.
+``residual_space`` (``"control"``, the default, or ``"acceleration"``), ``residual_gate``
+(``"always"`` or ``"stalled"``: the residual waits until a gripper has been slower than 0.002 for
+3 time units away from its target), ``success_tolerance``, ``success_speed``, ``reward``,
+``render_mode``.
 """
 
 from __future__ import annotations

@@ -8,7 +8,6 @@ documentation."""
 from __future__ import annotations
 
 import os
-from types import SimpleNamespace
 from typing import Any
 
 import gymnasium as gym
@@ -21,17 +20,21 @@ from findpath_env.random_scenarios import (
 )
 from findpath_env.scenario import Scenario
 from findpath_env.systems import get_system
+from findpath_env.systems import spec as get_spec
 
 
 def task_config(system: str, base: Scenario | Any, *, expert_in_the_loop: bool, residual_scale: float,
                 success_tolerance: float | str | None, success_speed: float | None,
                 reward: RewardConfig | dict | None, defaults: tuple[float, float],
-                frame_skip: int, residual_space: str = "control") -> TaskConfig:
+                frame_skip: int, residual_space: str = "control",
+                residual_gate: str = "always") -> TaskConfig:
     """The validated :class:`TaskConfig` of an env; ``defaults`` = (success tolerance, speed) of
     the system, ``success_tolerance="scenario"`` takes the scenario's arrival tolerance. ``base``
     is a :class:`Scenario` (the arena from its ``safety`` mapping) or anything else with ``dt``,
     ``n_steps``, ``arrival_tolerance``, ``safety_radius`` and ``arena_radius`` (an N-point
-    distribution)."""
+    distribution). A gated residual (``residual_gate="stalled"``) waits for the system's trap
+    thresholds (its spec's ``trap_speed`` and ``trap_duration``: the stall the evaluation calls a
+    trap)."""
     # a bool, not anything truthy: bool("no") would silently switch the expert on
     if not isinstance(expert_in_the_loop, (bool, np.bool_)):
         raise ValueError(f"expert_in_the_loop must be True or False, got {expert_in_the_loop!r}")
@@ -46,7 +49,8 @@ def task_config(system: str, base: Scenario | Any, *, expert_in_the_loop: bool, 
         success_speed=defaults[1] if success_speed is None else success_speed,
         expert_in_the_loop=bool(expert_in_the_loop), residual_scale=residual_scale,
         reward=RewardConfig.from_kwargs(reward), frame_skip=frame_skip,
-        residual_space=residual_space,
+        residual_space=residual_space, residual_gate=residual_gate,
+        gate_speed=get_spec(system).trap_speed, gate_duration=get_spec(system).trap_duration,
         arena_radius=float(base.safety.get("arena_radius", np.inf) if isinstance(base, Scenario)
                            else base.arena_radius),
     )
@@ -67,7 +71,7 @@ def scenario_state(base: Scenario, params: np.ndarray, state, where: str) -> np.
 CONSTRUCTOR_KWARGS = ("scenario", "frame_skip", "expert_in_the_loop", "residual_scale",
                       "success_tolerance", "success_speed", "reward", "render_mode")
 #: further keyword arguments every env takes
-TWO_OBJECT_KWARGS = ("residual_space",)
+RESIDUAL_KWARGS = ("residual_space", "residual_gate")
 
 
 class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -85,11 +89,12 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
                  reward: RewardConfig | dict | None = None, render_mode: str | None = None,
-                 residual_space: str = "control", **unknown: Any):
+                 residual_space: str = "control", residual_gate: str = "always",
+                 **unknown: Any):
         if unknown:  # Python's own TypeError would not say what is allowed
             raise TypeError(f"unknown keyword argument(s) {sorted(unknown)} for "
                             f"{type(self).__name__}; allowed: "
-                            f"{sorted(CONSTRUCTOR_KWARGS + TWO_OBJECT_KWARGS)}")
+                            f"{sorted(CONSTRUCTOR_KWARGS + RESIDUAL_KWARGS)}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
@@ -105,7 +110,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             residual_scale=residual_scale, success_tolerance=success_tolerance,
             success_speed=success_speed, reward=reward, defaults=self.default_success,
             frame_skip=self.scenario.frame_skip if frame_skip is None else frame_skip,
-            residual_space=residual_space)
+            residual_space=residual_space, residual_gate=residual_gate)
         spec = self.system.spec
         self._setup(self.system.kernel_maths, n_objects=len(spec.object_names),
                     n_params=len(self.system.param_names), n_obs=spec.n_observations,
@@ -289,6 +294,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             "liapunov": out[O.liapunov],
             "liapunov_rate": out[O.liapunov_rate],
             "substeps": int(out[O.substeps]),
+            "residual_active": out[O.gate] > 0.0,
         }
 
     def info_arrays(self, out: np.ndarray, violations: np.ndarray) -> dict[str, Any]:
@@ -307,6 +313,7 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
             "liapunov": out[:, O.liapunov],
             "liapunov_rate": out[:, O.liapunov_rate],
             "substeps": out[:, O.substeps].astype(np.int64),
+            "residual_active": out[:, O.gate] > 0.0,
         }
 
     # ------------------------------------------------------------------ rendering

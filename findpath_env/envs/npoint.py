@@ -78,7 +78,8 @@ validated: inside the Liapunov domain and clear on real geometry.
 
 ``gymnasium.make("FindPathNPoint-v0", num_objects=4, dim=2, scenario="random", frame_skip=None,
 expert_in_the_loop=False, residual_scale=1.0, success_tolerance=None, success_speed=None,
-reward=None, render_mode=None)``; ``num_objects`` is an integer in 2..8, ``dim`` 2 or 3; ``scenario`` is
+reward=None, render_mode=None, residual_space="control", residual_gate="always")``, the residual
+options as ``FindPath2Point-v0``'s; ``num_objects`` is an integer in 2..8, ``dim`` 2 or 3; ``scenario`` is
 ``"random"`` (the packaged distribution), a mapping or YAML path of overrides of its keys, or an
 :class:`~findpath_env.npoint_scenarios.NPointDistribution`. ``make_vec`` (same keywords and
 ``num_envs``) builds the native vector env.
@@ -92,7 +93,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from findpath_env.envs.base import CONSTRUCTOR_KWARGS, FindPathEnv, task_config
+from findpath_env.envs.base import CONSTRUCTOR_KWARGS, RESIDUAL_KWARGS, FindPathEnv, task_config
 from findpath_env.envs.task import RewardConfig
 from findpath_env.npoint_scenarios import NPointDistribution, load_npoint_distribution
 from findpath_env.scenario import ScenarioError
@@ -140,11 +141,11 @@ class FindPathNPointEnv(FindPathEnv):
                  expert_in_the_loop: bool = False, residual_scale: float = 1.0,
                  success_tolerance: float | str | None = None, success_speed: float | None = None,
                  reward: RewardConfig | dict | None = None, render_mode: str | None = None,
-                 **unknown: Any):
+                 residual_space: str = "control", residual_gate: str = "always", **unknown: Any):
         if unknown:
             raise TypeError(f"unknown keyword argument(s) {sorted(unknown)} for "
                             f"{type(self).__name__}; allowed: "
-                            f"{sorted(CONSTRUCTOR_KWARGS + ('num_objects', 'dim'))}")
+                            f"{sorted(CONSTRUCTOR_KWARGS + RESIDUAL_KWARGS + ('num_objects', 'dim'))}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                              f"got {render_mode!r}")
@@ -160,7 +161,8 @@ class FindPathNPointEnv(FindPathEnv):
             self.system_name, d, expert_in_the_loop=expert_in_the_loop,
             residual_scale=residual_scale, success_tolerance=success_tolerance,
             success_speed=success_speed, reward=reward, defaults=self.default_success,
-            frame_skip=d.frame_skip if frame_skip is None else frame_skip)
+            frame_skip=d.frame_skip if frame_skip is None else frame_skip,
+            residual_space=residual_space, residual_gate=residual_gate)
         self._base_params = d.base_params
         self._setup(self.system.kernel_maths, n_objects=n, n_params=npoint.n_params(n, dim),
                     n_obs=n * npoint.view_size(n, dim), base_params=d.base_params,

@@ -73,7 +73,8 @@ against those targets.
 
 ## Info
 
-``is_success``, ``time``, ``substeps`` (RK4 steps this decision ran), ``arrival_time`` (``{"object_0", "object_1"}``: first time within the
+``is_success``, ``time``, ``substeps`` (RK4 steps this decision ran), ``residual_active`` (whether the action acts: always,
+but with ``residual_gate="stalled"`` only once the expert has stalled), ``arrival_time`` (``{"object_0", "object_1"}``: first time within the
 scenario's ``arrival_tolerance``, ``inf`` before), ``clearance`` (``{"collision", "target",
 "out_of_bounds"}``, length units, < 0 is a violation), ``violation`` (its name or ``""``), ``liapunov`` (L), ``liapunov_rate``
 (dL/dt under the current control rule).
@@ -85,6 +86,11 @@ residual_scale=1.0, success_tolerance=None, success_speed=None, reward=None, ren
 residual_space="control")``; ``residual_space="acceleration"`` adds ``residual_scale * a`` to the
 law's accelerations instead of ``residual_scale * B * a`` to its control (for unit masses without
 saturation the same law, at another scale: see ``FindPath2Arm-v0``, where it differs);
+``residual_gate="stalled"`` (with the expert in the loop) holds the residual back until the
+expert is stuck: from the decision after some object, not yet within ``success_tolerance`` of its
+target, has moved slower than the trap speed (0.05) for the trap duration (3 time units) to the
+end of the episode; until then the episode is the expert's whatever the actions, and
+``info["residual_active"]`` says which it is (:data:`findpath_env.envs.task.RESIDUAL_GATES`);
 ``scenario`` is a tier (``"random"``, ``"random-hard"``), a paper example or a YAML path;
 ``frame_skip=None`` takes the scenario's (an integer in ``[1, n_steps]`` otherwise).
 """

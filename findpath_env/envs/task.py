@@ -76,6 +76,14 @@ task's clearances, L, its gradient, the barriers and the control law are its jit
 which the kernels inline; the kernels are compiled once per maths (``KernelMaths.tag``), and one
 build serves every number of objects.
 
+**A gated residual** (``TaskConfig.residual_gate = "stalled"``, :data:`RESIDUAL_GATES`): the
+residual is multiplied by the row's gate (memory ``M.gate``, 1 for ``"always"``, so the
+product is the residual itself, bit for bit), which opens at the end of the decision where some
+object, farther than ``success_tolerance`` from its target, has been slower than ``gate_speed``
+for ``gate_duration`` (the per-object stall times follow the arrival times in the memory) and
+stays open to the episode's end; a gated-out action costs nothing. ``out[i, O.gate]`` is the
+gate after the step (``info["residual_active"]``).
+
 **Typed layouts.** The config vector, the per-row memory and the step output are named
 layouts (:data:`C`, :data:`M`, :data:`O` and :func:`output_columns`): the kernels read
 ``cfg[C.dt]`` and ``out[i, O.reward]``, every consumer reads the names. The output holds, after
@@ -111,18 +119,20 @@ ConfigIndex = namedtuple("ConfigIndex", (
     "dt", "expert_weight", "residual_scale", "success_tolerance", "success_speed",
     "arrival_tolerance", "radius", "shaping_weight", "gamma", "liapunov_cap", "success_bonus",
     "violation_penalty", "control_cost", "max_steps", "observation_limit", "frame_skip",
-    "arena_radius", "liapunov_scale", "potential", "distance_scale", "residual_space"))
+    "arena_radius", "liapunov_scale", "potential", "distance_scale", "residual_space",
+    "residual_gate", "gate_speed", "gate_duration"))
 #: the config vector built by :meth:`TaskConfig.vector`: ``cfg[C.dt]``
 C = ConfigIndex(*range(len(ConfigIndex._fields)))
 OutputIndex = namedtuple("OutputIndex", (
     "reward", "shaping", "cost", "terminated", "truncated", "success", "violation", "time",
-    "liapunov", "liapunov_rate", "bad_action", "substeps"))
+    "liapunov", "liapunov_rate", "bad_action", "substeps", "gate"))
 #: the fixed columns of the per-row step output (the per-object ones follow:
 #: :func:`output_columns`): ``out[i, O.reward]``
 O = OutputIndex(*range(len(OutputIndex._fields)))
 FIXED_COLUMNS = len(O)
-MemoryIndex = namedtuple("MemoryIndex", ("step", "potential"))
-#: the per-row memory: step count, current potential, then each object's arrival time
+MemoryIndex = namedtuple("MemoryIndex", ("step", "potential", "gate"))
+#: the per-row memory: step count, current potential, whether the residual acts (1) or not (0),
+#: then each object's arrival time and, after those, how long it has been stalled (the gate's)
 M = MemoryIndex(*range(len(MemoryIndex._fields)))
 M_ARRIVAL = len(M)
 #: the shaping potentials (``RewardConfig.potential``), coded as ``C.potential``
@@ -131,6 +141,13 @@ POTENTIALS = ("liapunov", "distance")
 #: ``C.residual_space``: added to the law's control (``residual_scale * B * a``), or to the
 #: accelerations the law demands (``residual_scale * a``, the systems' ``steered``)
 RESIDUAL_SPACES = ("control", "acceleration")
+#: when the residual acts (``TaskConfig.residual_gate``), coded as ``C.residual_gate``: at every
+#: decision, or only once the expert has stalled: from the decision after some object, not yet
+#: within ``success_tolerance`` of its target, has moved slower than ``gate_speed`` for
+#: ``gate_duration`` (the system's trap thresholds), to the end of the episode. Until then the
+#: episode is the expert's, exactly: a gated residual changes no episode the expert does not
+#: get stuck in
+RESIDUAL_GATES = ("always", "stalled")
 #: rows of a row's scratch beyond the RK4 stages' (:data:`findpath_env.integrate.WORK_ROWS`)
 (W_LO, W_HI, W_RESIDUAL, W_CONTROL, W_COSTS, W_OLD, W_NEW, W_GRADIENT, W_RATE,
  W_BARRIERS) = range(integrate.WORK_ROWS, integrate.WORK_ROWS + 10)
@@ -245,6 +262,11 @@ class TaskConfig:
     frame_skip: int = 1
     arena_radius: float = math.inf
     residual_space: str = "control"
+    #: ``"always"`` or ``"stalled"`` (:data:`RESIDUAL_GATES`); the stall thresholds: speed
+    #: (length per time unit) and duration (time units), the system's trap thresholds by default
+    residual_gate: str = "always"
+    gate_speed: float = 0.0
+    gate_duration: float = math.inf
 
     def __post_init__(self):
         for name in ("success_tolerance", "success_speed", "residual_scale"):
@@ -257,6 +279,16 @@ class TaskConfig:
         if self.residual_space not in RESIDUAL_SPACES:
             raise ValueError(f"residual_space must be one of {list(RESIDUAL_SPACES)}, got "
                              f"{self.residual_space!r}")
+        if self.residual_gate not in RESIDUAL_GATES:
+            raise ValueError(f"residual_gate must be one of {list(RESIDUAL_GATES)}, got "
+                             f"{self.residual_gate!r}")
+        if self.residual_gate != "always" and not self.expert_in_the_loop:
+            raise ValueError(f"residual_gate={self.residual_gate!r} gates a residual on the "
+                             f"expert: it needs expert_in_the_loop=True")
+        for name in ("gate_speed", "gate_duration"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= 0:
+                raise ValueError(f"{name} must be a number >= 0, got {v!r}")
 
     def vector(self) -> np.ndarray:
         """The float64 config vector indexed by :data:`C`."""
@@ -276,6 +308,8 @@ class TaskConfig:
         v[C.potential], v[C.distance_scale] = POTENTIALS.index(r.potential), r.distance_scale
         # steering needs the expert in the loop; the plain mode's action is the control itself
         v[C.residual_space] = RESIDUAL_SPACES.index(self.residual_space) if self.expert_in_the_loop else 0
+        v[C.residual_gate] = RESIDUAL_GATES.index(self.residual_gate)
+        v[C.gate_speed], v[C.gate_duration] = self.gate_speed, self.gate_duration
         return v
 
 
@@ -376,7 +410,7 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
         row[O.time] = t
         dist, speed, arrival = FIXED_COLUMNS, FIXED_COLUMNS + n, FIXED_COLUMNS + 2 * n
         target_distances(s, p, row[dist:dist + n])
-        speeds(s, row[speed:speed + n])
+        speeds(s, p, row[speed:speed + n])
         tol = cfg[C.arrival_tolerance]
         for k in range(n):
             if memory[i, M_ARRIVAL + k] == np.inf and arrived(row[dist + k], tol):
@@ -414,8 +448,10 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
         nc = len(b)
         lo, hi, r, u = w[W_LO, :nc], w[W_HI, :nc], w[W_RESIDUAL, :nc], w[W_CONTROL, :nc]
         memory[i, M.step] = 0.0
+        memory[i, M.gate] = 1.0 if cfg[C.residual_gate] == 0.0 else 0.0
         for k in range(n):
             memory[i, M_ARRIVAL + k] = np.inf
+            memory[i, M_ARRIVAL + n + k] = 0.0  # stalled for
         for j in range(nc):
             lo[j] = -b[j]
             hi[j] = b[j]
@@ -436,6 +472,7 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
         out[i, O.violation] = -1.0
         out[i, O.bad_action] = 0.0
         out[i, O.substeps] = 0.0
+        out[i, O.gate] = memory[i, M.gate]
 
     @integrate.jitable_as(tag)
     def step_row(i, states, params, actions, bound, cfg, memory, obs, out, w):
@@ -457,7 +494,8 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
         lo, hi, r, u = w[W_LO, :nc], w[W_HI, :nc], w[W_RESIDUAL, :nc], w[W_CONTROL, :nc]
         costs, s_old, new = w[W_COSTS, :n], w[W_OLD, :m], w[W_NEW, :m]
         bar = w[W_BARRIERS, :n_barriers(n)]
-        k = cfg[C.residual_scale]
+        gate = memory[i, M.gate]  # 1.0 unless a gated residual waits for a stall: k * 1.0 is k
+        k = cfg[C.residual_scale] * gate
         weight = cfg[C.expert_weight]
         steer = cfg[C.residual_space]
         c = 0.25 * cfg[C.control_cost]
@@ -474,7 +512,8 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
                 square = square + aj * aj
                 if weight == 0.0:  # the held action itself is the control in action units
                     out[i, control + j] = k * aj  # (u / B would round it)
-            costs[q] = c * square  # per RK4 step: a held action costs k times over k steps
+            # per RK4 step: a held action costs k times over k steps; a gated-out one nothing
+            costs[q] = c * square * gate
         floor = potential_floor(cfg)
         tol, vmax = cfg[C.success_tolerance], cfg[C.success_speed]
         reward = shaping_sum = 0.0
@@ -531,6 +570,17 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
         out[i, O.success] = 1.0 if success else 0.0
         out[i, O.violation] = code
         out[i, O.substeps] = n_sub
+        if gate == 0.0:  # the gate waits: has some object stalled away from its target?
+            stalled = False
+            for q in range(n):
+                t = M_ARRIVAL + n + q
+                slow = out[i, FIXED_COLUMNS + n + q] < cfg[C.gate_speed]
+                memory[i, t] = memory[i, t] + n_sub * cfg[C.dt] if slow and \
+                    out[i, FIXED_COLUMNS + q] >= tol else 0.0
+                stalled = stalled or memory[i, t] >= cfg[C.gate_duration] - 1e-12
+            if stalled:
+                memory[i, M.gate] = 1.0
+        out[i, O.gate] = memory[i, M.gate]
 
     # error_model="numpy": a division by zero near an antitarget gives inf/NaN (caught by the
     # non-finite guards above) instead of raising ZeroDivisionError; the maths' source stamp in
@@ -585,7 +635,7 @@ class TaskKernels:
     """The compiled task of one system's maths for ``n_objects`` objects, and its buffers.
 
     Buffers (:meth:`buffers`; all C-contiguous, rows = environments): ``states`` (R, S),
-    ``params`` (R, P), ``actions`` and ``bound`` (R, A), ``memory`` (R, M_ARRIVAL + K) float64,
+    ``params`` (R, P), ``actions`` and ``bound`` (R, A), ``memory`` (R, M_ARRIVAL + 2 K) float64,
     ``obs`` (R, n_obs) float32, ``out`` (R, ``columns.width``) float64, ``work`` one row's
     scratch (the kernels reuse it row after row). ``cfg`` is :meth:`TaskConfig.vector`.
 
@@ -617,7 +667,7 @@ class TaskKernels:
         return SimpleNamespace(
             states=np.zeros((rows, self.n_state)), params=np.zeros((rows, self.n_params)),
             actions=np.zeros((rows, self.n_controls)), bound=np.zeros((rows, self.n_controls)),
-            memory=np.zeros((rows, M_ARRIVAL + self.n_objects)),
+            memory=np.zeros((rows, M_ARRIVAL + 2 * self.n_objects)),
             obs=np.zeros((rows, self.n_obs), dtype=np.float32), out=np.zeros((rows, self.n_out)),
             work=np.zeros((TASK_WORK_ROWS, width)),
         )

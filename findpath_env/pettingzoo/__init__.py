@@ -5,9 +5,12 @@
 over the same core, scenarios and safety checks as the Gymnasium envs
 (:mod:`findpath_env.pettingzoo.base` documents rewards, terminations and the rule for an agent
 that arrives first); :class:`AgentExpert` is one agent's half of the paper's control law.
+:func:`module_of` finds the module of any registered system, building one for a system folder
+that brings none.
 """
 
 from findpath_env.pettingzoo import n_point_v0, two_arm_v0, two_point_v0
 from findpath_env.pettingzoo.expert import AgentExpert
+from findpath_env.pettingzoo.from_spec import module_of
 
-__all__ = ["AgentExpert", "n_point_v0", "two_arm_v0", "two_point_v0"]
+__all__ = ["AgentExpert", "module_of", "n_point_v0", "two_arm_v0", "two_point_v0"]

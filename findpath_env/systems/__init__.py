@@ -5,7 +5,7 @@ N of them, ``npoint``) and :mod:`~findpath_env.systems.arms` (Section 4, ``arm``
 :mod:`~findpath_env.systems.point_masses.point` and :mod:`~findpath_env.systems.arms.arm`
 define the same functions (``dynamics``, ``terms``, ``barriers``, ``margins``, ``liapunov``,
 ``gradient``, ``expert_control``, ``gripper``, ``target_distance``) on component tuples.
-:class:`System` exposes them on ``(..., 8)`` state arrays, batched over any leading shape, in pure
+:class:`System` exposes them on ``(..., S)`` state arrays (``S`` the spec's ``state_size``: 8 for both), batched over any leading shape, in pure
 NumPy; :mod:`findpath_env.integrate` compiles the very same functions with numba for the fast
 batched and single-state steppers.
 
@@ -17,13 +17,14 @@ system's names, layouts, defaults and hooks from there instead of branching on i
 
 from __future__ import annotations
 
+import importlib
 from types import ModuleType
 from typing import Callable
 
 import numpy as np
 
 from findpath_env.systems.base import normalised_actions
-from findpath_env.systems.registry import discover
+from findpath_env.systems.registry import discover, folder_specs
 from findpath_env.systems.spec import SystemSpec, param_index
 
 
@@ -36,7 +37,8 @@ def _components(a: np.ndarray, n: int, name: str) -> np.ndarray:
 
 class System:
     """Array interface over one system module: every method takes ``states`` of shape
-    ``(..., 8)`` in the paper's order and ``params`` of shape ``(P,)`` (one scenario) or
+    ``(..., S)`` (``S = spec.state_size``: 8 in the paper's order for both of its systems),
+    controls ``(..., C)`` (``C = spec.n_controls``) and ``params`` of shape ``(P,)`` (one scenario) or
     ``(..., P)`` (one per state), and returns arrays with the same leading shape."""
 
     def __init__(self, module: ModuleType):
@@ -60,14 +62,14 @@ class System:
         return f"System({self.name!r})"
 
     def _call(self, fn: Callable, states, params, *extra) -> np.ndarray:
-        s = _components(states, 8, "states")
+        s = _components(states, len(self.state_names), "states")
         p = _components(params, len(self.param_names), "params")
         out = fn(s, *extra, p)
         return np.stack(np.broadcast_arrays(*out), axis=-1)
 
     def dynamics(self, states, controls, params) -> np.ndarray:
-        """``f(s, u)``, shape ``(..., 8)``; ``controls`` has shape ``(..., 4)``."""
-        u = _components(controls, 4, "controls")
+        """``f(s, u)``, shape ``(..., S)``; ``controls`` has shape ``(..., C)``."""
+        u = _components(controls, len(self.control_names), "controls")
         return self._call(self.module.dynamics, states, params, u)
 
     def terms(self, states, params) -> np.ndarray:
@@ -87,11 +89,11 @@ class System:
         return self._call(lambda s, p: (self.module.liapunov(s, p),), states, params)[..., 0]
 
     def gradient(self, states, params) -> np.ndarray:
-        """Exact ``dL/ds``, shape ``(..., 8)``."""
+        """Exact ``dL/ds``, shape ``(..., S)``."""
         return self._call(self.module.gradient, states, params)
 
     def expert_control(self, states, params) -> np.ndarray:
-        """The Liapunov control law, shape ``(..., 4)``."""
+        """The Liapunov control law, shape ``(..., C)``."""
         return self._call(self.module.expert_control, states, params)
 
     def liapunov_rate(self, states, controls, params) -> np.ndarray:
@@ -99,7 +101,7 @@ class System:
         return np.sum(self.gradient(states, params) * self.dynamics(states, controls, params), axis=-1)
 
     def gripper(self, states, params) -> np.ndarray:
-        """Positions of the two objects / grippers ``(..., 4)``: (P0, P1, Q0, Q1)."""
+        """Positions of the objects / grippers ``(..., 2 K)``: (P0, P1, Q0, Q1) for two."""
         return self._call(self.module.gripper, states, params)
 
     def target_distance(self, states, params) -> np.ndarray:
@@ -114,7 +116,7 @@ class System:
     # ------------------------------------------------------------------ the expert on observations
     def decode_observation(self, obs: np.ndarray, base_params: np.ndarray
                            ) -> tuple[np.ndarray, np.ndarray]:
-        """Paper-ordered states ``(..., 8)`` and parameters ``(..., P)`` that reproduce ``obs``
+        """Paper-ordered states ``(..., S)`` and parameters ``(..., P)`` that reproduce ``obs``
         ``(..., n_obs)`` given the fixed parameters ``base_params`` ``(P,)`` (targets
         overwritten). Points are translation invariant, so the frame has ``p1`` at the origin;
         arms are decoded in the world frame from their (fixed) bases."""
@@ -125,7 +127,7 @@ class System:
 
     def expert_actions(self, obs: np.ndarray, base_params: np.ndarray,
                        control_bound: np.ndarray) -> np.ndarray:
-        """Normalised expert actions ``(..., 4)`` float32 from centralised observations
+        """Normalised expert actions ``(..., C)`` float32 from centralised observations
         ``(..., n_obs)`` (:func:`normalised_actions` of the law on the decoded state)."""
         states, params = self.decode_observation(obs, base_params)
         with np.errstate(all="ignore"):
@@ -147,19 +149,39 @@ class System:
 
     def agent_expert_actions(self, view: np.ndarray, agent: int, base_params: np.ndarray,
                              control_bound: np.ndarray) -> np.ndarray:
-        """Agent ``agent``'s normalised expert actions ``(..., 2)`` from its own view."""
+        """Agent ``agent``'s normalised expert actions ``(..., m)`` from its own view (``m``
+        controls per object: 2 for both of the paper's systems)."""
         u = self.expert_actions(self.agent_observation(view, agent), base_params, control_bound)
-        return u[..., 2 * agent:2 * agent + 2]
+        m = len(self.control_names) // len(self.spec.object_names)
+        return u[..., m * agent:m * (agent + 1)]
 
 
 #: every system's spec, by name: one folder per family, discovered (adding a system is adding
 #: its folder)
 SPECS: dict[str, SystemSpec] = {s.name: s for s in discover(__name__)}
-#: the fixed-layout systems (``(..., 8)`` states and a scenario YAML of named fields); the
+#: the fixed-layout systems (``(..., S)`` states and a scenario YAML of named fields); the
 #: N-point family's array interface is ``NPointSystem(n)``
 SYSTEMS: dict[str, System] = {s.name: System(s.maths) for s in SPECS.values()
                               if not s.variable_objects}
 POINT, ARM = SYSTEMS["point"], SYSTEMS["arm"]
+
+
+def add_folder(package: str) -> tuple[SystemSpec, ...]:
+    """Add the system folder ``package`` (an importable package that declares ``SPECS``, as the
+    folders under :mod:`findpath_env.systems` do) to :data:`SPECS` and :data:`SYSTEMS`; its
+    specs, in order. Adding a folder twice adds it once; a name another folder already holds is
+    a ``ValueError`` naming it. :func:`findpath_env.register_systems` also registers the env
+    ids."""
+    specs = folder_specs(importlib.import_module(package))
+    taken = [s.name for s in specs if SPECS.get(s.name, s) is not s]
+    if taken:
+        raise ValueError(f"system name(s) {taken} of {package} are already registered by "
+                         f"another folder; names must be unique")
+    for s in specs:
+        SPECS[s.name] = s
+        if not s.variable_objects and s.name not in SYSTEMS:
+            SYSTEMS[s.name] = System(s.maths)
+    return specs
 
 
 def spec(name: str) -> SystemSpec:
@@ -178,5 +200,5 @@ def get_system(name: str) -> System:
         raise ValueError(f"system must be one of {sorted(SYSTEMS)}, got {name!r}") from None
 
 
-__all__ = ["ARM", "POINT", "SPECS", "SYSTEMS", "System", "SystemSpec", "get_system",
+__all__ = ["ARM", "POINT", "SPECS", "SYSTEMS", "System", "SystemSpec", "add_folder", "get_system",
            "normalised_actions", "param_index", "spec"]

@@ -20,7 +20,8 @@ scratch of at least the state's length)::
     margins(s, p, out)                   signed distances outside each antitarget
     n_barriers(n) -> int                 how many barriers n objects have
     target_distances(s, p, out)          each object's distance to its own target centre
-    speeds(s, out)                       each object's speed
+    speeds(s, p, out)                    each object's speed (of its position: a system whose
+                                         state holds no velocity gives its law's)
     observe(s, p, lim, out)              the observation, clipped to [-lim, lim]
     clearances(s_old, s, p, radius, arena_radius, out)
                                          the task's clearances at s (collision swept from
@@ -28,19 +29,25 @@ scratch of at least the state's length)::
 
 ``tag`` names the build: numba keys its on-disk cache of a kernel on the names of the helpers
 the kernel inlines, so two builds that inline different maths must not share helper names
-(:func:`findpath_env.integrate.jitable_as`).
+(:func:`findpath_env.integrate.jitable_as`). A system folder outside the package carries its
+folder's source stamp in its tag (:func:`folder_stamp`), as the package's kernels carry the
+package's.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from types import ModuleType
 from typing import Callable
 
 import numpy as np
 from numba.extending import register_jitable
 
-from findpath_env._numba import MATHS_STAMP
+from findpath_env._numba import MATHS_STAMP, sources_stamp
+
+#: the package's folder (a system module outside it stamps its own sources: :func:`folder_stamp`)
+PACKAGE = Path(__file__).resolve().parents[1]
 
 
 @dataclass(frozen=True, eq=False)
@@ -82,6 +89,17 @@ def jitable_as(tag: str):
     return decorate
 
 
+def folder_stamp(module: ModuleType) -> str:
+    """``""`` for a module of this package (its edits already change
+    :data:`~findpath_env._numba.MATHS_STAMP`), else ``"_"`` and the source stamp of the module's
+    folder: a system folder outside the package keys the kernels' on-disk cache on its own
+    sources too, so editing its maths compiles afresh."""
+    folder = Path(module.__file__).resolve().parent
+    if PACKAGE in folder.parents:
+        return ""
+    return "_" + sources_stamp(folder)
+
+
 def tuple_kernel_maths(module: ModuleType, *, object_state: int, object_control: int,
                        clearance_names: tuple[str, ...]) -> KernelMaths:
     """The :class:`KernelMaths` of a system whose maths return tuples of floats (the paper's two
@@ -97,7 +115,7 @@ def tuple_kernel_maths(module: ModuleType, *, object_state: int, object_control:
     target_distance, speeds, observation = module.target_distance, module.speeds, module.observation
     task_clearances, swept_collision = module.task_clearances, module.swept_collision
     n_barrier_values = len(module.BARRIERS)
-    tag = module.NAME
+    tag = module.NAME + folder_stamp(module)
     jitable = jitable_as(f"{tag}_maths")
 
     @jitable
@@ -139,8 +157,8 @@ def tuple_kernel_maths(module: ModuleType, *, object_state: int, object_control:
         return store(target_distance(s, p), out)
 
     @jitable
-    def speeds_into(s, out):
-        return store(speeds(s), out)
+    def speeds_into(s, p, out):
+        return store(speeds(s, p), out)
 
     @jitable
     def observe(s, p, lim, out):

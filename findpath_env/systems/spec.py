@@ -100,6 +100,14 @@ class SystemSpec:
     variable_objects: bool = False
     #: the registered Gymnasium id of the system's env
     env_id: str = ""
+    #: ``"module:Class"`` of the id's env class, and the module of its PettingZoo env (empty:
+    #: the env layer builds both from this spec, :mod:`findpath_env.envs.from_spec` and
+    #: :mod:`findpath_env.pettingzoo.from_spec`: a system folder needs neither)
+    env_entry_point: str = ""
+    pettingzoo_module: str = ""
+    #: the folder of the system's scenario YAMLs (``<name>_<tier>.yaml`` random tiers, fixed
+    #: scenarios by file name); empty: the package's ``configs/scenarios`` and ``configs/paper``
+    scenario_dir: str = ""
     #: render data (:mod:`findpath_env.render` draws from it): each base as (centre x, centre y,
     #: radius) parameter names (empty: none; with bases, frames show base-to-gripper segments),
     #: the parameter bounding the workspace around each base (a frame's fixed view), the moving
@@ -149,3 +157,13 @@ class SystemSpec:
     @property
     def n_observations(self) -> int:
         return len(self.observation_names)
+
+    @property
+    def n_controls(self) -> int:
+        """Length of the control vector (0 for a family with per-N layouts)."""
+        return len(self.control_names)
+
+    @property
+    def agent_prefix(self) -> str:
+        """What the agents are called before their index (``object`` of ``object_0``)."""
+        return self.object_names[0].rpartition("_")[0] if self.object_names else "object"

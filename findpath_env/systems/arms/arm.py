@@ -383,7 +383,7 @@ def decode_observation(o: np.ndarray, params: np.ndarray) -> np.ndarray:
 
 
 @register_jitable
-def speeds(s):
+def speeds(s, p):
     """Each gripper's speed ``sqrt((x3 x2)^2 + x4^2)``."""
     return (((s[2] * s[1]) ** 2 + s[3] * s[3]) ** 0.5, ((s[6] * s[5]) ** 2 + s[7] * s[7]) ** 0.5)
 
@@ -536,7 +536,8 @@ SPEC = SystemSpec(
         "reach2_max": "max_extension minus distance of T2 from base 2"},
     # grippers move over ~1 m at <= 1 m/s: 0.002 m/s, for 3 time units as the point masses
     success_defaults=(0.05, 0.05), trap_speed=0.002, trap_duration=3.0,
-    env_id="FindPath2Arm-v0",
+    env_id="FindPath2Arm-v0", env_entry_point="findpath_env.envs.arm:FindPath2ArmEnv",
+    pettingzoo_module="findpath_env.pettingzoo.two_arm_v0",
     bases=(("b1c1", "b1c2", "r1"), ("b2c1", "b2c2", "r2")), workspace_radius="max_extension",
     moving_disk_name="link disk", moving_disk_alpha=0.5, scene_instants=6,
     scene_axis_labels=("z1", "z3"),

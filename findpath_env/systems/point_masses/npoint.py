@@ -357,7 +357,7 @@ def _build(dim: int, prefix: str) -> SimpleNamespace:
         return out
 
     @jitable
-    def speeds_into(s, out):
+    def speeds_into(s, p, out):
         """Each object's speed ``|v_i|`` into ``out`` (length ``N``)."""
         for i in range(len(s) // W):
             out[i] = kinetic(s, i) ** 0.5
@@ -795,5 +795,6 @@ SPEC = SystemSpec(
     # slow-down of the expert near an antitarget seen on the paper's examples (the N point
     # masses move in the same arena at the same speeds: ring of targets, arena ring + 33, B = 15)
     trap_speed=TRAP_SPEED, trap_duration=TRAP_DURATION,
-    env_id="FindPathNPoint-v0", variable_objects=True,
+    env_id="FindPathNPoint-v0", env_entry_point="findpath_env.envs.npoint:FindPathNPointEnv",
+    pettingzoo_module="findpath_env.pettingzoo.n_point_v0", variable_objects=True,
 )

@@ -202,7 +202,7 @@ def decode_observation(o: np.ndarray, params: np.ndarray) -> np.ndarray:
 
 
 @register_jitable
-def speeds(s):
+def speeds(s, p):
     """Each object's speed ``|velocity|``."""
     return ((s[1] * s[1] + s[3] * s[3]) ** 0.5, (s[5] * s[5] + s[7] * s[7]) ** 0.5)
 
@@ -305,7 +305,9 @@ SPEC = SystemSpec(
     target_condition_labels={"targets_disjoint": "centre distance of T1 and T2 minus their radii"},
     # the trap thresholds: npoint's (the reasons are given there)
     success_defaults=(1.4, 1.0), trap_speed=npoint.TRAP_SPEED, trap_duration=npoint.TRAP_DURATION,
-    env_id="FindPath2Point-v0", moving_disk_name="avoidance disk", moving_disk_alpha=0.6,
+    env_id="FindPath2Point-v0", env_entry_point="findpath_env.envs.point:FindPath2PointEnv",
+    pettingzoo_module="findpath_env.pettingzoo.two_point_v0",
+    moving_disk_name="avoidance disk", moving_disk_alpha=0.6,
     position_labels=("x1", "x3"), map_ranges=map_ranges,
     observation=observation, speeds=speeds, clearances=clearances, task_clearances=task_clearances,
     swept_collision=swept_collision, target_margins=target_margins,
