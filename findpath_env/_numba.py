@@ -7,7 +7,9 @@ files (the systems' maths, the geometry, the RK4 stages). Editing ``systems/poin
 silently keep running the old compiled maths. :data:`MATHS_STAMP` is a hash of the package's
 source files; each kernel carries it in its closure (the per-system names of
 :func:`findpath_env.integrate.jitable_as` and the kernels' ``tag``), and numba keys a cache entry
-on the pickled closure, so any edit to those files compiles afresh.
+on the pickled closure, so any edit to those files compiles afresh. A system folder outside the
+package (``findpath_env.register_systems``) adds the stamp of its own folder to its kernels' tag
+(:func:`findpath_env.systems.base.folder_stamp`).
 
 **Borrowed arrays.** numba reference-counts arrays: creating a view (``params[i]``) or passing
 an array to a function that LLVM does not inline (the RK4 stages, the control law, the task's
