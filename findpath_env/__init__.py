@@ -21,7 +21,7 @@ def _register(spec: SystemSpec) -> None:
     :mod:`findpath_env.envs.from_spec` builds from the spec; the native vector env beside it."""
     if not spec.env_id or spec.env_id in registry:
         return
-    stem = spec.env_id.rsplit("-v", 1)[0]  # FindPath2Point-v0 -> FindPath2Point
+    stem = spec.class_stem
     if spec.env_entry_point:
         entry, vector = spec.env_entry_point, f"findpath_env.envs.vector:{stem}VectorEnv"
     else:

@@ -326,16 +326,16 @@ def random_scenario_from_dict(data: Mapping[str, Any], source: str = "random sce
     if base.system != data["system"]:
         raise ScenarioError(f"base {data['base']!r} is a {base.system!r} scenario but system is "
                             f"{data['system']!r}")
+    spec = get_system(base.system).spec
     if "t_final" in data:
         base = base.replace(t_final=check_numbers(data["t_final"], 1, "t_final", "pos")[0])
     if "control_bound" in data:
         base = base.replace(control_bound=list(check_numbers(
-            data["control_bound"], get_system(base.system).spec.n_controls, "control_bound", "pos")))
+            data["control_bound"], spec.n_controls, "control_bound", "pos")))
     if "frame_skip" in data:
         base = base.replace(frame_skip=data["frame_skip"])  # validated by Scenario.from_dict
     if "parameters" in data:  # fixed (not sampled) parameters of the base, validated by it
         base = base.replace(parameters=dict(check_mapping(data["parameters"], "parameters")))
-    spec = get_system(base.system).spec
     size = spec.state_size
     sample = check_mapping(data["sample"], "sample")
     check_known_keys(sample, {"parameters", "initial_state"}, "sample")

@@ -197,11 +197,9 @@ def admissibility(system: str) -> Admissibility:
 
 
 def state_layout(system: str) -> str:
-    """How a state of ``system`` is written, for error messages: ``"8 numbers (x1..x4,
-    y1..y4)"`` for the paper's systems."""
+    """How a state of ``system`` is written, for error messages: ``"4 numbers (x1, x2, y1,
+    y2)"``."""
     names = get_system(system).state_names
-    if names == ("x1", "x2", "x3", "x4", "y1", "y2", "y3", "y4"):
-        return "8 numbers (x1..x4, y1..y4)"
     return f"{len(names)} numbers ({', '.join(names)})"
 
 

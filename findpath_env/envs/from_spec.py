@@ -20,13 +20,8 @@ from findpath_env.envs.vector import FindPathVectorEnv
 from findpath_env.systems import SPECS, SystemSpec
 
 
-def class_stem(spec: SystemSpec) -> str:
-    """``FindPath2Point`` of ``FindPath2Point-v0``: the prefix of the id's class names."""
-    return spec.env_id.rsplit("-v", 1)[0]
-
-
 def _spec_of(stem: str) -> SystemSpec | None:
-    return next((s for s in SPECS.values() if s.env_id and class_stem(s) == stem), None)
+    return next((s for s in SPECS.values() if s.env_id and s.class_stem == stem), None)
 
 
 def env_class(spec: SystemSpec) -> type[FindPathEnv]:
@@ -44,7 +39,7 @@ def _built_env_class(name: str) -> type[FindPathEnv]:
     if spec.variable_objects:
         raise TypeError(f"system {name!r} has a per-N layout: its family needs an env class "
                         f"of its own (env_entry_point), as npoint has")
-    stem = class_stem(spec)
+    stem = spec.class_stem
     doc = (f"``{spec.env_id}``: the {name!r} system "
            f"(:mod:`{spec.maths.__name__}`), built from its spec.\n\n{spec.maths.__doc__ or ''}")
     return type(f"{stem}Env", (FindPathEnv,), {

@@ -164,6 +164,12 @@ class SystemSpec:
         return len(self.control_names)
 
     @property
+    def class_stem(self) -> str:
+        """``FindPath2Point`` of the id ``FindPath2Point-v0``: the prefix of its env classes'
+        names (``FindPath2PointEnv``, ``FindPath2PointVectorEnv``)."""
+        return self.env_id.rsplit("-v", 1)[0]
+
+    @property
     def agent_prefix(self) -> str:
         """What the agents are called before their index (``object`` of ``object_0``)."""
         return self.object_names[0].rpartition("_")[0] if self.object_names else "object"
