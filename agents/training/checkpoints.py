@@ -17,7 +17,7 @@ from findpath_env.records import atomic_path
 def model_meta(config: RunConfig) -> dict[str, Any]:
     """The ``findpath.json`` of a model trained with ``config`` (:mod:`agents.model_io`)."""
     meta = {"algo": config.algo, "env": config.env, "scenario": config.scenario,
-            "residual": config.residual, "env_options": env_options(config),
+            "residual": config.residual, "env_options": env_options(config, deployed=True),
             "seed": config.seed}
     if config.hyperparams.get("shared_policy"):  # one policy per object (agents.shared_policy)
         meta["shared_policy"] = True

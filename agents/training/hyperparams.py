@@ -26,7 +26,7 @@ from findpath_env.scenario import config_dir, load_yaml
 IMITATION_ALGOS = ("bc", "dagger", "bc-ppo")
 #: keys of a hyperparameter block that are not arguments of the algorithm's constructor
 SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "noise_type", "noise_std", "env_kwargs",
-                "residual_scale", "critic_warmup", "shared_policy")
+                "deploy_env_kwargs", "residual_scale", "critic_warmup", "shared_policy")
 #: top-level key of a hyperparameter file: ``{env id: overrides}`` under ``--residual``. Not an
 #: env id, so rl-baselines3-zoo (which reads only the block of its ``--env``) never sees it
 RESIDUAL_KEY = "residual"
@@ -86,10 +86,11 @@ POSITIVE_INTS = ("n_steps", "batch_size", "n_epochs", "buffer_size", "gradient_s
 
 def check_values(block: dict[str, Any]) -> None:
     """A :class:`UserError` naming the first out-of-range value of ``block``."""
-    env_kwargs = block.get("env_kwargs")
-    if env_kwargs is not None and not isinstance(env_kwargs, dict):
-        raise UserError(f"hyperparameter env_kwargs must be a mapping of env options (e.g. "
-                        f"{{num_objects: 3}}), got {env_kwargs!r}")
+    for key in ("env_kwargs", "deploy_env_kwargs"):
+        value = block.get(key)
+        if value is not None and not isinstance(value, dict):
+            raise UserError(f"hyperparameter {key} must be a mapping of env options (e.g. "
+                            f"{{num_objects: 3}}), got {value!r}")
     for key, (lo, hi) in RANGES.items():
         v = block.get(key)
         if v is None or (key == "ent_coef" and isinstance(v, str)):

@@ -17,12 +17,19 @@ from agents.user_input import UserError
 from agents.vec_adapter import GymnasiumVecEnv, make_vector
 
 
-def env_options(config: RunConfig) -> dict[str, Any]:
+def env_options(config: RunConfig, deployed: bool = False) -> dict[str, Any]:
     """Keyword arguments of ``gymnasium.make_vec`` for a resolved config: ``env_kwargs``, the
     scenario and the residual mode. The env's shaping is an undiscounted potential difference by
     default, whatever the agent's ``gamma`` (:mod:`findpath_env.envs.task`, "Why it cannot be
-    gamed"), so nothing of the agent's discount is passed to the env."""
+    gamed"), so nothing of the agent's discount is passed to the env.
+
+    ``deployed``: the options of the env the model is selected and used in (the EvalCallback's
+    env, the model file's env options), ``deploy_env_kwargs`` over ``env_kwargs``. A residual
+    trained on the hard tier from the start and deployed behind ``residual_gate: stalled`` is
+    the use (``configs/hyperparams/ppo_steered_gated.yml``)."""
     kwargs = dict(config.hyperparams.get("env_kwargs") or {})
+    if deployed:
+        kwargs.update(config.hyperparams.get("deploy_env_kwargs") or {})
     if config.scenario:
         kwargs["scenario"] = config.scenario
     if config.residual:
@@ -68,17 +75,19 @@ def shared_objects(config: RunConfig) -> list[int] | None:
 
 def make_sb3_env(config: RunConfig, n_envs: int, seed: int, training: bool = True):
     """SB3 VecEnv over the native vector env: monitored (SB3 logs ``is_success``) and, if configured,
-    ``VecNormalize`` (not updated and reward not normalised when ``training`` is False). A
+    ``VecNormalize`` (not updated and reward not normalised when ``training`` is False; then
+    the env is the deployed one, :func:`env_options`). A
     shared-policy run's (:func:`shared_objects`) has one row per object: ``n_envs`` scenes of
     each number of objects (:class:`agents.shared_policy.AgentRowsVectorEnv`)."""
     objects = shared_objects(config)
     if objects is None:
-        inner = make_vector(config.env, n_envs, **env_options(config))
+        inner = make_vector(config.env, n_envs, **env_options(config, deployed=not training))
     else:
         from agents.shared_policy import AgentRowsVectorEnv
 
         inner = AgentRowsVectorEnv([make_vector(config.env, n_envs,
-                                                **{**env_options(config), "num_objects": n})
+                                                **{**env_options(config, deployed=not training),
+                                                   "num_objects": n})
                                     for n in objects])
     venv = VecMonitor(GymnasiumVecEnv(inner))
     venv.seed(seed)
