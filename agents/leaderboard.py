@@ -478,6 +478,28 @@ def _best(rows: list[Row], pick, row_pick=lambda r: True) -> Row | None:
     return max(chosen, key=lambda r: (r.success, -r.violation)) if chosen else None
 
 
+def generalists(board: Board) -> dict[str, Row]:
+    """Per env, the residual scored on several of its tiers whose worst tier is best, as its row
+    per task. The same models are one report's trained policy on one training tier (a row scored
+    off that tier names it in ``trained_on``), whether that tier is a mixture of the others or
+    one of them (a residual trained on the hard tier and deployed gated)."""
+    families: dict[tuple[str, str, str, str], dict[str, Row]] = {}
+    for rows in board.tasks.values():
+        for r in rows:
+            if r.trained and r.policy.startswith("residual-"):
+                base = r.policy.split("[", 1)[0]
+                key = (r.env, r.source, base, r.trained_on or r.tier)
+                families.setdefault(key, {})[r.task] = r
+    best: dict[str, dict[str, Row]] = {}
+    for (env, *_), by_task in families.items():
+        if len(by_task) < 2:
+            continue
+        worst = min(r.success for r in by_task.values())
+        if env not in best or worst > min(r.success for r in best[env].values()):
+            best[env] = by_task
+    return {task: r for by_task in best.values() for task, r in by_task.items()}
+
+
 def readme_table(board: Board) -> str:
     """The README's headline table: per task the expert, the best from scratch, the best residual,
     the best residual trained on all of the env's tiers at once (one model scored on each) and
@@ -485,20 +507,13 @@ def readme_table(board: Board) -> str:
     lines = ["| task | expert | best from scratch | best residual on the expert | "
              "one residual for every tier | DAgger |",
              "|---|---|---|---|---|---|"]
-    # one model for every tier: per env, the mixture-trained policy whose worst tier is best
-    mixed: dict[str, dict[str, list[Row]]] = {}
-    for rows in board.tasks.values():
-        for r in rows:
-            if r.trained and r.trained_on and r.policy.startswith("residual-"):
-                mixed.setdefault(r.env, {}).setdefault(r.policy, []).append(r)
-    generalist = {env: max(by_policy, key=lambda p: min(r.success for r in by_policy[p]))
-                  for env, by_policy in mixed.items()}
+    generalist = generalists(board)
     for task, rows in board.tasks.items():
         env, tier = task.split("/", 1)
         expert = next((r for r in rows if r.policy == EXPERT), None)
         picks = [_best(rows, lambda p: p in FROM_SCRATCH),
                  _best(rows, lambda p: p.startswith("residual-")),
-                 _best(rows, lambda p: p == generalist.get(rows[0].env), lambda r: bool(r.trained_on)),
+                 generalist.get(task),
                  _best(rows, lambda p: p == "dagger")]
         cells = [success_cell(expert) if expert else "–"]
         for r in picks:

@@ -101,8 +101,17 @@ def test_readme_table_rows_are_the_reports_numbers():
                        key=lambda r: r["success_rate"])
         assert f"{pct(residual['success_rate'])} % [" in line.split(" | ")[3]
         assert residual["policy"] in line.split(" | ")[3]
-        mixed = [r for r, _ in rows if r["policy"].startswith("residual-") and r.get("trained_on")]
-        if mixed:  # one model on every tier of the env: one of these rows
+        # one model on every tier of the env: a report's residual scored on several of the env's
+        # tiers with one training tier (trained_on names it off that tier)
+        tiers_of = {}
+        for d in docs:
+            for r in d["rows"]:
+                if r["policy"].startswith("residual-") and env_label(r["env"], d.get("budget")) == env:
+                    key = (id(d), r["policy"], r.get("trained_on") or r["tier"])
+                    tiers_of.setdefault(key, set()).add(r["tier"])
+        mixed = [r for r, d in rows if r["policy"].startswith("residual-")
+                 and len(tiers_of[(id(d), r["policy"], r.get("trained_on") or r["tier"])]) > 1]
+        if mixed:
             assert any(f"{pct(r['success_rate'])} % [" in line.split(" | ")[4] for r in mixed)
         else:
             assert line.split(" | ")[4] == "–"

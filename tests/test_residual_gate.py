@@ -89,3 +89,44 @@ def test_the_npoint_env_takes_the_residual_options():
     assert not info["residual_active"]
     with pytest.raises(ValueError, match="residual_space must be one of"):
         gym.make("FindPathNPoint-v0", expert_in_the_loop=True, residual_space="jerk")
+
+
+def test_a_residual_trained_ungated_is_selected_and_saved_behind_the_gate(tmp_path):
+    """``deploy_env_kwargs`` (``configs/hyperparams/ppo_steered_gated.yml``): the training envs
+    take ``env_kwargs`` alone, the EvalCallback's env and the model file the gate as well, so
+    ``findpath eval`` and the benchmark run the model behind it."""
+    import yaml
+
+    from agents.cli import main
+    from agents.model_io import read_meta
+    from agents.run_config import RunConfig
+    from agents.training.sb3_env import env_options, make_sb3_env
+    from findpath_env.scenario import config_dir
+
+    conf = config_dir() / "hyperparams" / "ppo_steered_gated.yml"
+    out = tmp_path / "run"
+    assert main(["train", "--algo", "ppo", "--residual", "--env", "FindPath2Arm-v0",
+                 "--scenario", "random-hard", "-n", "64", "--seed", "0", "--conf-file", str(conf),
+                 "--hyperparams", "n_envs=2", "n_steps=32", "batch_size=32", "critic_warmup=0",
+                 "--eval-freq", "64", "--eval-episodes", "1", "--no-progress-bar",
+                 "--out", str(out)]) == 0
+    meta = read_meta(out / "best_model.zip")
+    assert meta["env_options"]["residual_gate"] == "stalled"
+    assert meta["env_options"]["residual_space"] == "acceleration"
+    config = RunConfig.from_dict(yaml.safe_load((out / "config.yml").read_text()))
+    assert "residual_gate" not in env_options(config)
+    assert env_options(config, deployed=True)["residual_gate"] == "stalled"
+    trained, deployed = make_sb3_env(config, 1, 0), make_sb3_env(config, 1, 0, training=False)
+    assert trained.get_attr("config")[0].residual_gate == "always"
+    assert deployed.get_attr("config")[0].residual_gate == "stalled"
+
+
+def test_deploy_env_kwargs_must_be_a_mapping(tmp_path, capsys):
+    from agents.cli import main
+
+    code = main(["train", "--algo", "ppo", "--residual", "--env", "FindPath2Arm-v0", "-n", "64",
+                 "--hyperparams", "deploy_env_kwargs=stalled", "--no-progress-bar",
+                 "--out", str(tmp_path / "run")])
+    assert code != 0
+    assert "hyperparameter deploy_env_kwargs must be a mapping of env options" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()
