@@ -28,6 +28,17 @@ envs' speed.
 
 Safe exactly where it is used: the caller's arrays outlive the kernel call, and a borrowed array
 never leaves the kernel (it is not returned, stored or boxed to Python).
+
+**One cache file per build** (:func:`cached_kernel`). numba names a kernel's cache files after
+its qualified name and line, and keeps every compiled variant of that source in one index file,
+numbering the data files in the order it learns of them. The kernels built by one factory for
+every system (the RK4 batch, the task's step) share their source, so without a per-build name
+the point masses' and the arms' variants share an index. That index is not safe across
+processes: two processes compiling different systems at once (parallel benchmark trials on a
+fresh install) can each read the index, pick the same data file number and write, leaving one
+system's key pointing at the other's machine code, which a later process loads without a check.
+With the build's tag in the name, each system's kernels have files of their own; two processes
+compiling the same build write the same code.
 """
 
 from __future__ import annotations
@@ -35,8 +46,18 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-from numba import types
+from numba import njit, types
 from numba.extending import intrinsic, register_jitable
+
+
+def cached_kernel(tag: str, **options):
+    """``numba.njit(cache=True, **options)`` under a name carrying ``tag`` (a build's
+    ``KernelMaths.tag``): the build's cache files are its own (module docstring)."""
+
+    def decorate(fn):
+        fn.__qualname__ = f"{fn.__qualname__}_{tag}"
+        return njit(cache=True, **options)(fn)
+    return decorate
 
 
 def sources_stamp(root: Path) -> str:

@@ -26,10 +26,10 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 from numba.extending import register_jitable
 
-from findpath_env._numba import MATHS_STAMP, borrowed
+from findpath_env._numba import MATHS_STAMP, borrowed, cached_kernel
 from findpath_env.systems import System, get_system
 from findpath_env.systems.base import KernelMaths, jitable_as
 
@@ -131,7 +131,7 @@ def build(maths: KernelMaths) -> SimpleNamespace:
         for j in range(m):
             out[j] = s[j] + c * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
 
-    @njit(cache=True, parallel=True)
+    @cached_kernel(tag, parallel=True)
     def rk4_batch(states, params, held, w, lo, hi, h, steer, out_s, out_u):
         """One RK4 step of every row (``params``, ``held``, ``lo``, ``hi``: one row each)."""
         if len(stamp) == 0:
@@ -147,7 +147,7 @@ def build(maths: KernelMaths) -> SimpleNamespace:
             for i in range(c * CHUNK, min(rows, (c + 1) * CHUNK)):
                 rk4(st[i], pr[i], hd[i], w, lw[i], hg[i], h, steer, work, os_[i], ou[i])
 
-    @njit(cache=True)
+    @cached_kernel(tag)
     def simulate(state, params, held, w, lo, hi, h, steer, out_s, out_u):
         """Integrate ``out_u.shape[0]`` steps; ``out_s[k]`` is the state at ``k h``."""
         if len(stamp) == 0:
@@ -157,7 +157,7 @@ def build(maths: KernelMaths) -> SimpleNamespace:
         for k in range(out_u.shape[0]):
             rk4(out_s[k], params, held, w, lo, hi, h, steer, work, out_s[k + 1], out_u[k])
 
-    @njit(cache=True, parallel=True)
+    @cached_kernel(tag, parallel=True)
     def evaluate(states, params, controls, out):
         """Columns: L, dL/dt (under ``controls``), K target distances, nb barriers, nb margins."""
         if len(stamp) == 0:

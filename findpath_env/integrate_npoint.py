@@ -25,11 +25,11 @@ do for two objects, after every RK4 step (violation, success) and every decision
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 from numba.extending import register_jitable
 
 from findpath_env import integrate
-from findpath_env._numba import MATHS_STAMP
+from findpath_env._numba import MATHS_STAMP, cached_kernel
 from findpath_env.systems.point_masses import npoint
 from findpath_env.systems.point_masses.npoint import NPointSystem, check_dim, check_num_objects, n_params
 
@@ -74,7 +74,7 @@ def _build(maths):
             acc = acc + (s[W * i + 2 * c] - p[D * i + c]) ** 2
         return acc ** 0.5
 
-    @njit(cache=True)
+    @cached_kernel(maths.tag)
     def simulate(state, params, lo, hi, h, out):
         """``out.shape[0] - 1`` closed-loop steps; ``out[k]`` is the state at ``k h``."""
         if len(tag) == 0:
@@ -84,7 +84,7 @@ def _build(maths):
         for k in range(out.shape[0] - 1):
             rk4_closed_loop(out[k], params, lo, hi, h, work, out[k + 1])
 
-    @njit(cache=True, parallel=True, error_model="numpy")
+    @cached_kernel(maths.tag, parallel=True, error_model="numpy")
     def rollouts(states, params, lo, hi, h, n_steps, frame_skip, radius, arena_radius,
                  success_tolerance, success_speed, trap_speed, trap_duration, out):
         """One closed-loop episode per row of ``states`` ``(E, 2 dim N)`` / ``params``

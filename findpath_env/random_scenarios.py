@@ -49,9 +49,8 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-from numba import njit
 
-from findpath_env._numba import MATHS_STAMP
+from findpath_env._numba import MATHS_STAMP, cached_kernel
 from findpath_env.scenario import (
     Scenario, ScenarioError, admissibility, check_known_keys, check_mapping, check_numbers,
     load_scenario, load_yaml, scenario_folder,
@@ -278,9 +277,10 @@ def _compile_admissible(name: str):
     margins = admissibility(name).margins
     # in the closure: keys the numba cache on the maths (_numba.py; a folder outside the package
     # adds its own sources' stamp to its tag)
-    tag = f"{get_system(name).kernel_maths.tag}_{MATHS_STAMP}"
+    build = get_system(name).kernel_maths.tag
+    tag = f"{build}_{MATHS_STAMP}"
 
-    @njit(cache=True)
+    @cached_kernel(build)
     def admissible_rows(states, params, radius, ok):
         if len(tag) == 0:
             return

@@ -4,12 +4,24 @@ from __future__ import annotations
 
 import base64
 import json
+import os
 import pickle
+import sys
+import tempfile
 import zipfile
 from pathlib import Path
 
-import findpath_env
-from agents.cli import main
+# Under pytest-xdist (the README's test command runs one worker per CPU) each worker compiles
+# into a numba cache of its own: numba's cache index is not safe when two processes compile
+# different variants of one kernel at once (findpath_env._numba, "One cache file per build")
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    os.environ["NUMBA_CACHE_DIR"] = os.path.join(
+        tempfile.gettempdir(), f"findpath-numba-{os.getuid()}-{os.environ['PYTEST_XDIST_WORKER']}")
+    if "numba" in sys.modules:
+        sys.modules["numba"].core.config.reload_config()
+
+import findpath_env  # noqa: E402
+from agents.cli import main  # noqa: E402
 
 #: the minimal system folder of docs/adding-a-system.md, registered as a user registers theirs:
 #: from here on it is one of findpath_env.systems.SPECS, and every test parametrised over the

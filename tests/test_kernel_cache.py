@@ -72,3 +72,17 @@ def test_cache_keys_are_the_same_in_every_process():
     runs = [json.loads(subprocess.run([sys.executable, "-c", code], cwd=root, check=True,
                                       capture_output=True, text=True).stdout) for _ in range(2)]
     assert runs[0] == runs[1] == _closure_hashes()
+
+
+def test_every_build_has_cache_files_of_its_own():
+    """Two systems' variants of one kernel source never share an index file: numba's index is
+    not safe when two processes compile different variants of one source at once (parallel
+    trials on a fresh install), which could leave one system's key on the other's machine code
+    (findpath_env._numba, "One cache file per build")."""
+    kernels = _cached_kernels()
+    index_files = {name: k._cache._cache_file._index_name for name, k in kernels.items()}
+    assert len(set(index_files.values())) == len(index_files), index_files
+    for name, index in index_files.items():
+        system = name.split(".")[-2]
+        tag = get_system(system).kernel_maths.tag if system in SYSTEMS else npoint.KERNEL_MATHS.tag
+        assert f"_{tag}-" in index, (name, index)

@@ -101,11 +101,11 @@ from dataclasses import asdict, dataclass, field, fields
 from types import SimpleNamespace
 
 import numpy as np
-from numba import get_num_threads, njit, prange
+from numba import get_num_threads, prange
 from numba.extending import register_jitable
 
 from findpath_env import integrate
-from findpath_env._numba import MATHS_STAMP, borrowed
+from findpath_env._numba import MATHS_STAMP, borrowed, cached_kernel
 from findpath_env.scenario import arrived, check_frame_skip
 from findpath_env.systems import spec
 from findpath_env.systems.base import KernelMaths
@@ -589,13 +589,13 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
 
     # the scratch ``work`` (TASK_WORK_ROWS, width) is one row's, reused row after row: a
     # scratch per row would be a buffer the size of the batch, walked through once per step
-    @njit(cache=True, error_model="numpy")
+    @cached_kernel(tag, error_model="numpy")
     def step_one(states, params, actions, bound, cfg, memory, obs, out, work):
         if len(stamp) == 0:
             return
         step_row(0, states, params, actions, bound, cfg, memory, obs, out, work)
 
-    @njit(cache=True, parallel=True, error_model="numpy")
+    @cached_kernel(tag, parallel=True, error_model="numpy")
     def step_batch(states, params, actions, bound, cfg, memory, obs, out, work, active):
         """``step_rows`` in parallel: the rows in chunks of ``CHUNK``, one scratch per chunk."""
         if len(stamp) == 0:
@@ -607,7 +607,7 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
                 if active[i]:
                     step_row(i, states, params, actions, bound, cfg, memory, obs, out, scratch)
 
-    @njit(cache=True, error_model="numpy")
+    @cached_kernel(tag, error_model="numpy")
     def step_rows(states, params, actions, bound, cfg, memory, obs, out, work, active):
         """``step_batch`` on the calling thread: with one numba thread the parallel kernel only
         adds its launch and a longer first compile (bit for bit: rows are independent)."""
@@ -617,7 +617,7 @@ def _build(maths: KernelMaths) -> SimpleNamespace:
             if active[i]:
                 step_row(i, states, params, actions, bound, cfg, memory, obs, out, work)
 
-    @njit(cache=True, error_model="numpy")
+    @cached_kernel(tag, error_model="numpy")
     def reset_rows(rows, states, params, bound, cfg, memory, obs, out, work):
         if len(stamp) == 0:
             return
