@@ -40,6 +40,20 @@ def train_smoke_point_model(out: Path, *hyperparams: str) -> Path:
     return out / "final_model.zip"
 
 
+def train_smoke_arm_residual(out: Path, conf_file: str) -> Path:
+    """``findpath train --residual`` of a 64-step PPO on the arm hard tier with the hyperparameter
+    file ``conf_file`` (name in ``configs/hyperparams/``) into ``out``; the run folder."""
+    from findpath_env.scenario import config_dir
+
+    conf = config_dir() / "hyperparams" / conf_file
+    assert main(["train", "--algo", "ppo", "--residual", "--env", "FindPath2Arm-v0",
+                 "--scenario", "random-hard", "-n", "64", "--seed", "0", "--conf-file", str(conf),
+                 "--hyperparams", "n_envs=2", "n_steps=32", "batch_size=32", "critic_warmup=0",
+                 "--eval-freq", "64", "--eval-episodes", "1", "--no-progress-bar",
+                 "--out", str(out)]) == 0
+    return out
+
+
 def one_line_error(capsys, argv, *fragments) -> str:
     """``findpath ARGV`` fails with exit 2 and one line on stderr holding every fragment."""
     capsys.readouterr()

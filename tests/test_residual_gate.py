@@ -11,6 +11,7 @@ import pytest
 
 import findpath_env  # noqa: F401  (registers the ids)
 from findpath_env.systems import spec
+from conftest import train_smoke_arm_residual
 
 GATED = dict(expert_in_the_loop=True, residual_gate="stalled", scenario="random-hard")
 
@@ -97,19 +98,11 @@ def test_a_residual_trained_ungated_is_selected_and_saved_behind_the_gate(tmp_pa
     ``findpath eval`` and the benchmark run the model behind it."""
     import yaml
 
-    from agents.cli import main
     from agents.model_io import read_meta
     from agents.run_config import RunConfig
     from agents.training.sb3_env import env_options, make_sb3_env
-    from findpath_env.scenario import config_dir
 
-    conf = config_dir() / "hyperparams" / "ppo_steered_gated.yml"
-    out = tmp_path / "run"
-    assert main(["train", "--algo", "ppo", "--residual", "--env", "FindPath2Arm-v0",
-                 "--scenario", "random-hard", "-n", "64", "--seed", "0", "--conf-file", str(conf),
-                 "--hyperparams", "n_envs=2", "n_steps=32", "batch_size=32", "critic_warmup=0",
-                 "--eval-freq", "64", "--eval-episodes", "1", "--no-progress-bar",
-                 "--out", str(out)]) == 0
+    out = train_smoke_arm_residual(tmp_path / "run", "ppo_steered_gated.yml")
     meta = read_meta(out / "best_model.zip")
     assert meta["env_options"]["residual_gate"] == "stalled"
     assert meta["env_options"]["residual_space"] == "acceleration"
@@ -119,6 +112,8 @@ def test_a_residual_trained_ungated_is_selected_and_saved_behind_the_gate(tmp_pa
     trained, deployed = make_sb3_env(config, 1, 0), make_sb3_env(config, 1, 0, training=False)
     assert trained.get_attr("config")[0].residual_gate == "always"
     assert deployed.get_attr("config")[0].residual_gate == "stalled"
+    trained.close()
+    deployed.close()
 
 
 def test_deploy_env_kwargs_must_be_a_mapping(tmp_path, capsys):

@@ -15,6 +15,7 @@ from findpath_env.scenario import load_scenario
 from findpath_env.systems import get_system
 from findpath_env.systems.arms import arm
 from findpath_env.systems.point_masses import point
+from conftest import train_smoke_arm_residual
 
 
 @pytest.mark.parametrize("name", ["example1", "example3"])
@@ -105,18 +106,10 @@ def test_the_steering_hyperparameter_file_trains_a_steering_residual(tmp_path):
     """``configs/hyperparams/ppo_steered.yml`` (results/steer_arm_hard) trains residual PPO that
     steers the law, with the step size decaying linearly to 0; its model carries the option, so
     ``findpath eval`` rebuilds the steered env."""
-    from agents.cli import main
     from agents.model_io import read_meta
     from agents.training.sb3_kwargs import algo_kwargs
-    from findpath_env.scenario import config_dir
 
-    conf = config_dir() / "hyperparams" / "ppo_steered.yml"
-    out = tmp_path / "run"
-    assert main(["train", "--algo", "ppo", "--residual", "--env", "FindPath2Arm-v0",
-                 "--scenario", "random-hard", "-n", "64", "--seed", "0", "--conf-file", str(conf),
-                 "--hyperparams", "n_envs=2", "n_steps=32", "batch_size=32", "critic_warmup=0",
-                 "--eval-freq", "64", "--eval-episodes", "1", "--no-progress-bar",
-                 "--out", str(out)]) == 0
+    out = train_smoke_arm_residual(tmp_path / "run", "ppo_steered.yml")
     meta = read_meta(out / "final_model.zip")
     assert meta["env_options"]["residual_space"] == "acceleration"
     assert meta["env_options"]["residual_scale"] == 10

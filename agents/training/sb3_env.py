@@ -80,14 +80,13 @@ def make_sb3_env(config: RunConfig, n_envs: int, seed: int, training: bool = Tru
     shared-policy run's (:func:`shared_objects`) has one row per object: ``n_envs`` scenes of
     each number of objects (:class:`agents.shared_policy.AgentRowsVectorEnv`)."""
     objects = shared_objects(config)
+    options = env_options(config, deployed=not training)
     if objects is None:
-        inner = make_vector(config.env, n_envs, **env_options(config, deployed=not training))
+        inner = make_vector(config.env, n_envs, **options)
     else:
         from agents.shared_policy import AgentRowsVectorEnv
 
-        inner = AgentRowsVectorEnv([make_vector(config.env, n_envs,
-                                                **{**env_options(config, deployed=not training),
-                                                   "num_objects": n})
+        inner = AgentRowsVectorEnv([make_vector(config.env, n_envs, **{**options, "num_objects": n})
                                     for n in objects])
     venv = VecMonitor(GymnasiumVecEnv(inner))
     venv.seed(seed)
