@@ -62,6 +62,33 @@ def test_train_and_evaluate_every_algorithm(tmp_path, algo, capsys):
     assert result["success_rate"] == 0.0 and result["time_to_target"] is None
 
 
+def test_train_env_kwargs_shape_the_training_envs_only(tmp_path, capsys):
+    """``configs/hyperparams/ppo_fast.yml`` trains the points on ``random-plus-anywhere``
+    (``train_env_kwargs``): the training envs start from it, the EvalCallback's env and the model
+    file keep the run's tier, so ``findpath eval`` and the benchmark score the default tier."""
+    from agents.model_io import read_meta
+    from agents.run_config import RunConfig
+    from agents.training.sb3_env import env_options, make_sb3_env
+
+    out = train(tmp_path, "ppo", "n_envs=2", flags=("--conf-file", "configs/hyperparams/ppo_fast.yml",
+                                                    "--scenario", "random"))
+    assert "training envs: {'scenario': 'random-plus-anywhere'}" in capsys.readouterr().out
+    assert read_meta(out / "best_model.zip")["env_options"]["scenario"] == "random"
+    config = RunConfig.from_dict(yaml.safe_load((out / "config.yml").read_text()))
+    assert env_options(config)["scenario"] == "random-plus-anywhere"
+    assert env_options(config, deployed=True)["scenario"] == "random"
+    trained, deployed = make_sb3_env(config, 1, 0), make_sb3_env(config, 1, 0, training=False)
+    assert trained.get_attr("random_scenario")[0].name == "point_random-plus-anywhere"
+    assert deployed.get_attr("random_scenario")[0].name == "point_random"
+    trained.close()
+    deployed.close()
+    # not a mapping: one line naming the key, no run
+    assert main(["train", "--algo", "ppo", "-n", "64", "--hyperparams", "train_env_kwargs=anywhere",
+                 "--out", str(tmp_path / "bad"), "--no-progress-bar"]) != 0
+    assert "hyperparameter train_env_kwargs must be a mapping" in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
+
+
 def test_residual_training_records_its_mode(tmp_path, capsys):
     out = train(tmp_path, "td3", "critic_warmup=128", env="FindPath2Arm-v0", steps=128,
                 flags=["--residual", "--scenario", "example3"])

@@ -15,6 +15,7 @@ from agents.model_io import TRAIN_ALGOS
 from agents.training.configure import build_config, read_config, write_config
 from agents.training.hyperparams import IMITATION_ALGOS
 from agents.training.loop import train
+from agents.training.sb3_env import env_options
 from agents.user_input import UserError, output_dir
 
 
@@ -83,6 +84,10 @@ def run(args: argparse.Namespace) -> int:
             raise UserError(f"{str(out)!r} already holds a run; use --resume or another --out")
         out = output_dir(out)
         write_config(config, out)
+    if config.hyperparams.get("train_env_kwargs"):
+        # say it: the training envs are not the env the model is selected and scored on
+        print(f"training envs: {config.hyperparams['train_env_kwargs']} (train_env_kwargs); "
+              f"the EvalCallback and the model: {env_options(config, deployed=True)}")
     model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar,
                   trust_pickle=args.trust_pickle)
     print(f"trained {config.algo} on {config.env} for {model.num_timesteps} steps -> {out}")

@@ -26,7 +26,8 @@ from findpath_env.scenario import config_dir, load_yaml
 IMITATION_ALGOS = ("bc", "dagger", "bc-ppo")
 #: keys of a hyperparameter block that are not arguments of the algorithm's constructor
 SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "noise_type", "noise_std", "env_kwargs",
-                "deploy_env_kwargs", "residual_scale", "critic_warmup", "shared_policy")
+                "deploy_env_kwargs", "train_env_kwargs", "residual_scale", "critic_warmup",
+                "shared_policy")
 #: top-level key of a hyperparameter file: ``{env id: overrides}`` under ``--residual``. Not an
 #: env id, so rl-baselines3-zoo (which reads only the block of its ``--env``) never sees it
 RESIDUAL_KEY = "residual"
@@ -86,7 +87,7 @@ POSITIVE_INTS = ("n_steps", "batch_size", "n_epochs", "buffer_size", "gradient_s
 
 def check_values(block: dict[str, Any]) -> None:
     """A :class:`UserError` naming the first out-of-range value of ``block``."""
-    for key in ("env_kwargs", "deploy_env_kwargs"):
+    for key in ("env_kwargs", "deploy_env_kwargs", "train_env_kwargs"):
         value = block.get(key)
         if value is not None and not isinstance(value, dict):
             raise UserError(f"hyperparameter {key} must be a mapping of env options (e.g. "

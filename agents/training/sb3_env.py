@@ -26,12 +26,17 @@ def env_options(config: RunConfig, deployed: bool = False) -> dict[str, Any]:
     ``deployed``: the options of the env the model is selected and used in (the EvalCallback's
     env, the model file's env options), ``deploy_env_kwargs`` over ``env_kwargs``. A residual
     trained on the hard tier from the start and deployed behind ``residual_gate: stalled`` is
-    the use (``configs/hyperparams/ppo_steered_gated.yml``)."""
+    the use (``configs/hyperparams/ppo_steered_gated.yml``). The training envs' options are
+    ``train_env_kwargs`` over everything else, the run's scenario included: a start distribution
+    to learn from (``configs/hyperparams/ppo_fast.yml`` trains PPO on
+    ``random-plus-anywhere`` and selects and scores it on the run's tier)."""
     kwargs = dict(config.hyperparams.get("env_kwargs") or {})
     if deployed:
         kwargs.update(config.hyperparams.get("deploy_env_kwargs") or {})
     if config.scenario:
         kwargs["scenario"] = config.scenario
+    if not deployed:
+        kwargs.update(config.hyperparams.get("train_env_kwargs") or {})
     if config.residual:
         kwargs.update(residual_env_kwargs(
             config.hyperparams.get("residual_scale", DEFAULT_RESIDUAL_SCALE)))

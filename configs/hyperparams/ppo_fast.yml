@@ -9,12 +9,17 @@
 # or an initial exploration std of 0.6. Five seeds (results/time_to_success.md): the points 95 %
 # at 340-760k decisions in 55-144 CPU s (ppo.yml, seeds 0-2: 480-780k in 97-163 CPU s), held-out
 # 99.6-100 %; the arms 84.8-93.0 % held-out; seed 4 stayed on the plateau on both tiers.
-# Everything else as ppo.yml. ppo.yml keeps the settings its committed rows and models were
+# Everything else as ppo.yml. The point block trains on `random-plus-anywhere` (half the default
+# tier's episodes, half starts anywhere in the arena nearly at rest: train_env_kwargs) and selects
+# and scores on the run's tier: on the default tier alone PPO's exploration never produced a
+# success for 340k-800k decisions (the hover plateau: it brakes and stands), one seed in five
+# never left it; with the spread starts every seed reached 95 % by 120k-200k decisions
+# (docs/research/time-to-a-good-policy.md). ppo.yml keeps the settings its committed rows and models were
 # trained with (`findpath benchmark --report-only` compares a run's config.yml with the file;
 # bc.yml and the residual blocks build on ppo.yml): use this file with
 # `findpath train --algo ppo --conf-file configs/hyperparams/ppo_fast.yml`.
 FindPath2Point-v0: &point
-  n_timesteps: 800000
+  n_timesteps: 400000
   policy: MlpPolicy
   n_envs: 32
   n_steps: 64
@@ -27,7 +32,11 @@ FindPath2Point-v0: &point
   ent_coef: 0.01
   normalize: "dict(norm_obs=True, norm_reward=True)"
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0)"
+  # the training envs' start distribution (configs/scenarios/point_random-plus-anywhere.yaml);
+  # the EvalCallback, the model file and `findpath benchmark` use the run's scenario
+  train_env_kwargs: {scenario: random-plus-anywhere}
 FindPath2Arm-v0:
   <<: *point
+  train_env_kwargs: {}   # the arm default tier already starts anywhere in the joint ranges
   n_timesteps: 1500000
   gamma: 0.995
