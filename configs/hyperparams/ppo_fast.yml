@@ -14,7 +14,9 @@
 # and scores on the run's tier: on the default tier alone PPO's exploration never produced a
 # success for 340k-800k decisions (the hover plateau: it brakes and stands), one seed in five
 # never left it; with the spread starts every seed reached 95 % by 120k-200k decisions
-# (docs/research/time-to-a-good-policy.md). ppo.yml keeps the settings its committed rows and models were
+# (docs/research/time-to-a-good-policy.md). The arm block trains on `random-plus-near` (half
+# the episodes start near the targets): on the default tier alone one seed in five never had a
+# success in 1.5M decisions. ppo.yml keeps the settings its committed rows and models were
 # trained with (`findpath benchmark --report-only` compares a run's config.yml with the file;
 # bc.yml and the residual blocks build on ppo.yml): use this file with
 # `findpath train --algo ppo --conf-file configs/hyperparams/ppo_fast.yml`.
@@ -37,6 +39,7 @@ FindPath2Point-v0: &point
   train_env_kwargs: {scenario: random-plus-anywhere}
 FindPath2Arm-v0:
   <<: *point
-  train_env_kwargs: {}   # the arm default tier already starts anywhere in the joint ranges
+  # half the training episodes start near the targets (configs/scenarios/arm_random-plus-near.yaml)
+  train_env_kwargs: {scenario: random-plus-near}
   n_timesteps: 1500000
   gamma: 0.995
