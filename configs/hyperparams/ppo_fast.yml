@@ -41,5 +41,7 @@ FindPath2Arm-v0:
   <<: *point
   # half the training episodes start near the targets (configs/scenarios/arm_random-plus-near.yaml)
   train_env_kwargs: {scenario: random-plus-near}
-  n_timesteps: 1500000
+  # 2.5M: at 1.5M one seed of five had stalled at 68-88 % (EvalCallback) since 750k; trained on,
+  # it reached 90 % at 2.05M and 96 % at 2.2M
+  n_timesteps: 2500000
   gamma: 0.995
