@@ -257,7 +257,8 @@ def test_every_system_has_a_default_and_a_hard_tier(system):
 
 def test_unknown_tier_lists_the_valid_names():
     with pytest.raises(ScenarioError,
-                       match=r"unknown tier 'random-easy'.*valid: \['random', 'random-hard', 'random-mix'\]"):
+                       match=r"unknown tier 'random-easy'.*valid: \['random', 'random-anywhere', "
+                             r"'random-hard', 'random-mix', 'random-plus-anywhere'\]"):
         gym.make("FindPath2Point-v0", scenario="random-easy")
 
 
