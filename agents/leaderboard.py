@@ -511,7 +511,8 @@ def readme_table(board: Board) -> str:
     for task, rows in board.tasks.items():
         env, tier = task.split("/", 1)
         expert = next((r for r in rows if r.policy == EXPERT), None)
-        picks = [_best(rows, lambda p: p in FROM_SCRATCH),
+        # a --conf-file variant (``ppo@ppo_fast``) is from scratch as much as the packaged file's
+        picks = [_best(rows, lambda p: p.split("@")[0] in FROM_SCRATCH),
                  _best(rows, lambda p: p.startswith("residual-")),
                  generalist.get(task),
                  _best(rows, lambda p: p == "dagger")]

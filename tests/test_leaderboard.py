@@ -97,6 +97,10 @@ def test_readme_table_rows_are_the_reports_numbers():
         expert = next(r for r, _ in rows if r["policy"] == "expert")
         lo, hi = expert["success_rate_ci"]
         assert line.split(" | ")[1] == f"{pct(expert['success_rate'])} % [{pct(lo)}, {pct(hi)}]"
+        scratch = [r for r, _ in rows if r["policy"].split("@")[0] in ("ppo", "sac", "td3")]
+        if scratch:  # any hyperparameter file's from-scratch row (ppo@ppo_fast included)
+            best = max(scratch, key=lambda r: r["success_rate"])
+            assert f"{pct(best['success_rate'])} % [" in line.split(" | ")[2]
         residual = max((r for r, _ in rows if r["policy"].startswith("residual-")),
                        key=lambda r: r["success_rate"])
         assert f"{pct(residual['success_rate'])} % [" in line.split(" | ")[3]
