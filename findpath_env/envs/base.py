@@ -146,6 +146,12 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
         self._objects = self.object_names = tuple(object_names)
         #: the task output's columns by name (:class:`~findpath_env.envs.task.OutputColumns`)
         self.output_columns: OutputColumns = self._task.columns
+        c = self.output_columns
+        # the info's column ranges as plain ints, read at every step (_info); distance and speed
+        # are adjacent columns, copied out in one go
+        assert c.speed.start == c.distance.stop
+        self._info_ranges = (c.arrival.start, c.arrival.stop, c.clearance.start, c.clearance.stop,
+                             c.distance.start, c.speed.stop, c.n_objects)
         self._trail: list[np.ndarray] = []
         self._window = None
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self._task.n_controls,),
@@ -281,15 +287,15 @@ class FindPathEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _info(self, out: list[float]) -> dict[str, Any]:
         """The info dict from one row of the task output (plain Python floats)."""
-        c = self.output_columns
-        row = self._out[0]
+        a0, a1, c0, c1, d0, s1, k = self._info_ranges
+        distance_speed = self._out[0, d0:s1].copy()
         return {
             "is_success": out[O.success] > 0.0,
             "time": out[O.time],
-            "arrival_time": dict(zip(self._objects, out[c.arrival])),
-            "distance": row[c.distance].copy(),
-            "speed": row[c.speed].copy(),
-            "clearance": dict(zip(self._clearance_names, out[c.clearance])),
+            "arrival_time": dict(zip(self._objects, out[a0:a1])),
+            "distance": distance_speed[:k],
+            "speed": distance_speed[k:],
+            "clearance": dict(zip(self._clearance_names, out[c0:c1])),
             "violation": self._violation_names[int(out[O.violation]) + 1],
             "liapunov": out[O.liapunov],
             "liapunov_rate": out[O.liapunov_rate],
