@@ -6,20 +6,21 @@
 # the policy calls per decision while collecting. Probes on one point seed (800k decisions):
 # 32 x 64 with 5 epochs of 512 (half the gradient steps) left the hover plateau later (95 % at
 # 700k); 64 x 64 with 2048-sample minibatches never left it by 800k, nor did a step size of 1e-3
-# or an initial exploration std of 0.6. Five seeds (results/time_to_success.md): the points 95 %
-# at 340-760k decisions in 55-144 CPU s (ppo.yml, seeds 0-2: 480-780k in 97-163 CPU s), held-out
-# 99.6-100 %; the arms 84.8-93.0 % held-out; seed 4 stayed on the plateau on both tiers.
+# or an initial exploration std of 0.6. Trained on the default tiers alone, five seeds
+# (results/time_to_success_probes/default_tier_only.md): the points 95 % at 340-760k decisions,
+# the arms 84.8-93.0 % held-out, and seed 4 stayed on the plateau on both tiers.
 # Everything else as ppo.yml. The point block trains on `random-plus-anywhere` (half the default
 # tier's episodes, half starts anywhere in the arena nearly at rest: train_env_kwargs) and selects
 # and scores on the run's tier: on the default tier alone PPO's exploration never produced a
 # success for 340k-800k decisions (the hover plateau: it brakes and stands), one seed in five
-# never left it; with the spread starts every seed reached 95 % by 120k-200k decisions
-# (docs/research/time-to-a-good-policy.md). The arm block trains on `random-plus-near` (half
-# the episodes start near the targets): on the default tier alone one seed in five never had a
-# success in 1.5M decisions. ppo.yml keeps the settings its committed rows and models were
-# trained with (`findpath benchmark --report-only` compares a run's config.yml with the file;
-# bc.yml and the residual blocks build on ppo.yml): use this file with
-# `findpath train --algo ppo --conf-file configs/hyperparams/ppo_fast.yml`.
+# never left it; with the spread starts every seed reached 95 % by 120k-200k decisions, a median
+# of 27 s (results/time_to_success.md, docs/research/time-to-a-good-policy.md). The arm block
+# trains on `random-plus-near` (half the episodes start near the targets): on the default tier
+# alone one seed in five never had a success in 1.5M decisions; with them every seed is at 92 % or
+# more held-out. ppo.yml keeps the settings its committed rows and models were trained with
+# (`findpath benchmark --report-only` compares a run's config.yml with the file; bc.yml and the
+# residual blocks build on ppo.yml): use this file with `findpath train --algo ppo --conf-file
+# configs/hyperparams/ppo_fast.yml`.
 FindPath2Point-v0: &point
   n_timesteps: 400000
   policy: MlpPolicy
