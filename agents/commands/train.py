@@ -86,8 +86,9 @@ def run(args: argparse.Namespace) -> int:
         write_config(config, out)
     if config.hyperparams.get("train_env_kwargs"):
         # say it: the training envs are not the env the model is selected and scored on
+        deployed = env_options(config, deployed=True) or "the env defaults"
         print(f"training envs: {config.hyperparams['train_env_kwargs']} (train_env_kwargs); "
-              f"the EvalCallback and the model: {env_options(config, deployed=True)}")
+              f"the EvalCallback and the model: {deployed}")
     model = train(config, out, resume=args.resume, progress_bar=not args.no_progress_bar,
                   trust_pickle=args.trust_pickle)
     print(f"trained {config.algo} on {config.env} for {model.num_timesteps} steps -> {out}")
