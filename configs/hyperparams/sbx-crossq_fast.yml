@@ -4,9 +4,10 @@
 # trained on `random-plus-anywhere` (half default-tier episodes, half starts anywhere in the arena
 # nearly at rest; train_env_kwargs) and selected and scored on the run's tier, as
 # configs/hyperparams/ppo_fast.yml trains PPO. One seed of these settings
-# (results/offpolicy_zoo/README.md, "With the training starts"): no success to 280k transitions,
-# then its first ones (34 % on the default tier's EvalCallback at 340k); SAC and TD3 at the same
-# update rate had none in 50-60k. Not yet run for five seeds.
+# (results/offpolicy_zoo/README.md, "With the training starts"): no success to about 200k
+# transitions, 92 % on the default tier's EvalCallback at 460k, its best model 92.6 % on the 500
+# held-out episodes; SAC and TD3 at the same update rate had none in 50-60k. Not yet run for
+# five seeds.
 FindPath2Point-v0:
   n_timesteps: 700000
   policy: MlpPolicy
