@@ -9,6 +9,7 @@ import pickle
 import sys
 import tempfile
 import zipfile
+from contextlib import contextmanager
 from pathlib import Path
 
 # Under pytest-xdist (the README's test command runs one worker per CPU) each worker compiles
@@ -52,6 +53,26 @@ def train_smoke_arm_residual(out: Path, conf_file: str) -> Path:
                  "--eval-freq", "64", "--eval-episodes", "1", "--no-progress-bar",
                  "--out", str(out)]) == 0
     return out
+
+
+@contextmanager
+def trained_and_deployed_envs(out: Path):
+    """``(config, trained, deployed)`` of the run folder ``out``: its resolved config and
+    one-env SB3 VecEnvs with the training and the deployed env options
+    (:func:`agents.training.sb3_env.env_options`), closed on leaving."""
+    import yaml
+
+    from agents.run_config import RunConfig
+    from agents.training.sb3_env import make_sb3_env
+
+    config = RunConfig.from_dict(yaml.safe_load((out / "config.yml").read_text()))
+    trained = make_sb3_env(config, 1, 0)
+    deployed = make_sb3_env(config, 1, 0, training=False)
+    try:
+        yield config, trained, deployed
+    finally:
+        trained.close()
+        deployed.close()
 
 
 def one_line_error(capsys, argv, *fragments) -> str:

@@ -11,7 +11,7 @@ import pytest
 
 import findpath_env  # noqa: F401  (registers the ids)
 from findpath_env.systems import spec
-from conftest import train_smoke_arm_residual
+from conftest import one_line_error, train_smoke_arm_residual, trained_and_deployed_envs
 
 GATED = dict(expert_in_the_loop=True, residual_gate="stalled", scenario="random-hard")
 
@@ -96,32 +96,23 @@ def test_a_residual_trained_ungated_is_selected_and_saved_behind_the_gate(tmp_pa
     """``deploy_env_kwargs`` (``configs/hyperparams/ppo_steered_gated.yml``): the training envs
     take ``env_kwargs`` alone, the EvalCallback's env and the model file the gate as well, so
     ``findpath eval`` and the benchmark run the model behind it."""
-    import yaml
-
     from agents.model_io import read_meta
-    from agents.run_config import RunConfig
-    from agents.training.sb3_env import env_options, make_sb3_env
+    from agents.training.sb3_env import env_options
 
     out = train_smoke_arm_residual(tmp_path / "run", "ppo_steered_gated.yml")
     meta = read_meta(out / "best_model.zip")
     assert meta["env_options"]["residual_gate"] == "stalled"
     assert meta["env_options"]["residual_space"] == "acceleration"
-    config = RunConfig.from_dict(yaml.safe_load((out / "config.yml").read_text()))
-    assert "residual_gate" not in env_options(config)
-    assert env_options(config, deployed=True)["residual_gate"] == "stalled"
-    trained, deployed = make_sb3_env(config, 1, 0), make_sb3_env(config, 1, 0, training=False)
-    assert trained.get_attr("config")[0].residual_gate == "always"
-    assert deployed.get_attr("config")[0].residual_gate == "stalled"
-    trained.close()
-    deployed.close()
+    with trained_and_deployed_envs(out) as (config, trained, deployed):
+        assert "residual_gate" not in env_options(config)
+        assert env_options(config, deployed=True)["residual_gate"] == "stalled"
+        assert trained.get_attr("config")[0].residual_gate == "always"
+        assert deployed.get_attr("config")[0].residual_gate == "stalled"
 
 
 def test_deploy_env_kwargs_must_be_a_mapping(tmp_path, capsys):
-    from agents.cli import main
-
-    code = main(["train", "--algo", "ppo", "--residual", "--env", "FindPath2Arm-v0", "-n", "64",
-                 "--hyperparams", "deploy_env_kwargs=stalled", "--no-progress-bar",
-                 "--out", str(tmp_path / "run")])
-    assert code != 0
-    assert "hyperparameter deploy_env_kwargs must be a mapping of env options" in capsys.readouterr().err
+    one_line_error(capsys, ["train", "--algo", "ppo", "--residual", "--env", "FindPath2Arm-v0",
+                            "-n", "64", "--hyperparams", "deploy_env_kwargs=stalled",
+                            "--no-progress-bar", "--out", str(tmp_path / "run")],
+                   "hyperparameter deploy_env_kwargs must be a mapping of env options")
     assert not (tmp_path / "run").exists()

@@ -17,6 +17,7 @@ from agents.cli import main
 from agents.evaluate import evaluate
 from agents.metrics import OUTCOMES
 from agents.model_io import META_NAME, load_model
+from conftest import one_line_error, trained_and_deployed_envs
 
 #: per algorithm: overrides that make a run take about a second
 SMOKE = {
@@ -67,25 +68,23 @@ def test_train_env_kwargs_shape_the_training_envs_only(tmp_path, capsys):
     (``train_env_kwargs``): the training envs start from it, the EvalCallback's env and the model
     file keep the run's tier, so ``findpath eval`` and the benchmark score the default tier."""
     from agents.model_io import read_meta
-    from agents.run_config import RunConfig
-    from agents.training.sb3_env import env_options, make_sb3_env
+    from agents.training.sb3_env import env_options
+    from findpath_env.scenario import config_dir
 
-    out = train(tmp_path, "ppo", "n_envs=2", flags=("--conf-file", "configs/hyperparams/ppo_fast.yml",
-                                                    "--scenario", "random"))
+    conf = config_dir() / "hyperparams" / "ppo_fast.yml"
+    out = train(tmp_path, "ppo", "n_envs=2", flags=("--conf-file", str(conf), "--scenario", "random"))
     assert "training envs: {'scenario': 'random-plus-anywhere'}" in capsys.readouterr().out
     assert read_meta(out / "best_model.zip")["env_options"]["scenario"] == "random"
-    config = RunConfig.from_dict(yaml.safe_load((out / "config.yml").read_text()))
-    assert env_options(config)["scenario"] == "random-plus-anywhere"
-    assert env_options(config, deployed=True)["scenario"] == "random"
-    trained, deployed = make_sb3_env(config, 1, 0), make_sb3_env(config, 1, 0, training=False)
-    assert trained.get_attr("random_scenario")[0].name == "point_random-plus-anywhere"
-    assert deployed.get_attr("random_scenario")[0].name == "point_random"
-    trained.close()
-    deployed.close()
+    with trained_and_deployed_envs(out) as (config, trained, deployed):
+        assert env_options(config)["scenario"] == "random-plus-anywhere"
+        assert env_options(config, deployed=True)["scenario"] == "random"
+        assert trained.get_attr("random_scenario")[0].name == "point_random-plus-anywhere"
+        assert deployed.get_attr("random_scenario")[0].name == "point_random"
     # not a mapping: one line naming the key, no run
-    assert main(["train", "--algo", "ppo", "-n", "64", "--hyperparams", "train_env_kwargs=anywhere",
-                 "--out", str(tmp_path / "bad"), "--no-progress-bar"]) != 0
-    assert "hyperparameter train_env_kwargs must be a mapping" in capsys.readouterr().err
+    one_line_error(capsys, ["train", "--algo", "ppo", "-n", "64", "--hyperparams",
+                            "train_env_kwargs=anywhere", "--out", str(tmp_path / "bad"),
+                            "--no-progress-bar"],
+                   "hyperparameter train_env_kwargs must be a mapping")
     assert not (tmp_path / "bad").exists()
 
 
