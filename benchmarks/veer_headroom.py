@@ -26,7 +26,7 @@ from tqdm import tqdm
 
 import findpath_env  # noqa: F401  (registers the envs)
 from agents.envs import make_vector, one_numba_thread
-from agents.evaluate import run_episodes
+from agents.evaluate import MAX_ENVS, run_episodes
 from agents.metrics import summarize
 from agents.sweeps.benchmark.heldout import HELDOUT_SEED
 from findpath_env.records import atomic_write, provenance
@@ -60,7 +60,8 @@ def veer(venv, num_objects: int, c: float, far: float):
 
 
 def cell(num_objects: int, scale: float, c: float, far: float, episodes: int) -> dict:
-    venv = make_vector(ENV, min(episodes, 100), num_objects=num_objects, expert_in_the_loop=True,
+    # as many sub-envs as `findpath eval` opens: the same episodes as the benchmark's held-out ones
+    venv = make_vector(ENV, min(episodes, MAX_ENVS), num_objects=num_objects, expert_in_the_loop=True,
                        residual_scale=scale)
     try:
         table = run_episodes(venv, veer(venv, num_objects, c, far), episodes, HELDOUT_SEED)

@@ -39,7 +39,7 @@ def test_veer_turns_left_of_the_way_far_from_the_target_and_is_off_near_it():
 
 
 def test_zero_veer_is_the_expert_closed_loop():
-    rule = vh.cell(4, 0.3, 0.0, 0.0, episodes=6)
+    rule = vh.cell(4, 0.3, 0.0, 0.0, episodes=6)  # the same episodes as findpath eval
     expert, _ = evaluate("expert", "FindPathNPoint-v0", None, 6, vh.HELDOUT_SEED,
                          env_kwargs={"num_objects": 4})
     for rate in vh.RATES:
