@@ -22,9 +22,16 @@ sees it) and without the time spent inside the EvalCallback's evaluations. The l
 the start and end of each run is recorded: the machine may be shared.
 
 Resumable: a finished run keeps its record (``time_to_success.json`` in its directory) and is
-not run again; an interrupted one is started afresh (a resumed run's wall time would not be one
-run's). A file named ``PAUSE`` in ``--runs-dir`` stops the invocation before its next run (the
-report is written first): the machine can be handed to something else without losing a run. ``--hyperparams ALGO.key=value`` overrides a file's block for probing: the resolved file
+not run again. An interrupted one continues from its last checkpoint (``findpath train
+--resume``: model, replay buffer, normalisation statistics), with its curve and clocks as they
+stood at that checkpoint (``time_to_success.partial.json``, written after each checkpoint), so
+its wall and CPU times are the sums over its segments: what it would have taken in one go, plus
+each restart's loading (the work after the last checkpoint is lost and done again, counted
+once). The record counts its ``segments`` (the per-seed table shows them). A run interrupted
+before its first checkpoint, or whose last checkpoint is newer than its clocks (killed between
+the two writes), is started afresh. A file named ``PAUSE`` in ``--runs-dir`` stops the
+invocation before its next run (the report is written first): the machine can be handed to
+something else without losing a run. ``--hyperparams ALGO.key=value`` overrides a file's block for probing: the resolved file
 is written to ``<runs-dir>/<label>.yml`` (``<label>``: the file's stem plus a hash of the
 overrides) and the runs use it, so every run names the exact settings it had.
 
@@ -50,6 +57,8 @@ import numpy as np
 
 THRESHOLDS = (0.90, 0.95)
 RECORD_NAME = "time_to_success.json"
+#: an unfinished run's curve and clocks at its last checkpoint (what a resumed run continues)
+PARTIAL_NAME = "time_to_success.partial.json"
 #: a file of this name in --runs-dir stops the invocation before its next run
 PAUSE_NAME = "PAUSE"
 
@@ -138,38 +147,66 @@ def crossing(curve: list[dict[str, float]], threshold: float) -> dict[str, float
     return next((p for p in curve if p["success_rate"] >= threshold - 1e-12), None)
 
 
+def resumable(run_dir: Path) -> dict[str, Any] | None:
+    """The clocks and curve an interrupted run in ``run_dir`` continues from, or None when it
+    must start afresh (no checkpoint yet, or a checkpoint newer than the clocks)."""
+    partial, pointer = run_dir / PARTIAL_NAME, run_dir / "checkpoint.json"
+    if not (partial.exists() and pointer.exists()):
+        return None
+    state = json.loads(partial.read_text())
+    if json.loads(pointer.read_text())["timesteps"] != state["checkpoint"]["timesteps"]:
+        return None
+    return state
+
+
 def run_one(run, run_dir: Path, spec: dict[str, Any], bar_position: int,
-            progress: bool) -> dict[str, Any]:
-    """Train and evaluate one run from scratch; its record (also written to ``run_dir``)."""
+            progress: bool, resumed: dict[str, Any] | None = None) -> dict[str, Any]:
+    """Train and evaluate one run, from scratch or continuing the interrupted run ``resumed``
+    (:func:`resumable`); its record (also written to ``run_dir``)."""
     from tqdm.auto import tqdm
 
     from agents.sweeps.benchmark.trial import run_trial
     from findpath_env.records import atomic_write
 
-    eval_seconds = [0.0]
+    # the clocks as they stood at the checkpoint this segment continues from
+    at = (resumed or {}).get("checkpoint", {})
+    wall0, cpu0 = at.get("wall_s", 0.0), at.get("cpu_s", 0.0)
+    eval_seconds = [at.get("evaluation_wall_s", 0.0)]
     _instrument_evaluations(eval_seconds)
-    curve: list[dict[str, float]] = []
+    curve: list[dict[str, float]] = [p for p in (resumed or {}).get("curve", [])
+                                     if p["timesteps"] <= at.get("timesteps", 0)]
+    segments = (resumed or {}).get("segments", 0) + 1
     bar = tqdm(total=spec["budget"], desc=f"{run.policy} {run.env} seed {run.seed}",
                unit="step", unit_scale=True, leave=False, position=bar_position,
-               disable=not progress, dynamic_ncols=True)
-    load_start = os.getloadavg()
+               disable=not progress, dynamic_ncols=True, initial=at.get("timesteps", 0))
+    load_start = (resumed or {}).get("load_average_start") or os.getloadavg()
     start = time.perf_counter()
     cpu_start = time.process_time()
 
+    def clocks() -> dict[str, float]:
+        wall = wall0 + time.perf_counter() - start
+        return {"wall_s": wall, "cpu_s": cpu0 + time.process_time() - cpu_start,
+                "evaluation_wall_s": eval_seconds[0]}
+
     def on_evaluation(timesteps: int, success_rate: float, mean_reward: float) -> None:
-        now = time.perf_counter() - start
-        curve.append({"timesteps": int(timesteps), "wall_s": now,
-                      "wall_s_without_evaluations": now - eval_seconds[0],
-                      "cpu_s": time.process_time() - cpu_start,
-                      "success_rate": success_rate, "mean_reward": mean_reward})
+        now = clocks()
+        curve.append({"timesteps": int(timesteps), "wall_s": now["wall_s"],
+                      "wall_s_without_evaluations": now["wall_s"] - now["evaluation_wall_s"],
+                      "cpu_s": now["cpu_s"], "success_rate": success_rate,
+                      "mean_reward": mean_reward})
         bar.update(int(timesteps) - bar.n)
         bar.set_postfix_str(f"success {success_rate:.2f}")
+
+    def on_checkpoint(timesteps: int) -> None:  # after the checkpoint is complete
+        atomic_write(run_dir / PARTIAL_NAME, json.dumps(
+            {"segments": segments, "load_average_start": load_start, "curve": curve,
+             "checkpoint": {"timesteps": int(timesteps), **clocks()}}, indent=1))
 
     summary = run_trial({k: spec[k] for k in ("policy", "env", "tier", "seed", "timesteps",
                                                "eval_freq", "callback_episodes", "save_freq",
                                                "conf_file", "eval_episodes")},
-                        run_dir, on_evaluation=on_evaluation)
-    total = time.perf_counter() - start
+                        run_dir, on_checkpoint=on_checkpoint, on_evaluation=on_evaluation)
+    end = clocks()
     bar.close()
     from agents.sweeps.benchmark.trial import drop_resume_state as _drop_resume_state
 
@@ -177,10 +214,9 @@ def run_one(run, run_dir: Path, spec: dict[str, Any], bar_position: int,
     train_wall = json.loads((run_dir / "wall_time.json").read_text())["seconds"]
     record = {"policy": run.policy, "env": run.env, "tier": run.tier, "seed": run.seed,
               "label": spec["label"], "conf_file": spec["conf_file_label"],
-              "budget": spec["budget"], "curve": curve,
-              "train_wall_s": train_wall, "trial_wall_s": total,
-              "trial_cpu_s": time.process_time() - cpu_start,
-              "evaluation_wall_s": eval_seconds[0],
+              "budget": spec["budget"], "curve": curve, "segments": segments,
+              "train_wall_s": train_wall, "trial_wall_s": end["wall_s"],
+              "trial_cpu_s": end["cpu_s"], "evaluation_wall_s": end["evaluation_wall_s"],
               "load_average_start": load_start, "load_average_end": os.getloadavg(),
               "heldout_success_rate": summary["success_rate"],
               "heldout_success_rate_ci": summary["success_rate_ci"],
@@ -189,6 +225,7 @@ def run_one(run, run_dir: Path, spec: dict[str, Any], bar_position: int,
         hit = crossing(curve, t)
         record[f"to_{round(t * 100)}"] = hit
     atomic_write(run_dir / RECORD_NAME, json.dumps(record, indent=1))
+    (run_dir / PARTIAL_NAME).unlink(missing_ok=True)
     return record
 
 
@@ -291,8 +328,8 @@ def write_report(rows: list[dict], records: list[dict], out: Path, header: dict,
             f"{np.median(r['transitions_per_s_per_seed']):,.0f} |")
     lines += ["", "Per seed (decisions and wall seconds to 95 %; load average at start / end):", "",
               "| policy | env | hyperparameters | seed | decisions to 95 % | wall to 95 % (s) | "
-              "CPU to 95 % (s) | held-out success | load average |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "CPU to 95 % (s) | held-out success | load average | segments |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for rec in records:
         hit = rec["to_95"]
         lines.append(
@@ -301,7 +338,8 @@ def write_report(rows: list[dict], records: list[dict], out: Path, header: dict,
             f"{_cell(None if hit is None else hit['wall_s'], '.0f')} | "
             f"{_cell(None if hit is None else hit.get('cpu_s'), '.0f')} | "
             f"{100 * rec['heldout_success_rate']:.1f} % | "
-            f"{rec['load_average_start'][0]:.1f} / {rec['load_average_end'][0]:.1f} |")
+            f"{rec['load_average_start'][0]:.1f} / {rec['load_average_end'][0]:.1f} | "
+            f"{rec.get('segments', 1)} |")
     lines += ["", f"![success against wall time]({out.with_suffix('.png').name})", ""]
     atomic_write(out.with_suffix(".md"), "\n".join(lines) + "\n")
     atomic_write_bytes(out.with_suffix(".png"), figure(rows, records, header))
@@ -436,10 +474,11 @@ def main(argv: list[str] | None = None) -> int:
         if record_file.exists():
             record = json.loads(record_file.read_text())
         else:
-            if run_dir.exists():  # interrupted: start again, one run's wall time is one run's
+            resumed = resumable(run_dir) if run_dir.exists() else None
+            if run_dir.exists() and resumed is None:  # no clocks to continue: start afresh
                 shutil.rmtree(run_dir)
             output_dir(run_dir, "--runs-dir")
-            record = run_one(run, run_dir, spec, 1, not args.no_progress_bar)
+            record = run_one(run, run_dir, spec, 1, not args.no_progress_bar, resumed)
         record["conf_file_path"] = spec["conf_file"]
         records.append(record)
         write_all(records, specs, args, out)  # after every run: a partial set is reported too

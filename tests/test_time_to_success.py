@@ -5,6 +5,7 @@ import importlib.util
 import json
 from pathlib import Path
 
+import pytest
 import yaml
 
 SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "time_to_success.py"
@@ -73,3 +74,58 @@ def test_smoke_run_reports_and_resumes(tmp_path, monkeypatch):
     stamp = (run_dir / tts.RECORD_NAME).stat().st_mtime_ns
     assert tts.main(args) == 0  # finished runs are kept, not run again
     assert (run_dir / tts.RECORD_NAME).stat().st_mtime_ns == stamp
+
+
+class _Killed(Exception):
+    """Stands for the process being killed right after a checkpoint."""
+
+
+def test_an_interrupted_run_continues_from_its_last_checkpoint(tmp_path, monkeypatch):
+    from agents.sweeps.benchmark import trial
+
+    monkeypatch.setattr("sys.argv", ["time_to_success.py"])
+    runs, out = tmp_path / "runs", tmp_path / "out" / "tts"
+    args = ["--algos", "ppo", "--envs", "FindPath2Point-v0", "--seeds", "1", "--timesteps", "384",
+            "--eval-freq", "128", "--callback-episodes", "2", "--eval-episodes", "2",
+            "--save-freq", "128", "--runs-dir", str(runs), "--out", str(out), "--no-progress-bar",
+            "--hyperparams", "ppo.n_envs=2", "ppo.n_steps=64", "ppo.batch_size=64",
+            "ppo.n_epochs=1"]
+    real = trial.run_trial
+
+    def killed_at_256(spec, run_dir, on_checkpoint=None, on_evaluation=None):
+        def checkpoint(steps):
+            on_checkpoint(steps)
+            if steps >= 256:
+                raise _Killed
+        return real(spec, run_dir, on_checkpoint=checkpoint, on_evaluation=on_evaluation)
+
+    monkeypatch.setattr(trial, "run_trial", killed_at_256)
+    with pytest.raises(_Killed):
+        tts.main(args)
+    (run_dir,) = [p.parent for p in runs.rglob("checkpoint.json")]
+    partial = json.loads((run_dir / tts.PARTIAL_NAME).read_text())
+    assert partial["checkpoint"]["timesteps"] == 256 and partial["segments"] == 1
+    assert [p["timesteps"] for p in partial["curve"]] == [128, 256]
+    assert tts.resumable(run_dir) == partial
+
+    monkeypatch.setattr(trial, "run_trial", real)
+    assert tts.main(args) == 0
+    record = json.loads((run_dir / tts.RECORD_NAME).read_text())
+    assert record["segments"] == 2
+    assert [p["timesteps"] for p in record["curve"]] == [128, 256, 384]
+    assert record["curve"][:2] == partial["curve"]  # the first segment's evaluations, kept
+    walls = [p["wall_s"] for p in record["curve"]]
+    assert walls == sorted(walls) and record["trial_wall_s"] > partial["checkpoint"]["wall_s"]
+    assert record["trial_cpu_s"] > partial["checkpoint"]["cpu_s"]
+    assert not (run_dir / tts.PARTIAL_NAME).exists()
+    assert "| 2 |" in out.with_suffix(".md").read_text().split("Per seed")[1]
+
+
+def test_a_checkpoint_newer_than_the_clocks_is_not_resumed(tmp_path):
+    (tmp_path / "checkpoint.json").write_text(json.dumps({"timesteps": 256}))
+    assert tts.resumable(tmp_path) is None  # no clocks at all
+    (tmp_path / tts.PARTIAL_NAME).write_text(json.dumps(
+        {"segments": 1, "curve": [], "checkpoint": {"timesteps": 128, "wall_s": 1.0}}))
+    assert tts.resumable(tmp_path) is None  # killed between the checkpoint and the clocks
+    (tmp_path / "checkpoint.json").write_text(json.dumps({"timesteps": 128}))
+    assert tts.resumable(tmp_path)["checkpoint"]["wall_s"] == 1.0
