@@ -88,6 +88,37 @@ def test_train_env_kwargs_shape_the_training_envs_only(tmp_path, capsys):
     assert not (tmp_path / "bad").exists()
 
 
+def test_init_policy_starts_from_a_trained_policy(tmp_path, capsys):
+    """``init_policy`` (a curriculum's next stage) starts the run at the named model's policy:
+    with a negligible learning rate the second run's policy is the first's, ``{seed}`` picks the
+    run's own seed's model, and a missing file is one line naming the key, before any run."""
+    first = tmp_path / "seed3"
+    assert main(["train", "--algo", "ppo", "-n", "128", "--n-envs", "2", "--seed", "3",
+                 "--eval-freq", "128", "--eval-episodes", "1", "--out", str(first),
+                 "--no-progress-bar", "--hyperparams", *SMOKE["ppo"]]) == 0
+    second = tmp_path / "next"
+    assert main(["train", "--algo", "ppo", "-n", "128", "--n-envs", "2", "--seed", "3",
+                 "--eval-freq", "128", "--eval-episodes", "1", "--out", str(second),
+                 "--no-progress-bar", "--hyperparams", *SMOKE["ppo"], "learning_rate=1.0e-12",
+                 f"init_policy={tmp_path}/seed{{seed}}/final_model.zip"]) == 0
+    started, _ = load_model(first / "final_model.zip")
+    continued, _ = load_model(second / "final_model.zip")
+    fresh = tmp_path / "fresh"
+    assert main(["train", "--algo", "ppo", "-n", "128", "--n-envs", "2", "--seed", "3",
+                 "--eval-freq", "128", "--eval-episodes", "1", "--out", str(fresh),
+                 "--no-progress-bar", "--hyperparams", *SMOKE["ppo"], "learning_rate=1.0e-12"]) == 0
+    untrained, _ = load_model(fresh / "final_model.zip")
+    a, b, c = (m.policy.state_dict() for m in (started, continued, untrained))
+    for name in a:
+        np.testing.assert_allclose(b[name].numpy(), a[name].numpy(), atol=1e-6, err_msg=name)
+    assert any(not np.allclose(c[name].numpy(), a[name].numpy(), atol=1e-6) for name in a)
+    one_line_error(capsys, ["train", "--algo", "ppo", "-n", "64", "--seed", "4", "--hyperparams",
+                            f"init_policy={tmp_path}/seed{{seed}}/final_model.zip",
+                            "--out", str(tmp_path / "bad"), "--no-progress-bar"],
+                   "hyperparameter init_policy: no model file at", "seed4")
+    assert not (tmp_path / "bad").exists()
+
+
 def test_residual_training_records_its_mode(tmp_path, capsys):
     out = train(tmp_path, "td3", "critic_warmup=128", env="FindPath2Arm-v0", steps=128,
                 flags=["--residual", "--scenario", "example3"])

@@ -17,6 +17,7 @@ from agents.model_io import algo_class
 from agents.run_config import RunConfig
 from agents.sbx_state import SBX_ALGOS
 from agents.training.hyperparams import check_values, parse_overrides, resolve_config
+from agents.training.warm_start import init_policy_path
 from agents.user_input import UserError, at_least, parse_key_values
 from findpath_env.records import atomic_path
 from findpath_env.scenario import load_yaml
@@ -37,6 +38,11 @@ def build_config(args: argparse.Namespace, overrides: dict[str, Any] | None = No
     if cli_env:  # --env-kwargs over the hyperparameter block's env_kwargs
         block = {**block, "env_kwargs": {**(block.get("env_kwargs") or {}), **cli_env}}
     check_values(block)
+    if block.get("init_policy") is not None:
+        if args.algo in SBX_ALGOS:
+            raise UserError(f"hyperparameter init_policy starts SB3's torch policies, not "
+                            f"--algo {args.algo}")
+        init_policy_path(block["init_policy"], int(args.seed))
     check_scenario(args.env, args.scenario, block.get("env_kwargs"))
     for flag, value in (("--eval-freq", args.eval_freq), ("--eval-episodes", args.eval_episodes)):
         at_least(value, 1, flag)

@@ -27,7 +27,7 @@ IMITATION_ALGOS = ("bc", "dagger", "bc-ppo")
 #: keys of a hyperparameter block that are not arguments of the algorithm's constructor
 SPECIAL_KEYS = ("n_timesteps", "n_envs", "normalize", "noise_type", "noise_std", "env_kwargs",
                 "deploy_env_kwargs", "train_env_kwargs", "residual_scale", "critic_warmup",
-                "shared_policy")
+                "shared_policy", "init_policy")
 #: top-level key of a hyperparameter file: ``{env id: overrides}`` under ``--residual``. Not an
 #: env id, so rl-baselines3-zoo (which reads only the block of its ``--env``) never sees it
 RESIDUAL_KEY = "residual"

@@ -20,7 +20,7 @@ from agents.training.callbacks import make_callbacks
 from agents.training.checkpoints import model_meta, record_wall_time
 from agents.training.sb3_env import make_sb3_env
 from agents.training.sb3_kwargs import algo_kwargs
-from agents.training.warm_start import freeze_observation_statistics, warm_start
+from agents.training.warm_start import freeze_observation_statistics, init_policy_path, warm_start
 from agents.user_input import UserError
 
 #: seeds: training sub-envs use seed + i; the EvalCallback's env uses this offset + seed
@@ -80,6 +80,9 @@ def train(config: RunConfig, out: Path, resume: bool = False, progress_bar: bool
             raise UserError(f"bad hyperparameters for {algo}: {exc}".splitlines()[0]) from None
         if config.residual:
             zero_init_actor(model)
+        if config.hyperparams.get("init_policy") is not None:  # a curriculum's next stage
+            warm_start(model, env, {"model": str(init_policy_path(
+                config.hyperparams["init_policy"], config.seed)), "log_std": None})
         if config.warm_start:
             warm_start(model, env, config.warm_start)
     if config.warm_start and isinstance(env, VecNormalize):
