@@ -52,7 +52,9 @@ def run_sweep(args: argparse.Namespace, runs: Path, restorable: bool) -> list[An
                                         trial_dirname_creator=trial_dirname),
             run_config=tune.RunConfig(
                 name="tune", storage_path=str(runs.resolve()), verbose=1,
-                checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
+                # two: a driver killed within EXPERIMENT_STATE_PERIOD_S of a trial checkpoint
+                # leaves a snapshot naming the previous one, which one kept would have deleted
+                checkpoint_config=tune.CheckpointConfig(num_to_keep=2),
                 failure_config=tune.FailureConfig(max_failures=1),
                 progress_reporter=progress_reporter(
                     ["policy", "env", "tier", "seed"],
