@@ -168,18 +168,19 @@ def run_one(run, run_dir: Path, spec: dict[str, Any], bar_position: int,
     from agents.sweeps.benchmark.trial import run_trial
     from findpath_env.records import atomic_write
 
+    resumed = resumed or {}
     # the clocks as they stood at the checkpoint this segment continues from
-    at = (resumed or {}).get("checkpoint", {})
+    at = resumed.get("checkpoint", {})
     wall0, cpu0 = at.get("wall_s", 0.0), at.get("cpu_s", 0.0)
     eval_seconds = [at.get("evaluation_wall_s", 0.0)]
     _instrument_evaluations(eval_seconds)
-    curve: list[dict[str, float]] = [p for p in (resumed or {}).get("curve", [])
+    curve: list[dict[str, float]] = [p for p in resumed.get("curve", [])
                                      if p["timesteps"] <= at.get("timesteps", 0)]
-    segments = (resumed or {}).get("segments", 0) + 1
+    segments = resumed.get("segments", 0) + 1
     bar = tqdm(total=spec["budget"], desc=f"{run.policy} {run.env} seed {run.seed}",
                unit="step", unit_scale=True, leave=False, position=bar_position,
                disable=not progress, dynamic_ncols=True, initial=at.get("timesteps", 0))
-    load_start = (resumed or {}).get("load_average_start") or os.getloadavg()
+    load_start = resumed.get("load_average_start") or os.getloadavg()
     start = time.perf_counter()
     cpu_start = time.process_time()
 

@@ -49,8 +49,8 @@ def veer(venv, num_objects: int, c: float, far: float):
 
     def act(obs: np.ndarray) -> np.ndarray:
         rows = venv.num_envs
-        state = u.state.reshape(rows, num_objects, 4)  # per object x, vx, y, vy
-        way = u.params[:, targets].reshape(rows, num_objects, 2) - state[:, :, [0, 2]]
+        positions = u.system.positions(u.state, u.params).reshape(rows, num_objects, 2)
+        way = u.params[:, targets].reshape(rows, num_objects, 2) - positions
         distance = np.linalg.norm(way, axis=-1, keepdims=True)
         unit = way / np.maximum(distance, 1e-9)
         left = np.stack([-unit[..., 1], unit[..., 0]], axis=-1)

@@ -37,14 +37,19 @@ def test_per_algo_values():
     assert tts._pick(tts.per_algo("", keys, "--timesteps"), "ppo", "FindPath2Arm-v0") is None
 
 
+def smoke_args(runs: Path, out: Path, seeds: int, timesteps: int) -> list[str]:
+    """Smoke-size PPO runs on the points: an evaluation and a checkpoint every 128 steps."""
+    return ["--algos", "ppo", "--envs", "FindPath2Point-v0", "--seeds", str(seeds),
+            "--timesteps", str(timesteps), "--eval-freq", "128", "--callback-episodes", "2",
+            "--eval-episodes", "2", "--save-freq", "128", "--runs-dir", str(runs), "--out",
+            str(out), "--no-progress-bar", "--hyperparams", "ppo.n_envs=2", "ppo.n_steps=64",
+            "ppo.batch_size=64", "ppo.n_epochs=1"]
+
+
 def test_smoke_run_reports_and_resumes(tmp_path, monkeypatch):
     monkeypatch.setattr("sys.argv", ["time_to_success.py"])
     runs, out = tmp_path / "runs", tmp_path / "out" / "tts"
-    args = ["--algos", "ppo", "--envs", "FindPath2Point-v0", "--seeds", "2", "--timesteps", "256",
-            "--eval-freq", "128", "--callback-episodes", "2", "--eval-episodes", "2",
-            "--save-freq", "128", "--runs-dir", str(runs), "--out", str(out), "--no-progress-bar",
-            "--hyperparams", "ppo.n_envs=2", "ppo.n_steps=64", "ppo.batch_size=64",
-            "ppo.n_epochs=1"]
+    args = smoke_args(runs, out, seeds=2, timesteps=256)
     (runs).mkdir()
     (runs / tts.PAUSE_NAME).write_text("")
     assert tts.main(args) == 0
@@ -85,11 +90,7 @@ def test_an_interrupted_run_continues_from_its_last_checkpoint(tmp_path, monkeyp
 
     monkeypatch.setattr("sys.argv", ["time_to_success.py"])
     runs, out = tmp_path / "runs", tmp_path / "out" / "tts"
-    args = ["--algos", "ppo", "--envs", "FindPath2Point-v0", "--seeds", "1", "--timesteps", "384",
-            "--eval-freq", "128", "--callback-episodes", "2", "--eval-episodes", "2",
-            "--save-freq", "128", "--runs-dir", str(runs), "--out", str(out), "--no-progress-bar",
-            "--hyperparams", "ppo.n_envs=2", "ppo.n_steps=64", "ppo.batch_size=64",
-            "ppo.n_epochs=1"]
+    args = smoke_args(runs, out, seeds=1, timesteps=384)
     real = trial.run_trial
 
     def killed_at_256(spec, run_dir, on_checkpoint=None, on_evaluation=None):

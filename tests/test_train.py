@@ -28,8 +28,8 @@ SMOKE = {
 }
 
 
-def train(tmp_path, algo, *extra, env="FindPath2Point-v0", steps=256, flags=()):
-    out = tmp_path / f"{algo}_run"
+def train(tmp_path, algo, *extra, env="FindPath2Point-v0", steps=256, flags=(), name=None):
+    out = tmp_path / (name or f"{algo}_run")
     code = main(["train", "--algo", algo, "--env", env, "-n", str(steps), "--n-envs", "2", *flags,
                  "--eval-freq", "128", "--eval-episodes", "1", "--out", str(out),
                  "--no-progress-bar", "--hyperparams", *SMOKE[algo], *extra])
@@ -92,22 +92,14 @@ def test_init_policy_starts_from_a_trained_policy(tmp_path, capsys):
     """``init_policy`` (a curriculum's next stage) starts the run at the named model's policy:
     with a negligible learning rate the second run's policy is the first's, ``{seed}`` picks the
     run's own seed's model, and a missing file is one line naming the key, before any run."""
-    first = tmp_path / "seed3"
-    assert main(["train", "--algo", "ppo", "-n", "128", "--n-envs", "2", "--seed", "3",
-                 "--eval-freq", "128", "--eval-episodes", "1", "--out", str(first),
-                 "--no-progress-bar", "--hyperparams", *SMOKE["ppo"]]) == 0
-    second = tmp_path / "next"
-    assert main(["train", "--algo", "ppo", "-n", "128", "--n-envs", "2", "--seed", "3",
-                 "--eval-freq", "128", "--eval-episodes", "1", "--out", str(second),
-                 "--no-progress-bar", "--hyperparams", *SMOKE["ppo"], "learning_rate=1.0e-12",
-                 f"init_policy={tmp_path}/seed{{seed}}/final_model.zip"]) == 0
-    started, _ = load_model(first / "final_model.zip")
-    continued, _ = load_model(second / "final_model.zip")
-    fresh = tmp_path / "fresh"
-    assert main(["train", "--algo", "ppo", "-n", "128", "--n-envs", "2", "--seed", "3",
-                 "--eval-freq", "128", "--eval-episodes", "1", "--out", str(fresh),
-                 "--no-progress-bar", "--hyperparams", *SMOKE["ppo"], "learning_rate=1.0e-12"]) == 0
-    untrained, _ = load_model(fresh / "final_model.zip")
+    seed = ("--seed", "3")
+    first = train(tmp_path, "ppo", steps=128, flags=seed, name="seed3")
+    second = train(tmp_path, "ppo", "learning_rate=1.0e-12",
+                   f"init_policy={tmp_path}/seed{{seed}}/final_model.zip", steps=128, flags=seed,
+                   name="next")
+    fresh = train(tmp_path, "ppo", "learning_rate=1.0e-12", steps=128, flags=seed, name="fresh")
+    started, continued, untrained = (load_model(out / "final_model.zip")[0]
+                                     for out in (first, second, fresh))
     a, b, c = (m.policy.state_dict() for m in (started, continued, untrained))
     for name in a:
         np.testing.assert_allclose(b[name].numpy(), a[name].numpy(), atol=1e-6, err_msg=name)
